@@ -1,0 +1,1 @@
+//! Placeholder: the iceoryx2 farm executor.

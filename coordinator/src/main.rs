@@ -1,0 +1,2 @@
+mod exec;
+fn main() {}

@@ -1,0 +1,17 @@
+//! What stages hand to later stages.
+
+use serde::{Deserialize, Serialize};
+
+/// Artifacts of the stages run so far. Each later chapter adds its fields
+/// (start positions, gaits, obstacle-space boxes, ...).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Artifacts {
+    /// R(u1), R(u2), R(u3) as dimension indices (5.3.1).
+    pub subspaces: Option<super::operator_subspaces::Subspaces>,
+    /// look_up(parameter, ±) (5.3.2), read by chapter 7's controllers.
+    pub lookup: Option<super::lookup_table::LookupTable>,
+    /// The typical change of each dimension in a random test (5.4).
+    pub ranges: Option<super::survival_time::Ranges>,
+    /// Survival-time weights (5.5.3), read by chapter 6's search.
+    pub weights: Option<super::survival_time::Weights>,
+}

@@ -1,0 +1,15 @@
+//! stub
+use serde::{Deserialize, Serialize};
+use crate::manifest::Checker;
+use crate::pipeline::Experiment;
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
+pub struct SurvivalTimeParams {}
+impl SurvivalTimeParams {
+    pub(crate) fn check(&self, _c: &mut Checker) {}
+}
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Weights {}
+pub const EXPERIMENT: Experiment = Experiment { name: "survival-time", section: "5", requires: &[], stages: &[], method: "" };
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)] pub struct Ranges {}

@@ -1,0 +1,18 @@
+//! The science of gaitfarm, after T. U. Vogel, "Learning in large state
+//! spaces with an application to biped robot walking" (1991).
+//!
+//! Everything here is pure: no I/O, no clock, and no randomness that was not
+//! handed in as a seeded [`rand_chacha`] generator. Work is organised as
+//! [`pipeline::Stage`]s whose units are computed anywhere (in-process or in a
+//! worker process) and gathered by the coordinator.
+
+pub mod ch5;
+pub mod manifest;
+pub mod model;
+pub mod pipeline;
+pub mod rng;
+pub mod space;
+pub mod thesis;
+
+pub use manifest::Manifest;
+pub use pipeline::{Artifacts, Experiment, Stage, StageKey};

@@ -1,0 +1,67 @@
+//! Where the feet and the hip are, in the support leg's frame: the support
+//! foot at the origin, x forward (pitch), y from the support hip toward the
+//! free hip (roll), z up. Angles are absolute (from the vertical); the
+//! dynamics (φ'' = 50.9 θ - 50 φ: a leg hanging from an accelerating hip)
+//! point to that reading.
+
+use super::params::ModelParams;
+use super::state::BipedState;
+
+/// Positions of interest, m, in the support leg's frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Kinematics {
+    /// Support hip above the support foot: L cos θ cos η.
+    pub hip_height: f64,
+    /// Support hip ahead of the support foot: L sin η.
+    pub hip_x: f64,
+    /// Support hip toward the free side: L sin θ.
+    pub hip_y: f64,
+    /// Free foot ahead of the support foot: L (sin η - sin ζ).
+    pub foot_x: f64,
+    /// Free foot toward the free side: L sin θ + 2r cos ψ - L sin φ.
+    pub foot_y: f64,
+    /// Free foot above the support foot:
+    /// L (cos θ cos η - cos φ cos ζ) + 2r sin ψ.
+    pub foot_z: f64,
+}
+
+impl Kinematics {
+    pub fn of(p: &ModelParams, s: &BipedState) -> Kinematics {
+        let l = p.leg_length_m;
+        let r2 = 2.0 * p.hip_half_width_m;
+        let [theta, psi, phi, eta, zeta] = s.q;
+        let hip_height = l * theta.cos() * eta.cos();
+        Kinematics {
+            hip_height,
+            hip_x: l * eta.sin(),
+            hip_y: l * theta.sin(),
+            foot_x: l * (eta.sin() - zeta.sin()),
+            foot_y: l * theta.sin() + r2 * psi.cos() - l * phi.sin(),
+            foot_z: hip_height + r2 * psi.sin() - l * phi.cos() * zeta.cos(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_symmetric_stance_has_both_feet_on_the_ground() {
+        let p = ModelParams::default();
+        // Legs parallel in roll, scissored symmetrically in pitch.
+        let s = BipedState::at_rest([0.05, 0.0, 0.05, 0.1, -0.1]);
+        let k = Kinematics::of(&p, &s);
+        assert!(k.foot_z.abs() < 1e-12, "{}", k.foot_z);
+        assert!((k.foot_y - 2.0 * p.hip_half_width_m).abs() < 1e-12);
+        assert!((k.foot_x - 2.0 * p.leg_length_m * 0.1f64.sin()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn raising_the_free_hip_raises_the_free_foot() {
+        let p = ModelParams::default();
+        let lo = Kinematics::of(&p, &BipedState::at_rest([0.0; 5]));
+        let hi = Kinematics::of(&p, &BipedState::at_rest([0.0, 0.1, 0.0, 0.0, 0.0]));
+        assert!(hi.foot_z > lo.foot_z + 0.007);
+    }
+}
