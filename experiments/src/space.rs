@@ -29,6 +29,11 @@ pub const BASE: [usize; 22] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 12, 13, 14, 15, 16,
 /// The 10 parameters of the robot itself: angles and rates.
 pub const ROBOT: [usize; 10] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9];
 
+/// Whether `dim` is an obstacle's height or width (constant during a walk).
+pub fn is_obstacle_size(dim: usize) -> bool {
+    dim >= 12 && (dim - 12) % 3 != 0
+}
+
 /// Index of dimension `name`.
 pub fn index(name: &str) -> Option<usize> {
     NAMES.iter().position(|n| *n == name)

@@ -190,8 +190,11 @@ mod tests {
         let s = model(Integrator::SemiImplicitEuler);
         let x = BipedState { q: [0.05, 0.1, -0.1, 0.05, -0.05], v: [0.1, -0.2, 0.3, 0.1, 0.0] };
         let (a, b) = (e.step(&x, e.neutral()), s.step(&x, s.neutral()));
+        let acc = e.acceleration(&x, e.neutral());
         for i in 0..5 {
-            assert!((a.q[i] - b.q[i]).abs() < 5e-3, "joint {i}");
+            // Semi-implicit Euler overshoots the exact step by about a dt²/2.
+            let bound = 0.6 * acc[i].abs() * 0.04f64.powi(2) + 1e-6;
+            assert!((a.q[i] - b.q[i]).abs() < bound, "joint {i}: {} vs {}", a.q[i], b.q[i]);
         }
     }
 

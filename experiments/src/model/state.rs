@@ -119,6 +119,8 @@ mod tests {
                 assert_ne!(a, b);
             }
         }
-        assert_eq!(all[0].u, [0.05, 0.45, -0.05]);
+        for (a, b) in all[0].u.iter().zip([0.05, 0.45, -0.05]) {
+            assert!((a - b).abs() < 1e-12);
+        }
     }
 }
