@@ -1,0 +1,124 @@
+//! The iceoryx2 farm against the in-process executor, with real worker
+//! processes (`gaitfarm-worker`, built by `ensure_worker_built` if needed).
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::Once;
+
+use coordinator::exec::Executor;
+use coordinator::exec::farm::Farm;
+use coordinator::exec::inprocess::InProcess;
+use experiments::manifest::FarmParams;
+use experiments::pipeline::Prepared;
+use experiments::pipeline::diagnostics::{ECHO, echo_context};
+
+const SEED: u64 = 11;
+
+/// Builds `gaitfarm-worker` into the profile directory this test runs from
+/// (`target/<profile>/`, where `Farm` looks for it), once per test binary.
+fn ensure_worker_built() {
+    static BUILD: Once = Once::new();
+    BUILD.call_once(|| {
+        let exe = std::env::current_exe().unwrap();
+        let profile_dir = exe.parent().and_then(Path::parent).unwrap().to_owned();
+        let release = profile_dir.file_name().is_some_and(|n| n == "release");
+        let mut cargo = Command::new(option_env!("CARGO").unwrap_or("cargo"));
+        cargo.args(["build", "--quiet", "-p", "worker"]).current_dir(env!("CARGO_MANIFEST_DIR"));
+        if release {
+            cargo.arg("--release");
+        }
+        let status = cargo.status().expect("running cargo build -p worker");
+        assert!(status.success(), "cargo build -p worker failed");
+        assert!(profile_dir.join("gaitfarm-worker").is_file(), "no worker in {profile_dir:?}");
+    });
+}
+
+fn in_process(prepared: &Prepared) -> Vec<Vec<u8>> {
+    InProcess::new().run_stage(ECHO, prepared, SEED, &mut |_| {}).unwrap()
+}
+
+/// Files of the run left in shared memory or under iceoryx2's root.
+fn leftovers(farm_prefix: &str) -> Vec<PathBuf> {
+    fn walk(dir: &Path, prefix: &str, found: &mut Vec<PathBuf>) {
+        let Ok(entries) = std::fs::read_dir(dir) else { return };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            if entry.file_name().to_string_lossy().starts_with(prefix) {
+                found.push(path.clone());
+            }
+            if path.is_dir() {
+                walk(&path, prefix, found);
+            }
+        }
+    }
+    let mut found = Vec::new();
+    walk(Path::new("/dev/shm"), farm_prefix, &mut found);
+    walk(Path::new("/tmp/iceoryx2"), farm_prefix, &mut found);
+    found
+}
+
+#[test]
+fn two_workers_return_the_bytes_of_in_process_and_leave_no_files() {
+    ensure_worker_built();
+    let mut farm = Farm::start(2, &FarmParams::default()).unwrap();
+    let prefix = farm.run_id().file_prefix();
+    for payload in [0, 64] {
+        let prepared = echo_context(10_000, payload);
+        let mut last = 0;
+        let got = farm.run_stage(ECHO, &prepared, SEED, &mut |done| last = done).unwrap();
+        assert_eq!(last, 10_000);
+        assert!(got == in_process(&prepared), "farm and in-process differ, payload {payload}");
+    }
+    let workers = farm.workers();
+    assert_eq!(workers.len(), 2);
+    assert!(workers.iter().all(|w| w.units_done > 0 && w.restarts == 0), "{workers:?}");
+    assert_eq!(workers.iter().map(|w| w.units_done).sum::<u64>(), 20_000);
+    farm.shutdown().unwrap();
+    assert_eq!(leftovers(&prefix), Vec::<PathBuf>::new());
+}
+
+#[test]
+fn a_stage_with_no_units_and_a_stage_of_one_unit_work() {
+    ensure_worker_built();
+    let mut farm = Farm::start(2, &FarmParams { batch_size: 3, batches_in_flight: 1 }).unwrap();
+    for units in [0, 1, 7] {
+        let prepared = echo_context(units, 5);
+        let got = farm.run_stage(ECHO, &prepared, SEED, &mut |_| {}).unwrap();
+        assert!(got == in_process(&prepared), "{units} units");
+    }
+}
+
+#[test]
+fn a_worker_killed_mid_stage_is_replaced_and_the_bytes_are_the_same() {
+    ensure_worker_built();
+    let mut farm = Farm::start(2, &FarmParams { batch_size: 50, batches_in_flight: 2 }).unwrap();
+    let prefix = farm.run_id().file_prefix();
+    let victim = farm.workers()[0].pid;
+    let prepared = echo_context(20_000, 16);
+    let mut killed = false;
+    let got = farm
+        .run_stage(ECHO, &prepared, SEED, &mut |done| {
+            if !killed && done >= 1000 {
+                killed = true;
+                let status = Command::new("kill").args(["-9", &victim.to_string()]).status();
+                assert!(status.unwrap().success());
+            }
+        })
+        .unwrap();
+    assert!(got == in_process(&prepared), "outputs differ after a killed worker");
+    let workers = farm.workers();
+    assert_eq!(workers[0].restarts, 1, "{workers:?}");
+    assert_ne!(workers[0].pid, victim);
+    // The replacement works for later stages too.
+    let again = echo_context(500, 3);
+    assert!(farm.run_stage(ECHO, &again, SEED, &mut |_| {}).unwrap() == in_process(&again));
+    farm.shutdown().unwrap();
+    assert_eq!(leftovers(&prefix), Vec::<PathBuf>::new());
+}
+
+#[test]
+fn a_worker_that_exits_before_its_hello_is_a_clear_error() {
+    let err = Farm::start_with_worker(1, &FarmParams::default(), "/bin/false".into()).unwrap_err();
+    let message = format!("{err:#}");
+    assert!(message.contains("worker 0") && message.contains("before saying hello"), "{message}");
+}
