@@ -80,7 +80,14 @@ fn run(args: RunArgs) -> Result<(), Fail> {
     let workers = args
         .workers
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, std::num::NonZero::get));
-    let plan = RunPlan::new(manifest, &args.only, args.out.clone(), workers, args.force, args.quiet)?;
+    let plan = RunPlan::new(
+        manifest,
+        &args.only,
+        args.out.clone(),
+        workers,
+        args.force,
+        args.quiet,
+    )?;
     output::check_out_dir(&plan.out, plan.force).map_err(|e| BadInput(e.to_string()))?;
     run::run(plan).map_err(Fail::Run)
 }
@@ -111,7 +118,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => run(args),
-        Command::Manifest { command: ManifestCommand::Show { name } } => manifest_file::embedded(&name)
+        Command::Manifest {
+            command: ManifestCommand::Show { name },
+        } => manifest_file::embedded(&name)
             .map(|m| print!("{}", m.text))
             .map_err(|e| Fail::BadInput(BadInput(e.to_string()))),
         Command::Stages { manifest, only } => stages(manifest, only),

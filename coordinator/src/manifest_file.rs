@@ -68,20 +68,38 @@ impl fmt::Display for Located {
 
 /// Loads the manifest at `path`, or the embedded `thesis` manifest for `None`.
 pub fn load(path: Option<&Path>) -> Result<LoadedManifest, ManifestError> {
-    let Some(path) = path else { return embedded("thesis") };
+    let Some(path) = path else {
+        return embedded("thesis");
+    };
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|error| ManifestError::Read { file: file.clone(), error })?;
-    let name = path.file_stem().map_or_else(|| file.clone(), |s| s.to_string_lossy().into_owned());
+    let text = std::fs::read_to_string(path).map_err(|error| ManifestError::Read {
+        file: file.clone(),
+        error,
+    })?;
+    let name = path
+        .file_stem()
+        .map_or_else(|| file.clone(), |s| s.to_string_lossy().into_owned());
     let manifest = parse(&file, &text)?;
-    Ok(LoadedManifest { name, origin: file, text, manifest })
+    Ok(LoadedManifest {
+        name,
+        origin: file,
+        text,
+        manifest,
+    })
 }
 
 /// One of [`experiments::manifest::EMBEDDED`], by name.
 pub fn embedded(name: &str) -> Result<LoadedManifest, ManifestError> {
     let Some((name, text)) = EMBEDDED.iter().find(|(n, _)| *n == name) else {
-        let known = EMBEDDED.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ");
-        return Err(ManifestError::UnknownEmbedded { name: name.to_owned(), known });
+        let known = EMBEDDED
+            .iter()
+            .map(|(n, _)| *n)
+            .collect::<Vec<_>>()
+            .join(", ");
+        return Err(ManifestError::UnknownEmbedded {
+            name: name.to_owned(),
+            known,
+        });
     };
     let origin = if *name == "thesis" && *text == THESIS {
         EMBEDDED_ORIGIN.to_owned()
@@ -89,7 +107,12 @@ pub fn embedded(name: &str) -> Result<LoadedManifest, ManifestError> {
         format!("<embedded {name}>")
     };
     let manifest = parse(&origin, text)?;
-    Ok(LoadedManifest { name: (*name).to_owned(), origin, text: (*text).to_owned(), manifest })
+    Ok(LoadedManifest {
+        name: (*name).to_owned(),
+        origin,
+        text: (*text).to_owned(),
+        manifest,
+    })
 }
 
 /// Parses and validates manifest `text`; `file` names it in errors.
@@ -105,8 +128,22 @@ pub fn parse(file: &str, text: &str) -> Result<Manifest, ManifestError> {
     let de = toml::Deserializer::parse(text).map_err(|e| invalid(e.span(), None, e.message()))?;
     let manifest: Manifest = serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
-        let field = (path != ".").then_some(path);
-        let span = e.inner().span().or_else(|| field.as_deref().and_then(|p| locate(text, p)));
+        let table = (path != ".").then_some(path);
+        // serde names a missing field in its message, at its table's path.
+        let missing = e
+            .inner()
+            .message()
+            .strip_prefix("missing field `")
+            .and_then(|m| m.split_once('`'));
+        let field = match (missing, &table) {
+            (Some((name, _)), Some(t)) => Some(format!("{t}.{name}")),
+            (Some((name, _)), None) => Some(name.to_owned()),
+            (None, _) => table.clone(),
+        };
+        let span = e
+            .inner()
+            .span()
+            .or_else(|| table.as_deref().and_then(|p| locate(text, p)));
         invalid(span, field, e.inner().message())
     })?;
     manifest.validate().map_err(|e| {
@@ -126,7 +163,12 @@ pub fn resolved_toml(m: &Manifest) -> String {
 }
 
 fn one_line(message: &str) -> String {
-    message.lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join("; ")
+    message
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 /// 1-based line and column (in characters) of byte `offset`.
@@ -135,7 +177,10 @@ fn position(text: &str, offset: usize) -> Position {
     let before = text.get(..offset).unwrap_or(text);
     let line = before.matches('\n').count() + 1;
     let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-    Position { line, col: before[line_start..].chars().count() + 1 }
+    Position {
+        line,
+        col: before[line_start..].chars().count() + 1,
+    }
 }
 
 /// One step of a dotted path: `a.b[2]` is `Key(a), Key(b), Index(2)`.
@@ -235,34 +280,59 @@ mod tests {
     #[test]
     fn an_out_of_range_value_names_its_line_and_path() {
         let e = error("seed = 1\n[model]\nleg-length-m = 0.3\ndt-s = -1\n");
-        assert!(e.starts_with("bad.toml:4:1: field `model.dt-s`: must be"), "{e}");
+        assert!(
+            e.starts_with("bad.toml:4:1: field `model.dt-s`: must be"),
+            "{e}"
+        );
         let e = error("seed = 1\n[model.contact]\nmax-sink-m = nan\n");
-        assert!(e.starts_with("bad.toml:3:1: field `model.contact.max-sink-m`"), "{e}");
+        assert!(
+            e.starts_with("bad.toml:3:1: field `model.contact.max-sink-m`"),
+            "{e}"
+        );
     }
 
     #[test]
     fn an_out_of_range_array_element_names_the_element() {
-        let e = error("seed = 1\n[model.torques]\nneutral-nm = [0.1, 99.0, 0.0]\nstep-nm = [0.1, 0.1, 0.1]\n");
-        assert!(e.starts_with("bad.toml:3:20: field `model.torques.neutral-nm[1]`"), "{e}");
+        let e = error(
+            "seed = 1\n[model.torques]\nneutral-nm = [0.1, 99.0, 0.0]\nstep-nm = [0.1, 0.1, 0.1]\n",
+        );
+        assert!(
+            e.starts_with("bad.toml:3:20: field `model.torques.neutral-nm[1]`"),
+            "{e}"
+        );
     }
 
     #[test]
     fn an_unknown_experiment_names_its_element() {
         let e = error("seed = 1\nexperiments = [\n  \"nope\",\n]\n");
-        assert!(e.starts_with("bad.toml:3:3: field `experiments[0]`: unknown experiment `nope`"), "{e}");
+        assert!(
+            e.starts_with("bad.toml:3:3: field `experiments[0]`: unknown experiment `nope`"),
+            "{e}"
+        );
     }
 
     #[test]
     fn a_missing_seed_is_reported_with_a_location() {
         let e = error("[model]\ndt-s = 0.04\n");
-        assert!(e.starts_with("bad.toml:"), "{e}");
-        assert!(e.contains("seed"), "{e}");
+        assert!(
+            e.starts_with("bad.toml:1:1: field `seed`: missing field"),
+            "{e}"
+        );
+        let e = error("seed = 1\n[model]\ntorques = { neutral-nm = [0.0, 0.0, 0.0] }\n");
+        assert!(
+            e.contains("field `model.torques.step-nm`: missing field"),
+            "{e}"
+        );
     }
 
     #[test]
     fn a_missing_file_cannot_be_read() {
         let e = load(Some(Path::new("/nonexistent/x.toml"))).unwrap_err();
-        assert!(e.to_string().starts_with("/nonexistent/x.toml: cannot read: "), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("/nonexistent/x.toml: cannot read: "),
+            "{e}"
+        );
     }
 
     #[test]

@@ -39,18 +39,31 @@ impl RunPlan {
         quiet: bool,
     ) -> Result<RunPlan, BadInput> {
         let (names, source) = if only.is_empty() {
-            (manifest.manifest.experiments.clone(), format!("{}: field `experiments`", manifest.origin))
+            (
+                manifest.manifest.experiments.clone(),
+                format!("{}: field `experiments`", manifest.origin),
+            )
         } else {
             (only.to_vec(), "--only".to_owned())
         };
         let experiments = pipeline::select(&names).map_err(|bad| {
             let known: Vec<&str> = pipeline::catalog().iter().map(|e| e.name).collect();
-            BadInput(format!("{source}: unknown experiment `{bad}` (known: {})", known.join(", ")))
+            BadInput(format!(
+                "{source}: unknown experiment `{bad}` (known: {})",
+                known.join(", ")
+            ))
         })?;
         if experiments.is_empty() {
             return Err(BadInput(format!("{source}: selects no experiment")));
         }
-        Ok(RunPlan { manifest, experiments, out, workers, force, quiet })
+        Ok(RunPlan {
+            manifest,
+            experiments,
+            out,
+            workers,
+            force,
+            quiet,
+        })
     }
 }
 
@@ -59,13 +72,20 @@ pub fn run(plan: RunPlan) -> anyhow::Result<()> {
     let mut exec: Box<dyn Executor> = if plan.workers == 0 {
         Box::new(InProcess::new())
     } else {
-        Box::new(Farm::start(plan.workers, &plan.manifest.manifest.farm).context("starting the workers")?)
+        Box::new(
+            Farm::start(plan.workers, &plan.manifest.manifest.farm)
+                .context("starting the workers")?,
+        )
     };
     let result = run_stages(&plan, exec.as_mut());
     let stopped = exec.shutdown();
     let (results, workers) = result?;
     stopped.context("stopping the workers")?;
-    let record = RunRecord { manifest: plan.manifest, results, workers };
+    let record = RunRecord {
+        manifest: plan.manifest,
+        results,
+        workers,
+    };
     output::write_run(&plan.out, &record)
         .with_context(|| format!("writing results to {}", plan.out.display()))?;
     if !plan.quiet {

@@ -23,24 +23,33 @@ fn ensure_worker_built() {
         let profile_dir = exe.parent().and_then(Path::parent).unwrap().to_owned();
         let release = profile_dir.file_name().is_some_and(|n| n == "release");
         let mut cargo = Command::new(option_env!("CARGO").unwrap_or("cargo"));
-        cargo.args(["build", "--quiet", "-p", "worker"]).current_dir(env!("CARGO_MANIFEST_DIR"));
+        cargo
+            .args(["build", "--quiet", "-p", "worker"])
+            .current_dir(env!("CARGO_MANIFEST_DIR"));
         if release {
             cargo.arg("--release");
         }
         let status = cargo.status().expect("running cargo build -p worker");
         assert!(status.success(), "cargo build -p worker failed");
-        assert!(profile_dir.join("gaitfarm-worker").is_file(), "no worker in {profile_dir:?}");
+        assert!(
+            profile_dir.join("gaitfarm-worker").is_file(),
+            "no worker in {profile_dir:?}"
+        );
     });
 }
 
 fn in_process(prepared: &Prepared) -> Vec<Vec<u8>> {
-    InProcess::new().run_stage(ECHO, prepared, SEED, &mut |_| {}).unwrap()
+    InProcess::new()
+        .run_stage(ECHO, prepared, SEED, &mut |_| {})
+        .unwrap()
 }
 
 /// Files of the run left in shared memory or under iceoryx2's root.
 fn leftovers(farm_prefix: &str) -> Vec<PathBuf> {
     fn walk(dir: &Path, prefix: &str, found: &mut Vec<PathBuf>) {
-        let Ok(entries) = std::fs::read_dir(dir) else { return };
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
         for entry in entries.flatten() {
             let path = entry.path();
             if entry.file_name().to_string_lossy().starts_with(prefix) {
@@ -65,13 +74,21 @@ fn two_workers_return_the_bytes_of_in_process_and_leave_no_files() {
     for payload in [0, 64] {
         let prepared = echo_context(10_000, payload);
         let mut last = 0;
-        let got = farm.run_stage(ECHO, &prepared, SEED, &mut |done| last = done).unwrap();
+        let got = farm
+            .run_stage(ECHO, &prepared, SEED, &mut |done| last = done)
+            .unwrap();
         assert_eq!(last, 10_000);
-        assert!(got == in_process(&prepared), "farm and in-process differ, payload {payload}");
+        assert!(
+            got == in_process(&prepared),
+            "farm and in-process differ, payload {payload}"
+        );
     }
     let workers = farm.workers();
     assert_eq!(workers.len(), 2);
-    assert!(workers.iter().all(|w| w.units_done > 0 && w.restarts == 0), "{workers:?}");
+    assert!(
+        workers.iter().all(|w| w.units_done > 0 && w.restarts == 0),
+        "{workers:?}"
+    );
     assert_eq!(workers.iter().map(|w| w.units_done).sum::<u64>(), 20_000);
     farm.shutdown().unwrap();
     assert_eq!(leftovers(&prefix), Vec::<PathBuf>::new());
@@ -80,7 +97,14 @@ fn two_workers_return_the_bytes_of_in_process_and_leave_no_files() {
 #[test]
 fn a_stage_with_no_units_and_a_stage_of_one_unit_work() {
     ensure_worker_built();
-    let mut farm = Farm::start(2, &FarmParams { batch_size: 3, batches_in_flight: 1 }).unwrap();
+    let mut farm = Farm::start(
+        2,
+        &FarmParams {
+            batch_size: 3,
+            batches_in_flight: 1,
+        },
+    )
+    .unwrap();
     for units in [0, 1, 7] {
         let prepared = echo_context(units, 5);
         let got = farm.run_stage(ECHO, &prepared, SEED, &mut |_| {}).unwrap();
@@ -91,7 +115,14 @@ fn a_stage_with_no_units_and_a_stage_of_one_unit_work() {
 #[test]
 fn a_worker_killed_mid_stage_is_replaced_and_the_bytes_are_the_same() {
     ensure_worker_built();
-    let mut farm = Farm::start(2, &FarmParams { batch_size: 50, batches_in_flight: 2 }).unwrap();
+    let mut farm = Farm::start(
+        2,
+        &FarmParams {
+            batch_size: 50,
+            batches_in_flight: 2,
+        },
+    )
+    .unwrap();
     let prefix = farm.run_id().file_prefix();
     let victim = farm.workers()[0].pid;
     let prepared = echo_context(20_000, 16);
@@ -100,12 +131,17 @@ fn a_worker_killed_mid_stage_is_replaced_and_the_bytes_are_the_same() {
         .run_stage(ECHO, &prepared, SEED, &mut |done| {
             if !killed && done >= 1000 {
                 killed = true;
-                let status = Command::new("kill").args(["-9", &victim.to_string()]).status();
+                let status = Command::new("kill")
+                    .args(["-9", &victim.to_string()])
+                    .status();
                 assert!(status.unwrap().success());
             }
         })
         .unwrap();
-    assert!(got == in_process(&prepared), "outputs differ after a killed worker");
+    assert!(
+        got == in_process(&prepared),
+        "outputs differ after a killed worker"
+    );
     let workers = farm.workers();
     assert_eq!(workers[0].restarts, 1, "{workers:?}");
     assert_ne!(workers[0].pid, victim);
@@ -120,5 +156,8 @@ fn a_worker_killed_mid_stage_is_replaced_and_the_bytes_are_the_same() {
 fn a_worker_that_exits_before_its_hello_is_a_clear_error() {
     let err = Farm::start_with_worker(1, &FarmParams::default(), "/bin/false".into()).unwrap_err();
     let message = format!("{err:#}");
-    assert!(message.contains("worker 0") && message.contains("before saying hello"), "{message}");
+    assert!(
+        message.contains("worker 0") && message.contains("before saying hello"),
+        "{message}"
+    );
 }

@@ -7,6 +7,7 @@
 //! worker process) and gathered by the coordinator.
 
 pub mod ch5;
+pub mod ch6;
 pub mod manifest;
 pub mod model;
 pub mod pipeline;

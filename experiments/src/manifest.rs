@@ -8,8 +8,14 @@ use crate::ch5::{
     lookup_table::LookupTableParams, operator_subspaces::OperatorSubspacesParams,
     survival_time::SurvivalTimeParams,
 };
+use crate::ch6::{
+    search::SearchParams,
+    start_positions::StartPositionsParams,
+    step_search::{StepSearchParams, default_searches},
+};
 use crate::model::ModelParams;
 use crate::space::{EnvironmentParams, RandomStateParams};
+use std::collections::BTreeMap;
 
 /// The default manifest, `thesis`: runs every implemented experiment.
 pub const THESIS: &str = include_str!("../manifests/thesis.toml");
@@ -40,6 +46,13 @@ pub struct Manifest {
     pub lookup_table: LookupTableParams,
     #[serde(default)]
     pub survival_time: SurvivalTimeParams,
+    #[serde(default)]
+    pub start_positions: StartPositionsParams,
+    /// Named searches (6.2.4): the thesis's and gaitfarm's by default.
+    #[serde(default = "default_searches")]
+    pub searches: BTreeMap<String, SearchParams>,
+    #[serde(default)]
+    pub step_search: StepSearchParams,
 }
 
 /// How work is spread over workers. None of it changes any result.
@@ -54,7 +67,10 @@ pub struct FarmParams {
 
 impl Default for FarmParams {
     fn default() -> Self {
-        FarmParams { batch_size: 0, batches_in_flight: 2 }
+        FarmParams {
+            batch_size: 0,
+            batches_in_flight: 2,
+        }
     }
 }
 
@@ -80,20 +96,29 @@ impl Checker {
         self.prefix = saved;
     }
     fn fail(&mut self, field: &str, message: String) {
-        let path =
-            if self.prefix.is_empty() { field.to_owned() } else { format!("{}.{field}", self.prefix) };
+        let path = if self.prefix.is_empty() {
+            field.to_owned()
+        } else {
+            format!("{}.{field}", self.prefix)
+        };
         self.errors.push(Invalid { path, message });
     }
     /// A finite number within `[lo, hi]`.
     pub fn real(&mut self, field: &str, v: f64, lo: f64, hi: f64) {
         if !v.is_finite() || v < lo || v > hi {
-            self.fail(field, format!("must be a finite number in [{lo}, {hi}], got {v}"));
+            self.fail(
+                field,
+                format!("must be a finite number in [{lo}, {hi}], got {v}"),
+            );
         }
     }
     /// A count within `[lo, hi]` (the upper bound keeps runs within memory and time).
     pub fn count(&mut self, field: &str, v: u64, lo: u64, hi: u64) {
         if v < lo || v > hi {
-            self.fail(field, format!("must be an integer in [{lo}, {hi}], got {v}"));
+            self.fail(
+                field,
+                format!("must be an integer in [{lo}, {hi}], got {v}"),
+            );
         }
     }
     /// A non-empty interval `[lo, hi]` inside `[min, max]`.
@@ -101,7 +126,10 @@ impl Checker {
         if !(v[0].is_finite() && v[1].is_finite()) || v[0] > v[1] || v[0] < min || v[1] > max {
             self.fail(
                 field,
-                format!("must be an interval [lo, hi] with {min} <= lo <= hi <= {max}, got [{}, {}]", v[0], v[1]),
+                format!(
+                    "must be an interval [lo, hi] with {min} <= lo <= hi <= {max}, got [{}, {}]",
+                    v[0], v[1]
+                ),
             );
         }
     }
@@ -133,6 +161,11 @@ impl Manifest {
         c.section("operator-subspaces", |c| self.operator_subspaces.check(c));
         c.section("lookup-table", |c| self.lookup_table.check(c));
         c.section("survival-time", |c| self.survival_time.check(c));
+        c.section("start-positions", |c| self.start_positions.check(c));
+        for (name, s) in &self.searches {
+            c.section(&format!("searches.{name}"), |c| s.check(c));
+        }
+        c.section("step-search", |c| self.step_search.check(c, &self.searches));
         match c.errors.into_iter().next() {
             Some(e) => Err(e),
             None => Ok(()),

@@ -102,7 +102,11 @@ pub(crate) fn decode<T: DeserializeOwned>(
 ) -> Result<T, DecodeError> {
     bincode::serde::decode_from_slice(bytes, config())
         .map(|(v, _)| v)
-        .map_err(|source| DecodeError { stage, what, source })
+        .map_err(|source| DecodeError {
+            stage,
+            what,
+            source,
+        })
 }
 
 struct Erased<T>(std::marker::PhantomData<fn() -> T>);
@@ -125,7 +129,10 @@ impl<T: TypedStage> Stage for Erased<T> {
     }
     fn prepare(&self, manifest: &Manifest, artifacts: &Artifacts) -> Prepared {
         let context = T::prepare(manifest, artifacts);
-        Prepared { units: T::units(&context), context: encode(&context) }
+        Prepared {
+            units: T::units(&context),
+            context: encode(&context),
+        }
     }
     fn load(&self, context: &[u8], seed: u64) -> Result<Box<dyn UnitRunner>, DecodeError> {
         let context = decode(T::KEY, "context", context)?;
@@ -169,13 +176,16 @@ pub struct Experiment {
 
 impl std::fmt::Debug for Experiment {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Experiment").field("name", &self.name).finish_non_exhaustive()
+        f.debug_struct("Experiment")
+            .field("name", &self.name)
+            .finish_non_exhaustive()
     }
 }
 
 /// Every experiment, in pipeline order (prerequisites first).
 pub fn catalog() -> &'static [Experiment] {
-    crate::ch5::EXPERIMENTS
+    static CATALOG: std::sync::OnceLock<Vec<Experiment>> = std::sync::OnceLock::new();
+    CATALOG.get_or_init(|| [crate::ch5::EXPERIMENTS, crate::ch6::EXPERIMENTS].concat())
 }
 
 /// Looks up an experiment by name.
@@ -213,7 +223,10 @@ pub fn select(only: &[String]) -> Result<Vec<&'static Experiment>, String> {
         }
         i += 1;
     }
-    Ok(catalog().iter().filter(|e| wanted.contains(&e.name)).collect())
+    Ok(catalog()
+        .iter()
+        .filter(|e| wanted.contains(&e.name))
+        .collect())
 }
 
 /// A cell of a results table.
@@ -284,7 +297,12 @@ impl Table {
         }
     }
     pub fn push(&mut self, row: Vec<Value>) {
-        debug_assert_eq!(row.len(), self.columns.len(), "row width of table {}", self.name);
+        debug_assert_eq!(
+            row.len(),
+            self.columns.len(),
+            "row width of table {}",
+            self.name
+        );
         self.rows.push(row);
     }
 }
@@ -357,9 +375,15 @@ pub mod diagnostics {
     impl TypedStage for Echo {
         type Context = EchoContext;
         type Output = (u64, Vec<u8>);
-        const KEY: StageKey = StageKey { experiment: "diagnostics", stage: "echo" };
+        const KEY: StageKey = StageKey {
+            experiment: "diagnostics",
+            stage: "echo",
+        };
         fn prepare(_: &Manifest, _: &Artifacts) -> EchoContext {
-            EchoContext { units: 1000, payload_bytes: 0 }
+            EchoContext {
+                units: 1000,
+                payload_bytes: 0,
+            }
         }
         fn units(c: &EchoContext) -> u64 {
             c.units
@@ -368,7 +392,8 @@ pub mod diagnostics {
             use rand::Rng;
             (unit, (0..c.payload_bytes).map(|_| rng.random()).collect())
         }
-        fn gather(_: &EchoContext, _: Vec<(u64, Vec<u8>)>, _: &mut Artifacts, _: &mut StageOutput) {}
+        fn gather(_: &EchoContext, _: Vec<(u64, Vec<u8>)>, _: &mut Artifacts, _: &mut StageOutput) {
+        }
     }
 
     /// The echo stage, erased. Not part of any experiment's pipeline.
@@ -376,6 +401,12 @@ pub mod diagnostics {
 
     /// Encodes an echo context (what `Stage::prepare` would produce).
     pub fn echo_context(units: u64, payload_bytes: u64) -> super::Prepared {
-        super::Prepared { context: super::encode(&EchoContext { units, payload_bytes }), units }
+        super::Prepared {
+            context: super::encode(&EchoContext {
+                units,
+                payload_bytes,
+            }),
+            units,
+        }
     }
 }

@@ -11,7 +11,9 @@ pub type UnitRng = ChaCha8Rng;
 
 /// FNV-1a over bytes: a stable (platform- and version-independent) hash.
 fn fnv1a(hash: u64, bytes: &[u8]) -> u64 {
-    bytes.iter().fold(hash, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+    bytes.iter().fold(hash, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
 }
 
 /// The generator of unit `unit` of stage `experiment/stage` under `seed`.

@@ -15,23 +15,46 @@ pub const DIMS: usize = 24;
 
 /// Column-friendly names of the 24 dimensions.
 pub const NAMES: [&str; DIMS] = [
-    "theta", "psi", "phi", "eta", "zeta", "theta_rate", "psi_rate", "phi_rate", "eta_rate",
-    "zeta_rate", "foot_height", "hip_height", "wall_d", "wall_h", "wall_w", "ditch_d", "ditch_h",
-    "ditch_w", "step_d", "step_h", "step_w", "slope_d", "slope_h", "slope_w",
+    "theta",
+    "psi",
+    "phi",
+    "eta",
+    "zeta",
+    "theta_rate",
+    "psi_rate",
+    "phi_rate",
+    "eta_rate",
+    "zeta_rate",
+    "foot_height",
+    "hip_height",
+    "wall_d",
+    "wall_h",
+    "wall_w",
+    "ditch_d",
+    "ditch_h",
+    "ditch_w",
+    "step_d",
+    "step_h",
+    "step_w",
+    "slope_d",
+    "slope_h",
+    "slope_w",
 ];
 
 pub const FOOT_HEIGHT: usize = 10;
 pub const HIP_HEIGHT: usize = 11;
 
 /// The 22 base parameters (all but foot and hip height).
-pub const BASE: [usize; 22] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23];
+pub const BASE: [usize; 22] = [
+    0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23,
+];
 
 /// The 10 parameters of the robot itself: angles and rates.
 pub const ROBOT: [usize; 10] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9];
 
 /// Whether `dim` is an obstacle's height or width (constant during a walk).
 pub fn is_obstacle_size(dim: usize) -> bool {
-    dim >= 12 && (dim - 12) % 3 != 0
+    dim >= 12 && !(dim - 12).is_multiple_of(3)
 }
 
 /// Index of dimension `name`.
@@ -82,7 +105,11 @@ impl Scene {
     /// # Panics
     /// For the derived dimensions (foot and hip height).
     pub fn set(&mut self, dim: usize, value: f64) {
-        assert!(dim != FOOT_HEIGHT && dim != HIP_HEIGHT, "{} is derived", NAMES[dim]);
+        assert!(
+            dim != FOOT_HEIGHT && dim != HIP_HEIGHT,
+            "{} is derived",
+            NAMES[dim]
+        );
         if dim < 5 {
             self.walker.state.q[dim] = value;
         } else if dim < 10 {
@@ -98,6 +125,37 @@ impl Scene {
                     _ => o.width = value,
                 }
             }
+        }
+    }
+}
+
+impl Scene {
+    /// Sets a derived dimension through the angle that moves it ("to start
+    /// with the foot two inches above the ground the robot has to search for
+    /// joint angles which generate such a state", 5.2.2): foot height through
+    /// the free leg's roll φ, hip height through the support leg's pitch η.
+    /// Out-of-reach targets are clamped to the nearest reachable value.
+    pub fn set_derived(&mut self, model: &Model, dim: usize, value: f64) {
+        let p = model.params();
+        let (l, r2) = (p.leg_length_m, 2.0 * p.hip_half_width_m);
+        let k = self.walker.kinematics(model);
+        let support_z = self.walker.foot[2];
+        let surface = self.terrain.surface(self.walker.foot[0] + k.foot_x).height;
+        let q = &mut self.walker.state.q;
+        let [theta, psi, phi, eta, zeta] = *q;
+        let sign = |x: f64| if x < 0.0 { -1.0 } else { 1.0 };
+        match dim {
+            FOOT_HEIGHT => {
+                // clearance = z_support + L cosθ cosη + 2r sinψ - L cosφ cosζ - surface
+                let top = support_z + l * theta.cos() * eta.cos() + r2 * psi.sin() - surface;
+                let c = ((top - value) / (l * zeta.cos())).clamp(-1.0, 1.0);
+                q[2] = sign(phi) * c.acos();
+            }
+            HIP_HEIGHT => {
+                let c = (value / (l * theta.cos())).clamp(-1.0, 1.0);
+                q[3] = sign(eta) * c.acos();
+            }
+            _ => panic!("{} is not derived", NAMES[dim]),
         }
     }
 }
@@ -119,7 +177,13 @@ pub struct RandomStateParams {
 impl Default for RandomStateParams {
     fn default() -> Self {
         RandomStateParams {
-            angles_rad: [[-0.15, 0.15], [-0.2, 0.2], [-0.2, 0.0], [-0.2, 0.2], [-0.2, 0.2]],
+            angles_rad: [
+                [-0.15, 0.15],
+                [-0.2, 0.2],
+                [-0.2, 0.0],
+                [-0.2, 0.2],
+                [-0.2, 0.2],
+            ],
             max_rate_rad_s: 0.5,
             max_draws: 1000,
         }
@@ -163,7 +227,11 @@ impl Default for EnvironmentParams {
 }
 
 fn draw(rng: &mut impl Rng, [lo, hi]: [f64; 2]) -> f64 {
-    if lo == hi { lo } else { rng.random_range(lo..=hi) }
+    if lo == hi {
+        lo
+    } else {
+        rng.random_range(lo..=hi)
+    }
 }
 
 impl RandomStateParams {
@@ -219,7 +287,12 @@ impl EnvironmentParams {
                 ObstacleKind::Slope => (self.slope_gradient, self.slope_length_m),
             };
             let (height, width) = (draw(rng, h), draw(rng, w));
-            obstacles.push(Obstacle { kind, x, height, width });
+            obstacles.push(Obstacle {
+                kind,
+                x,
+                height,
+                width,
+            });
         }
         Terrain { obstacles }
     }
@@ -246,8 +319,12 @@ mod tests {
     fn setting_a_base_parameter_reads_back() {
         let model = Model::new(ModelParams::default());
         let mut rng = crate::rng::unit_rng(3, "space", "t", 0);
-        let mut scene =
-            random_scene(&mut rng, &model, &RandomStateParams::default(), &EnvironmentParams::default());
+        let mut scene = random_scene(
+            &mut rng,
+            &model,
+            &RandomStateParams::default(),
+            &EnvironmentParams::default(),
+        );
         for &d in &BASE {
             let mut s = scene.clone();
             s.set(d, 0.0123);
@@ -255,5 +332,15 @@ mod tests {
         }
         scene.set(0, 0.1);
         assert_eq!(scene.vector(&model)[0], 0.1);
+        let now = scene.vector(&model);
+        for (dim, target) in [(FOOT_HEIGHT, now[FOOT_HEIGHT] + 0.002), (HIP_HEIGHT, 0.300)] {
+            let mut s = scene.clone();
+            s.set_derived(&model, dim, target);
+            assert!(
+                (s.vector(&model)[dim] - target).abs() < 1e-9,
+                "{}",
+                NAMES[dim]
+            );
+        }
     }
 }

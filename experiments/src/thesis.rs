@@ -22,8 +22,16 @@ use ThesisValue::{Range, Value};
 
 /// Every headline metric of THESIS_MAP.md: `(experiment, metric, thesis)`.
 pub const METRICS: &[(&str, &str, ThesisValue)] = &[
-    ("operator-subspaces", "detect_rate_per_test", Range(0.4, 0.8)),
-    ("operator-subspaces", "detect_rate_after_10_tests", Value(0.99)),
+    (
+        "operator-subspaces",
+        "detect_rate_per_test",
+        Range(0.4, 0.8),
+    ),
+    (
+        "operator-subspaces",
+        "detect_rate_after_10_tests",
+        Value(0.99),
+    ),
     ("survival-time", "params_at_0", Value(19.0)),
     ("survival-time", "params_at_0.5", Value(10.0)),
     ("survival-time", "params_at_1", Value(6.0)),
@@ -74,6 +82,15 @@ pub fn value(experiment: &str, metric: &str) -> ThesisValue {
 }
 
 /// A measured metric beside the thesis's value.
-pub fn metric(experiment: &'static str, metric: &'static str, measured: f64) -> crate::pipeline::Metric {
-    crate::pipeline::Metric { experiment, metric, thesis: value(experiment, metric), measured }
+pub fn metric(
+    experiment: &'static str,
+    metric: &'static str,
+    measured: f64,
+) -> crate::pipeline::Metric {
+    crate::pipeline::Metric {
+        experiment,
+        metric,
+        thesis: value(experiment, metric),
+        measured,
+    }
 }

@@ -43,7 +43,11 @@ pub enum ChannelError {
     #[error("cannot create the iceoryx2 node {name}")]
     Node { name: String, source: BoxError },
     #[error("cannot {action} service {service}")]
-    Service { action: &'static str, service: String, source: BoxError },
+    Service {
+        action: &'static str,
+        service: String,
+        source: BoxError,
+    },
     #[error("cannot send on {service}")]
     Send { service: String, source: BoxError },
     #[error("nobody is listening on {service}")]
@@ -83,7 +87,10 @@ pub struct RunNode {
 impl RunNode {
     /// Creates a node named `name` under the run's configuration.
     pub fn new(run: &RunId, name: &str) -> Result<RunNode, ChannelError> {
-        let err = |source: BoxError| ChannelError::Node { name: name.to_owned(), source };
+        let err = |source: BoxError| ChannelError::Node {
+            name: name.to_owned(),
+            source,
+        };
         let node_name = NodeName::new(name).map_err(|e| err(e.into()))?;
         let node = NodeBuilder::new()
             .name(&node_name)
@@ -92,7 +99,10 @@ impl RunNode {
             .signal_handling_mode(SignalHandlingMode::Disabled)
             .create::<Ipc>()
             .map_err(|e| err(e.into()))?;
-        Ok(RunNode { run: run.clone(), node })
+        Ok(RunNode {
+            run: run.clone(),
+            node,
+        })
     }
 
     pub fn run(&self) -> &RunId {
@@ -176,7 +186,11 @@ struct Services {
 const NOTIFIER_DEAD: usize = 1;
 
 impl Services {
-    fn new(node: &RunNode, name: &str, create: Option<ChannelParams>) -> Result<Services, ChannelError> {
+    fn new(
+        node: &RunNode,
+        name: &str,
+        create: Option<ChannelParams>,
+    ) -> Result<Services, ChannelError> {
         let action = if create.is_some() { "create" } else { "open" };
         let err = |service: &str, source: BoxError| ChannelError::Service {
             action,
@@ -203,7 +217,10 @@ impl Services {
             None => data.open().map_err(|e| err(name, e.into()))?,
         };
 
-        let wake = node.node.service_builder(&service_name(&wake_name)?).event();
+        let wake = node
+            .node
+            .service_builder(&service_name(&wake_name)?)
+            .event();
         let wake = match create {
             Some(_) => wake
                 .max_notifiers(1)
@@ -227,7 +244,11 @@ fn backpressure(info: &BackpressureInfo) -> BackpressureAction {
 }
 
 impl<M: Message> Sender<M> {
-    fn new(node: &RunNode, name: &str, create: Option<ChannelParams>) -> Result<Self, ChannelError> {
+    fn new(
+        node: &RunNode,
+        name: &str,
+        create: Option<ChannelParams>,
+    ) -> Result<Self, ChannelError> {
         let services = Services::new(node, name, create)?;
         let err = |source: BoxError| ChannelError::Service {
             action: "open a sender on",
@@ -244,22 +265,37 @@ impl<M: Message> Sender<M> {
             .set_backpressure_handler(backpressure)
             .create()
             .map_err(|e| err(e.into()))?;
-        let notifier =
-            services.wake.notifier_builder().create().map_err(|e| err(e.into()))?;
-        Ok(Sender { service: name.to_owned(), publisher, notifier, _message: PhantomData })
+        let notifier = services
+            .wake
+            .notifier_builder()
+            .create()
+            .map_err(|e| err(e.into()))?;
+        Ok(Sender {
+            service: name.to_owned(),
+            publisher,
+            notifier,
+            _message: PhantomData,
+        })
     }
 
     /// Sends a message and wakes the receiver. Fails when the receiver is
     /// not connected or its buffer stayed full for [`SEND_TIMEOUT`].
     pub fn send(&self, message: &M) -> Result<(), ChannelError> {
         let bytes = crate::encode(message);
-        let err = |source: BoxError| ChannelError::Send { service: self.service.clone(), source };
-        let sample =
-            self.publisher.loan_slice_uninit(bytes.len()).map_err(|e| err(e.into()))?;
+        let err = |source: BoxError| ChannelError::Send {
+            service: self.service.clone(),
+            source,
+        };
+        let sample = self
+            .publisher
+            .loan_slice_uninit(bytes.len())
+            .map_err(|e| err(e.into()))?;
         let sample = sample.write_from_slice(&bytes);
         let reached = sample.send().map_err(|e| err(e.into()))?;
         if reached == 0 {
-            return Err(ChannelError::NoReceiver { service: self.service.clone() });
+            return Err(ChannelError::NoReceiver {
+                service: self.service.clone(),
+            });
         }
         self.notifier.notify().map_err(|e| err(e.into()))?;
         Ok(())
@@ -272,18 +308,33 @@ impl<M: Message> Sender<M> {
 }
 
 impl<M: Message> Receiver<M> {
-    fn new(node: &RunNode, name: &str, create: Option<ChannelParams>) -> Result<Self, ChannelError> {
+    fn new(
+        node: &RunNode,
+        name: &str,
+        create: Option<ChannelParams>,
+    ) -> Result<Self, ChannelError> {
         let services = Services::new(node, name, create)?;
         let err = |source: BoxError| ChannelError::Service {
             action: "open a receiver on",
             service: name.to_owned(),
             source,
         };
-        let subscriber =
-            services.data.subscriber_builder().create().map_err(|e| err(e.into()))?;
-        let listener =
-            services.wake.listener_builder().create().map_err(|e| err(e.into()))?;
-        Ok(Receiver { service: name.to_owned(), subscriber, listener, _message: PhantomData })
+        let subscriber = services
+            .data
+            .subscriber_builder()
+            .create()
+            .map_err(|e| err(e.into()))?;
+        let listener = services
+            .wake
+            .listener_builder()
+            .create()
+            .map_err(|e| err(e.into()))?;
+        Ok(Receiver {
+            service: name.to_owned(),
+            subscriber,
+            listener,
+            _message: PhantomData,
+        })
     }
 
     /// Takes every message that has arrived, oldest first, without waiting.
@@ -294,13 +345,21 @@ impl<M: Message> Receiver<M> {
             .map_err(|e| ChannelError::Wait { source: e.into() })?;
         let mut messages = Vec::new();
         loop {
-            let sample = self.subscriber.receive().map_err(|e| ChannelError::Receive {
-                service: self.service.clone(),
-                source: e.into(),
-            })?;
-            let Some(sample) = sample else { return Ok(messages) };
-            let message = crate::decode::<M>(sample.payload())
-                .map_err(|source| ChannelError::Decode { service: self.service.clone(), source })?;
+            let sample = self
+                .subscriber
+                .receive()
+                .map_err(|e| ChannelError::Receive {
+                    service: self.service.clone(),
+                    source: e.into(),
+                })?;
+            let Some(sample) = sample else {
+                return Ok(messages);
+            };
+            let message =
+                crate::decode::<M>(sample.payload()).map_err(|source| ChannelError::Decode {
+                    service: self.service.clone(),
+                    source,
+                })?;
             messages.push(message);
         }
     }
@@ -319,7 +378,9 @@ pub struct Waiter<'w, 'a> {
 
 impl std::fmt::Debug for Waiter<'_, '_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Waiter").field("attachments", &self._guards.len()).finish()
+        f.debug_struct("Waiter")
+            .field("attachments", &self._guards.len())
+            .finish()
     }
 }
 
@@ -356,6 +417,9 @@ pub fn with_waiter<M, R>(
         .map(|r| waitset.attach_notification(&r.listener))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| wait_err(e.into()))?;
-    let waiter = Waiter { waitset: &waitset, _guards: guards };
+    let waiter = Waiter {
+        waitset: &waitset,
+        _guards: guards,
+    };
     Ok(f(&waiter))
 }

@@ -33,7 +33,11 @@ pub enum Role {
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ToWorker {
     /// The coordinator's answer to the worker's hello.
-    Hello { version: u32, role: Role, run_id: String },
+    Hello {
+        version: u32,
+        role: Role,
+        run_id: String,
+    },
     /// A stage's context; later batches of `stage_seq` use it.
     Stage {
         stage_seq: u64,
@@ -43,7 +47,12 @@ pub enum ToWorker {
         context: Vec<u8>,
     },
     /// Compute units `first..first + count` of stage `stage_seq`.
-    Batch { stage_seq: u64, batch_id: u64, first: u64, count: u64 },
+    Batch {
+        stage_seq: u64,
+        batch_id: u64,
+        first: u64,
+        count: u64,
+    },
     /// Exit cleanly.
     Shutdown,
 }
@@ -52,11 +61,25 @@ pub enum ToWorker {
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub enum FromWorker {
     /// Sent once the worker's channels are open.
-    Hello { version: u32, role: Role, pid: u32, slot: u32 },
+    Hello {
+        version: u32,
+        role: Role,
+        pid: u32,
+        slot: u32,
+    },
     /// The outputs of units `first..first + outputs.len()`, in unit order.
-    Results { stage_seq: u64, batch_id: u64, first: u64, outputs: Vec<Vec<u8>> },
+    Results {
+        stage_seq: u64,
+        batch_id: u64,
+        first: u64,
+        outputs: Vec<Vec<u8>>,
+    },
     /// A stage could not be loaded (`batch_id` is `None`) or a unit panicked.
-    Failed { stage_seq: u64, batch_id: Option<u64>, message: String },
+    Failed {
+        stage_seq: u64,
+        batch_id: Option<u64>,
+        message: String,
+    },
 }
 
 /// A message that could not be decoded.
@@ -133,21 +156,37 @@ pub fn decode<M: Message>(bytes: &[u8]) -> Result<M, DecodeError> {
             if let Some(theirs) = peek_hello_version(bytes)
                 && theirs != PROTOCOL_VERSION
             {
-                return Err(DecodeError::VersionMismatch { ours: PROTOCOL_VERSION, theirs });
+                return Err(DecodeError::VersionMismatch {
+                    ours: PROTOCOL_VERSION,
+                    theirs,
+                });
             }
-            return Err(DecodeError::Malformed { what: M::WHAT, len: bytes.len(), source });
+            return Err(DecodeError::Malformed {
+                what: M::WHAT,
+                len: bytes.len(),
+                source,
+            });
         }
     };
     if let Some((theirs, role)) = message.hello() {
         if theirs != PROTOCOL_VERSION {
-            return Err(DecodeError::VersionMismatch { ours: PROTOCOL_VERSION, theirs });
+            return Err(DecodeError::VersionMismatch {
+                ours: PROTOCOL_VERSION,
+                theirs,
+            });
         }
         if role != M::SENDER {
-            return Err(DecodeError::WrongRole { expected: M::SENDER, theirs: role });
+            return Err(DecodeError::WrongRole {
+                expected: M::SENDER,
+                theirs: role,
+            });
         }
     }
     if used != bytes.len() {
-        return Err(DecodeError::TrailingBytes { what: M::WHAT, extra: bytes.len() - used });
+        return Err(DecodeError::TrailingBytes {
+            what: M::WHAT,
+            extra: bytes.len() - used,
+        });
     }
     Ok(message)
 }

@@ -3,7 +3,7 @@
 //! services and a run's leftovers are recognisable by name.
 
 use std::collections::BTreeSet;
-use std::time::{SystemTime, UNIX_EPOCH};
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use iceoryx2::prelude::*;
 
@@ -22,13 +22,23 @@ pub struct InvalidRunId(pub String);
 impl RunId {
     /// A fresh id from this process's id and the clock.
     pub fn generate() -> RunId {
-        let nanos = SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_nanos());
-        RunId(format!("{:x}{:x}", std::process::id(), nanos & 0xffff_ffff_ffff))
+        let nanos = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos());
+        RunId(format!(
+            "{:x}{:x}",
+            std::process::id(),
+            nanos & 0xffff_ffff_ffff
+        ))
     }
 
     pub fn parse(s: &str) -> Result<RunId, InvalidRunId> {
         let ok = (1..=32).contains(&s.len()) && s.bytes().all(|b| b.is_ascii_alphanumeric());
-        if ok { Ok(RunId(s.to_owned())) } else { Err(InvalidRunId(s.to_owned())) }
+        if ok {
+            Ok(RunId(s.to_owned()))
+        } else {
+            Err(InvalidRunId(s.to_owned()))
+        }
     }
 
     pub fn as_str(&self) -> &str {
@@ -55,7 +65,8 @@ impl std::fmt::Display for RunId {
 fn config_with_prefix(prefix: &str) -> Config {
     let mut config = Config::default();
     // Run ids are checked to be alphanumeric, so the prefix is a file name.
-    config.global.prefix = FileName::new(prefix.as_bytes()).expect("run prefix is a valid file name");
+    config.global.prefix =
+        FileName::new(prefix.as_bytes()).expect("run prefix is a valid file name");
     config
 }
 
@@ -65,26 +76,43 @@ pub fn init_logging() {
     set_log_level_from_env_or(LogLevel::Warn);
 }
 
+/// Where POSIX shared memory appears as files (Linux).
+const SHM_DIR: &str = "/dev/shm";
+
+/// A run without live nodes whose files are younger than this may be one
+/// that is just starting: its files are left alone.
+const STARTUP_GRACE: Duration = Duration::from_secs(60);
+
 /// What [`cleanup_dead_runs`] found.
 #[derive(Debug, Default, Clone, PartialEq, Eq)]
 pub struct Cleanup {
     /// Dead nodes whose resources were removed.
-    pub removed: usize,
+    pub removed_nodes: usize,
     /// Dead nodes that could not be removed (permissions, being cleaned).
-    pub failed: usize,
+    pub failed_nodes: usize,
+    /// Runs without live nodes whose remaining files were deleted.
+    pub removed_runs: usize,
 }
 
-/// Removes the resources of dead nodes that earlier gaitfarm runs left when
-/// they crashed. Nodes of live runs are untouched: a node counts as dead only
-/// when no process holds its lock.
+/// Removes what earlier gaitfarm runs left when they crashed: first the
+/// resources of their dead nodes (iceoryx2's own cleanup), then, for runs
+/// with no live node left, the files iceoryx2 never removes (the per-domain
+/// node counter). Live runs are untouched: a node counts as dead only when
+/// no process holds its lock, and a run's files go only when it has no live
+/// node and its files are older than a minute.
 pub fn cleanup_dead_runs() -> Cleanup {
     let mut cleanup = Cleanup::default();
-    for prefix in run_prefixes() {
+    let node_dir = path_string(&Config::default().global.node_dir());
+    let mut prefixes = run_prefixes(&node_dir);
+    prefixes.extend(run_prefixes(SHM_DIR));
+    for prefix in prefixes {
         let config = config_with_prefix(&prefix);
         let mut dead = Vec::new();
+        let mut others = 0;
         let listed = Node::<ipc::Service>::list(&config, |state| {
-            if let NodeState::Dead(view) = state {
-                dead.push(view);
+            match state {
+                NodeState::Dead(view) => dead.push(view),
+                _ => others += 1,
             }
             CallbackProgression::Continue
         });
@@ -93,20 +121,73 @@ pub fn cleanup_dead_runs() -> Cleanup {
         }
         for view in dead {
             match view.try_remove_stale_resources() {
-                Ok(()) => cleanup.removed += 1,
-                Err(_) => cleanup.failed += 1,
+                Ok(()) => cleanup.removed_nodes += 1,
+                Err(_) => cleanup.failed_nodes += 1,
             }
+        }
+        if others == 0 && files_older_than(&prefix, STARTUP_GRACE) {
+            remove_files_with_prefix(&prefix);
+            cleanup.removed_runs += 1;
         }
     }
     cleanup
 }
 
-/// The distinct `gf_<id>_` prefixes of node files under iceoryx2's node
-/// directory.
-fn run_prefixes() -> BTreeSet<String> {
-    let dir = Config::default().global.node_dir();
-    let dir = String::from_utf8_lossy(dir.as_bytes()).into_owned();
-    let Ok(entries) = std::fs::read_dir(&dir) else { return BTreeSet::new() };
+/// Deletes the files of a finished run that iceoryx2 leaves behind. Call
+/// only when no process of the run is alive (all workers reaped, the
+/// coordinator's node dropped).
+pub fn remove_run_files(run: &RunId) {
+    remove_files_with_prefix(&run.file_prefix());
+}
+
+fn path_string(path: &Path) -> String {
+    String::from_utf8_lossy(path.as_bytes()).into_owned()
+}
+
+/// The directories where iceoryx2 puts files named with the prefix.
+fn run_dirs() -> [String; 3] {
+    let global = Config::default().global;
+    [
+        SHM_DIR.to_owned(),
+        path_string(&global.node_dir()),
+        path_string(&global.service_dir()),
+    ]
+}
+
+fn files_with_prefix(prefix: &str) -> Vec<std::path::PathBuf> {
+    run_dirs()
+        .iter()
+        .filter_map(|dir| std::fs::read_dir(dir).ok())
+        .flatten()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with(prefix))
+        .map(|e| e.path())
+        .collect()
+}
+
+fn files_older_than(prefix: &str, age: Duration) -> bool {
+    files_with_prefix(prefix).iter().all(|path| {
+        std::fs::metadata(path)
+            .and_then(|m| m.modified())
+            .is_ok_and(|t| t.elapsed().is_ok_and(|e| e > age))
+    })
+}
+
+fn remove_files_with_prefix(prefix: &str) {
+    for path in files_with_prefix(prefix) {
+        let _ = if path.is_dir() {
+            std::fs::remove_dir_all(&path)
+        } else {
+            std::fs::remove_file(&path)
+        };
+    }
+}
+
+/// The distinct `gf_<id>_` prefixes of the entries of `dir`.
+fn run_prefixes(dir: &str) -> BTreeSet<String> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return BTreeSet::new();
+    };
     entries
         .filter_map(|e| e.ok()?.file_name().into_string().ok())
         .filter_map(|name| {

@@ -2,19 +2,51 @@ use super::*;
 
 fn samples_to_worker() -> Vec<ToWorker> {
     vec![
-        ToWorker::Hello { version: PROTOCOL_VERSION, role: Role::Coordinator, run_id: "r1".into() },
-        ToWorker::Stage { stage_seq: 3, key: "diagnostics/echo".into(), seed: 7, context: vec![1, 2, 3] },
-        ToWorker::Batch { stage_seq: 3, batch_id: 9, first: 1000, count: 4096 },
+        ToWorker::Hello {
+            version: PROTOCOL_VERSION,
+            role: Role::Coordinator,
+            run_id: "r1".into(),
+        },
+        ToWorker::Stage {
+            stage_seq: 3,
+            key: "diagnostics/echo".into(),
+            seed: 7,
+            context: vec![1, 2, 3],
+        },
+        ToWorker::Batch {
+            stage_seq: 3,
+            batch_id: 9,
+            first: 1000,
+            count: 4096,
+        },
         ToWorker::Shutdown,
     ]
 }
 
 fn samples_from_worker() -> Vec<FromWorker> {
     vec![
-        FromWorker::Hello { version: PROTOCOL_VERSION, role: Role::Worker, pid: 42, slot: 1 },
-        FromWorker::Results { stage_seq: 3, batch_id: 9, first: 1000, outputs: vec![vec![], vec![5; 64]] },
-        FromWorker::Failed { stage_seq: 3, batch_id: Some(9), message: "unit 1003 panicked".into() },
-        FromWorker::Failed { stage_seq: 3, batch_id: None, message: "unknown stage".into() },
+        FromWorker::Hello {
+            version: PROTOCOL_VERSION,
+            role: Role::Worker,
+            pid: 42,
+            slot: 1,
+        },
+        FromWorker::Results {
+            stage_seq: 3,
+            batch_id: 9,
+            first: 1000,
+            outputs: vec![vec![], vec![5; 64]],
+        },
+        FromWorker::Failed {
+            stage_seq: 3,
+            batch_id: Some(9),
+            message: "unit 1003 panicked".into(),
+        },
+        FromWorker::Failed {
+            stage_seq: 3,
+            batch_id: None,
+            message: "unknown stage".into(),
+        },
     ]
 }
 
@@ -30,7 +62,12 @@ fn every_message_round_trips() {
 
 #[test]
 fn a_hello_of_another_version_is_a_version_mismatch() {
-    let hello = FromWorker::Hello { version: PROTOCOL_VERSION + 1, role: Role::Worker, pid: 1, slot: 0 };
+    let hello = FromWorker::Hello {
+        version: PROTOCOL_VERSION + 1,
+        role: Role::Worker,
+        pid: 1,
+        slot: 0,
+    };
     let err = decode::<FromWorker>(&encode(&hello)).unwrap_err();
     assert!(
         matches!(err, DecodeError::VersionMismatch { ours: PROTOCOL_VERSION, theirs } if theirs == PROTOCOL_VERSION + 1),
@@ -45,28 +82,48 @@ fn a_hello_of_another_shape_still_reports_its_version() {
     // then fields this version does not know.
     let future = bincode::serde::encode_to_vec((0u32, 99u32, "extra", [1u8; 3]), config()).unwrap();
     let err = decode::<ToWorker>(&future).unwrap_err();
-    assert!(matches!(err, DecodeError::VersionMismatch { theirs: 99, .. }), "{err:?}");
+    assert!(
+        matches!(err, DecodeError::VersionMismatch { theirs: 99, .. }),
+        "{err:?}"
+    );
 }
 
 #[test]
 fn a_hello_from_the_wrong_role_is_refused() {
-    let hello = FromWorker::Hello { version: PROTOCOL_VERSION, role: Role::Coordinator, pid: 1, slot: 0 };
+    let hello = FromWorker::Hello {
+        version: PROTOCOL_VERSION,
+        role: Role::Coordinator,
+        pid: 1,
+        slot: 0,
+    };
     let err = decode::<FromWorker>(&encode(&hello)).unwrap_err();
     assert!(matches!(err, DecodeError::WrongRole { .. }), "{err:?}");
 }
 
 #[test]
 fn garbage_and_truncations_are_errors() {
-    assert!(matches!(decode::<ToWorker>(&[]), Err(DecodeError::Malformed { .. })));
-    assert!(matches!(decode::<FromWorker>(&[0xff; 16]), Err(DecodeError::Malformed { .. })));
+    assert!(matches!(
+        decode::<ToWorker>(&[]),
+        Err(DecodeError::Malformed { .. })
+    ));
+    assert!(matches!(
+        decode::<FromWorker>(&[0xff; 16]),
+        Err(DecodeError::Malformed { .. })
+    ));
     for m in samples_from_worker() {
         let bytes = encode(&m);
         for cut in 0..bytes.len() {
-            assert!(decode::<FromWorker>(&bytes[..cut]).is_err(), "{m:?} cut at {cut}");
+            assert!(
+                decode::<FromWorker>(&bytes[..cut]).is_err(),
+                "{m:?} cut at {cut}"
+            );
         }
         let mut long = bytes.clone();
         long.push(0);
-        assert!(matches!(decode::<FromWorker>(&long), Err(DecodeError::TrailingBytes { extra: 1, .. })));
+        assert!(matches!(
+            decode::<FromWorker>(&long),
+            Err(DecodeError::TrailingBytes { extra: 1, .. })
+        ));
     }
 }
 

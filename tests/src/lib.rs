@@ -11,7 +11,11 @@ use std::process::{Command, Output};
 pub fn bin_dir() -> PathBuf {
     let exe = std::env::current_exe().expect("test executable path");
     // target/<profile>/deps/<test>-<hash>
-    let dir = exe.parent().and_then(Path::parent).expect("target/<profile>").to_path_buf();
+    let dir = exe
+        .parent()
+        .and_then(Path::parent)
+        .expect("target/<profile>")
+        .to_path_buf();
     for bin in ["gaitfarm", "gaitfarm-worker"] {
         assert!(
             dir.join(bin).exists(),
@@ -75,7 +79,9 @@ pub fn csv_rows(path: &Path) -> Vec<Vec<String>> {
         .has_headers(false)
         .from_path(path)
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    r.records().map(|rec| rec.expect("csv record").iter().map(str::to_owned).collect()).collect()
+    r.records()
+        .map(|rec| rec.expect("csv record").iter().map(str::to_owned).collect())
+        .collect()
 }
 
 /// Every file of a run directory whose bytes must not depend on the number
@@ -86,7 +92,9 @@ pub fn deterministic_files(dir: &Path) -> Vec<PathBuf> {
         .map(|e| e.expect("dir entry").path())
         .filter(|p| {
             let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
-            (name.ends_with(".csv") && name != "workers.csv") || name == "report.md" || name == "manifest.toml"
+            (name.ends_with(".csv") && name != "workers.csv")
+                || name == "report.md"
+                || name == "manifest.toml"
         })
         .collect();
     files.sort();

@@ -13,15 +13,29 @@ fn results_are_byte_identical_for_0_1_and_2_workers() {
         .iter()
         .map(|w| {
             let out = tmp.path().join(format!("w{w}"));
-            run_ok(&["run", &manifest, "--workers", w, "--out", out.to_str().unwrap(), "--quiet"]);
+            run_ok(&[
+                "run",
+                &manifest,
+                "--workers",
+                w,
+                "--out",
+                out.to_str().unwrap(),
+                "--quiet",
+            ]);
             out
         })
         .collect();
     let reference = deterministic_files(&dirs[0]);
-    assert!(reference.len() >= 6, "expected the chapter 5 CSVs, got {reference:?}");
+    assert!(
+        reference.len() >= 6,
+        "expected the chapter 5 CSVs, got {reference:?}"
+    );
     for dir in &dirs[1..] {
         let names = |d: &std::path::Path| {
-            deterministic_files(d).iter().map(|p| p.file_name().unwrap().to_owned()).collect::<Vec<_>>()
+            deterministic_files(d)
+                .iter()
+                .map(|p| p.file_name().unwrap().to_owned())
+                .collect::<Vec<_>>()
         };
         assert_eq!(names(&dirs[0]), names(dir));
         for file in &reference {
@@ -41,20 +55,42 @@ fn two_workers_are_two_processes_that_each_did_units() {
     let tmp = tempfile::tempdir().unwrap();
     let manifest = write_file(tmp.path(), "small.toml", SMALL_MANIFEST);
     let out = tmp.path().join("run");
-    let child = tests::gaitfarm(&["run", &manifest, "--workers", "2", "--out", out.to_str().unwrap(), "--quiet"])
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = tests::gaitfarm(&[
+        "run",
+        &manifest,
+        "--workers",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ])
+    .stderr(std::process::Stdio::piped())
+    .spawn()
+    .unwrap();
     let coordinator = child.id().to_string();
     let done = child.wait_with_output().unwrap();
-    assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+    assert!(
+        done.status.success(),
+        "{}",
+        String::from_utf8_lossy(&done.stderr)
+    );
     let rows = csv_rows(&out.join("workers.csv"));
-    assert_eq!(rows[0], ["slot", "pid", "units_done", "batches_done", "restarts"]);
+    assert_eq!(
+        rows[0],
+        ["slot", "pid", "units_done", "batches_done", "restarts"]
+    );
     assert_eq!(rows.len(), 3, "{rows:?}");
     let pids: HashSet<&str> = rows[1..].iter().map(|r| r[1].as_str()).collect();
     assert_eq!(pids.len(), 2, "{rows:?}");
-    assert!(!pids.contains(coordinator.as_str()), "the coordinator did the work itself: {rows:?}");
+    assert!(
+        !pids.contains(coordinator.as_str()),
+        "the coordinator did the work itself: {rows:?}"
+    );
     for r in &rows[1..] {
-        assert!(r[2].parse::<u64>().unwrap() > 0, "worker {} did no units: {rows:?}", r[0]);
+        assert!(
+            r[2].parse::<u64>().unwrap() > 0,
+            "worker {} did no units: {rows:?}",
+            r[0]
+        );
     }
 }

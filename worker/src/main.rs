@@ -58,7 +58,13 @@ fn die_with_parent() {
     // SAFETY: prctl(PR_SET_PDEATHSIG) takes a signal number and touches no
     // memory of ours.
     unsafe {
-        libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL as libc::c_ulong, 0, 0, 0);
+        libc::prctl(
+            libc::PR_SET_PDEATHSIG,
+            libc::SIGKILL as libc::c_ulong,
+            0,
+            0,
+            0,
+        );
     }
 }
 
@@ -69,7 +75,9 @@ struct Loaded {
 }
 
 fn run(args: &Args) -> anyhow::Result<()> {
-    let parent = args.parent.unwrap_or_else(std::os::unix::process::parent_id);
+    let parent = args
+        .parent
+        .unwrap_or_else(std::os::unix::process::parent_id);
     check_parent(parent)?;
     let run = RunId::parse(&args.run_id)?;
     let node = RunNode::new(&run, &format!("gaitfarm-worker-{}", args.slot))?;
@@ -83,7 +91,12 @@ fn run(args: &Args) -> anyhow::Result<()> {
         })
         .context("sending hello")?;
 
-    let mut worker = Worker { link: &link, run: &run, greeted: false, stages: BTreeMap::new() };
+    let mut worker = Worker {
+        link: &link,
+        run: &run,
+        greeted: false,
+        stages: BTreeMap::new(),
+    };
     with_waiter(&[&link.jobs], |waiter| -> anyhow::Result<()> {
         loop {
             for message in link.jobs.drain()? {
@@ -119,12 +132,20 @@ impl Worker<'_> {
             ToWorker::Hello { run_id, .. } => {
                 // `decode` has checked version and role.
                 if run_id != self.run.as_str() {
-                    bail!("hello from run {run_id}, but this worker belongs to run {}", self.run);
+                    bail!(
+                        "hello from run {run_id}, but this worker belongs to run {}",
+                        self.run
+                    );
                 }
                 self.greeted = true;
             }
             _ if !self.greeted => bail!("the coordinator sent work before its hello"),
-            ToWorker::Stage { stage_seq, key, seed, context } => {
+            ToWorker::Stage {
+                stage_seq,
+                key,
+                seed,
+                context,
+            } => {
                 let loaded = match experiments::pipeline::stage(&key) {
                     None => Err(format!("unknown stage {key:?}")),
                     Some(stage) => match stage.load(&context, seed) {
@@ -138,16 +159,34 @@ impl Worker<'_> {
                 self.stages.retain(|&seq, _| seq > stage_seq);
                 self.stages.insert(stage_seq, loaded);
             }
-            ToWorker::Batch { stage_seq, batch_id, first, count } => {
+            ToWorker::Batch {
+                stage_seq,
+                batch_id,
+                first,
+                count,
+            } => {
                 match self.stages.get(&stage_seq) {
-                    None => self.fail(stage_seq, Some(batch_id), "batch for a stage never sent".into())?,
+                    None => self.fail(
+                        stage_seq,
+                        Some(batch_id),
+                        "batch for a stage never sent".into(),
+                    )?,
                     // Already reported when the stage arrived.
                     Some(Err(_)) => {}
                     Some(Ok(loaded)) => {
                         let result = compute(loaded, first, count);
                         let reply = match result {
-                            Ok(outputs) => FromWorker::Results { stage_seq, batch_id, first, outputs },
-                            Err(message) => FromWorker::Failed { stage_seq, batch_id: Some(batch_id), message },
+                            Ok(outputs) => FromWorker::Results {
+                                stage_seq,
+                                batch_id,
+                                first,
+                                outputs,
+                            },
+                            Err(message) => FromWorker::Failed {
+                                stage_seq,
+                                batch_id: Some(batch_id),
+                                message,
+                            },
                         };
                         self.link.results.send(&reply).context("sending results")?;
                     }
@@ -162,7 +201,11 @@ impl Worker<'_> {
         eprintln!("gaitfarm-worker: stage {stage_seq}: {message}");
         self.link
             .results
-            .send(&FromWorker::Failed { stage_seq, batch_id, message })
+            .send(&FromWorker::Failed {
+                stage_seq,
+                batch_id,
+                message,
+            })
             .context("reporting a failure")
     }
 }

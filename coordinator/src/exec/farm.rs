@@ -18,7 +18,7 @@ use anyhow::{Context, anyhow, bail};
 use experiments::manifest::FarmParams;
 use experiments::pipeline::{Prepared, Stage};
 use protocol::channel::{ChannelParams, CoordinatorLink, RunNode, coordinator_link, with_waiter};
-use protocol::run::{RunId, cleanup_dead_runs, init_logging};
+use protocol::run::{RunId, cleanup_dead_runs, init_logging, remove_run_files};
 use protocol::{FromWorker, PROTOCOL_VERSION, Role, ToWorker};
 
 use super::{Executor, WorkerRecord};
@@ -139,7 +139,9 @@ impl Farm {
     }
 
     fn node(&self) -> anyhow::Result<&RunNode> {
-        self.node.as_ref().ok_or_else(|| anyhow!("the farm was shut down"))
+        self.node
+            .as_ref()
+            .ok_or_else(|| anyhow!("the farm was shut down"))
     }
 
     /// Creates the channels of `slot` and starts its worker.
@@ -172,11 +174,12 @@ impl Farm {
         let deadline = Instant::now() + HELLO_TIMEOUT;
         let greeted = with_waiter(&[&link.results], |waiter| -> anyhow::Result<u32> {
             loop {
-                for message in link.results.drain()? {
+                // A worker sends nothing else before the coordinator's hello.
+                if let Some(message) = link.results.drain()?.into_iter().next() {
                     match message {
-                        FromWorker::Hello { pid, slot: theirs, .. } if theirs as usize == slot => {
-                            return Ok(pid);
-                        }
+                        FromWorker::Hello {
+                            pid, slot: theirs, ..
+                        } if theirs as usize == slot => return Ok(pid),
                         other => bail!("expected a hello, got {other:?}"),
                     }
                 }
@@ -238,7 +241,10 @@ impl Farm {
                 s.restarts
             );
         }
-        eprintln!("gaitfarm: worker {slot} (pid {}) died ({status}); restarting it", s.pid);
+        eprintln!(
+            "gaitfarm: worker {slot} (pid {}) died ({status}); restarting it",
+            s.pid
+        );
         s.restarts += 1;
         s.generation += 1;
         let generation = s.generation;
@@ -246,7 +252,9 @@ impl Farm {
         self.node()?.cleanup_dead_nodes();
         let (child, link) = self.spawn(slot, generation)?;
         let (child, pid) = self.await_hello(slot, child, &link)?;
-        link.jobs.send(stage).with_context(|| format!("sending the stage to worker {slot}"))?;
+        link.jobs
+            .send(stage)
+            .with_context(|| format!("sending the stage to worker {slot}"))?;
         self.links[slot] = link;
         let s = &mut self.slots[slot];
         s.child = Some(child);
@@ -278,10 +286,17 @@ impl Progress<'_> {
     /// Takes one message from worker `k`.
     fn accept(&mut self, k: usize, slot: &mut Slot, message: FromWorker) -> anyhow::Result<()> {
         match message {
-            FromWorker::Results { stage_seq, batch_id, first, outputs } => {
+            FromWorker::Results {
+                stage_seq,
+                batch_id,
+                first,
+                outputs,
+            } => {
                 let at = slot.in_flight.iter().position(|b| b.id == batch_id);
                 let Some(at) = at.filter(|_| stage_seq == self.stage_seq) else {
-                    bail!("worker {k} returned batch {batch_id} of stage {stage_seq}, which it was not sent");
+                    bail!(
+                        "worker {k} returned batch {batch_id} of stage {stage_seq}, which it was not sent"
+                    );
                 };
                 let batch = slot.in_flight.remove(at).expect("position is in range");
                 if first != batch.first || outputs.len() as u64 != batch.count {
@@ -302,9 +317,16 @@ impl Progress<'_> {
                 (self.report)(self.done);
                 Ok(())
             }
-            FromWorker::Failed { batch_id, message, .. } => {
-                let what = batch_id.map_or("loading the stage".to_owned(), |b| format!("batch {b}"));
-                bail!("worker {k} (pid {}) failed on {what} of {}: {message}", slot.pid, self.key)
+            FromWorker::Failed {
+                batch_id, message, ..
+            } => {
+                let what =
+                    batch_id.map_or("loading the stage".to_owned(), |b| format!("batch {b}"));
+                bail!(
+                    "worker {k} (pid {}) failed on {what} of {}: {message}",
+                    slot.pid,
+                    self.key
+                )
             }
             FromWorker::Hello { .. } => bail!("worker {k} said hello twice"),
         }
@@ -334,7 +356,11 @@ impl Executor for Farm {
         let mut first = 0;
         while first < units {
             let count = batch.min(units - first);
-            run.pending.push_back(Batch { id: self.next_batch_id, first, count });
+            run.pending.push_back(Batch {
+                id: self.next_batch_id,
+                first,
+                count,
+            });
             self.next_batch_id += 1;
             first += count;
         }
@@ -348,18 +374,29 @@ impl Executor for Farm {
             context: prepared.context.clone(),
         };
         for (k, link) in self.links.iter().enumerate() {
-            link.jobs.send(&stage_msg).with_context(|| format!("sending the stage to worker {k}"))?;
+            link.jobs
+                .send(&stage_msg)
+                .with_context(|| format!("sending the stage to worker {k}"))?;
         }
 
         loop {
             let outcome = {
-                let Farm { links, slots, in_flight, .. } = &mut *self;
+                let Farm {
+                    links,
+                    slots,
+                    in_flight,
+                    ..
+                } = &mut *self;
                 let receivers: Vec<_> = links.iter().map(|l| &l.results).collect();
                 with_waiter(&receivers, |waiter| -> anyhow::Result<Outcome> {
                     let mut checked = Instant::now();
                     loop {
                         for (k, (link, slot)) in links.iter().zip(slots.iter_mut()).enumerate() {
-                            for message in link.results.drain().with_context(|| format!("worker {k}"))? {
+                            for message in link
+                                .results
+                                .drain()
+                                .with_context(|| format!("worker {k}"))?
+                            {
                                 run.accept(k, slot, message)?;
                             }
                         }
@@ -368,7 +405,9 @@ impl Executor for Farm {
                         }
                         for (k, (link, slot)) in links.iter().zip(slots.iter_mut()).enumerate() {
                             while slot.in_flight.len() < *in_flight {
-                                let Some(b) = run.pending.pop_front() else { break };
+                                let Some(b) = run.pending.pop_front() else {
+                                    break;
+                                };
                                 let message = ToWorker::Batch {
                                     stage_seq: run.stage_seq,
                                     batch_id: b.id,
@@ -380,7 +419,8 @@ impl Executor for Farm {
                                     // A dead worker is found below; anything
                                     // else is an error.
                                     if !exited(slot) {
-                                        return Err(e).context(format!("sending a batch to worker {k}"));
+                                        return Err(e)
+                                            .context(format!("sending a batch to worker {k}"));
                                     }
                                     break;
                                 }
@@ -389,8 +429,11 @@ impl Executor for Farm {
                         let woken = waiter.wait(WAIT)?;
                         if !woken || checked.elapsed() >= WAIT {
                             checked = Instant::now();
-                            for (k, (link, slot)) in links.iter().zip(slots.iter_mut()).enumerate() {
-                                let Some(child) = slot.child.as_mut() else { continue };
+                            for (k, (link, slot)) in links.iter().zip(slots.iter_mut()).enumerate()
+                            {
+                                let Some(child) = slot.child.as_mut() else {
+                                    continue;
+                                };
                                 if let Some(status) = child.try_wait()? {
                                     // Take what it sent before dying.
                                     for message in link.results.drain().unwrap_or_default() {
@@ -442,7 +485,9 @@ impl Executor for Farm {
         let deadline = Instant::now() + EXIT_TIMEOUT;
         let mut stragglers = Vec::new();
         for (k, slot) in self.slots.iter_mut().enumerate() {
-            let Some(mut child) = slot.child.take() else { continue };
+            let Some(mut child) = slot.child.take() else {
+                continue;
+            };
             loop {
                 match child.try_wait()? {
                     Some(_) => break,
@@ -461,6 +506,8 @@ impl Executor for Farm {
             // Killed stragglers leave dead nodes behind.
             node.cleanup_dead_nodes();
         }
+        // Every process of the run is gone: delete what iceoryx2 keeps.
+        remove_run_files(&self.run);
         if !stragglers.is_empty() {
             bail!("workers {stragglers:?} did not exit within {EXIT_TIMEOUT:?} and were killed");
         }
@@ -479,7 +526,9 @@ impl Drop for Farm {
 /// Whether the slot's process has exited (without reaping it in the
 /// caller's view: the status is found again by the regular check).
 fn exited(slot: &mut Slot) -> bool {
-    slot.child.as_mut().is_none_or(|c| matches!(c.try_wait(), Ok(Some(_))))
+    slot.child
+        .as_mut()
+        .is_none_or(|c| matches!(c.try_wait(), Ok(Some(_))))
 }
 
 /// `$GAITFARM_WORKER`, else `gaitfarm-worker` next to this executable or one
@@ -494,12 +543,20 @@ fn worker_exe() -> anyhow::Result<PathBuf> {
     }
     let exe = std::env::current_exe().context("finding the running executable")?;
     let name = format!("gaitfarm-worker{}", std::env::consts::EXE_SUFFIX);
-    let candidates: Vec<PathBuf> =
-        exe.ancestors().skip(1).take(2).map(|dir| dir.join(&name)).collect();
-    candidates.iter().find(|p| p.is_file()).cloned().ok_or_else(|| {
-        anyhow!(
-            "cannot find the worker binary: none of {candidates:?} exists; build it \
+    let candidates: Vec<PathBuf> = exe
+        .ancestors()
+        .skip(1)
+        .take(2)
+        .map(|dir| dir.join(&name))
+        .collect();
+    candidates
+        .iter()
+        .find(|p| p.is_file())
+        .cloned()
+        .ok_or_else(|| {
+            anyhow!(
+                "cannot find the worker binary: none of {candidates:?} exists; build it \
              (cargo build -p worker) or set {WORKER_ENV}"
-        )
-    })
+            )
+        })
 }

@@ -29,7 +29,9 @@ impl Executor for InProcess {
         seed: u64,
         progress: &mut dyn FnMut(u64),
     ) -> anyhow::Result<Vec<Vec<u8>>> {
-        let runner = stage.load(&prepared.context, seed).context("loading stage context")?;
+        let runner = stage
+            .load(&prepared.context, seed)
+            .context("loading stage context")?;
         let done = AtomicU64::new(0);
         // Chunks keep progress reports cheap; results stay in unit order.
         let chunk = (prepared.units / 64).max(1);
@@ -37,7 +39,10 @@ impl Executor for InProcess {
         let mut start = 0;
         while start < prepared.units {
             let end = (start + chunk * 8).min(prepared.units);
-            let part: Vec<Vec<u8>> = (start..end).into_par_iter().map(|u| runner.run(u)).collect();
+            let part: Vec<Vec<u8>> = (start..end)
+                .into_par_iter()
+                .map(|u| runner.run(u))
+                .collect();
             outputs.extend(part);
             done.fetch_add(end - start, Ordering::Relaxed);
             progress(done.load(Ordering::Relaxed));

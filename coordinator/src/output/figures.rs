@@ -27,23 +27,39 @@ pub fn svg(figure: &Figure) -> anyhow::Result<String> {
 }
 
 fn draw(figure: &Figure, out: &mut String) -> Result<(), Box<dyn std::error::Error>> {
-    let points = || figure.series.iter().flat_map(|s| &s.points).filter(|(x, y)| x.is_finite() && y.is_finite());
+    let points = || {
+        figure
+            .series
+            .iter()
+            .flat_map(|s| &s.points)
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+    };
     let x_range = padded(points().map(|p| p.0));
     let y_range = padded(points().map(|p| p.1));
 
     let root = SVGBackend::with_string(out, SIZE).into_drawing_area();
     root.fill(&WHITE)?;
     let mut chart = ChartBuilder::on(&root)
-        .caption(&figure.title, ("sans-serif", 20))
+        .caption(&figure.title, ("sans-serif", 26))
         .margin(15)
         .x_label_area_size(45)
         .y_label_area_size(60)
         .build_cartesian_2d(x_range, y_range)?;
-    chart.configure_mesh().x_desc(&figure.x_label).y_desc(&figure.y_label).draw()?;
+    chart
+        .configure_mesh()
+        .x_desc(&figure.x_label)
+        .y_desc(&figure.y_label)
+        .label_style(("sans-serif", 16))
+        .axis_desc_style(("sans-serif", 18))
+        .draw()?;
 
     for (i, series) in figure.series.iter().enumerate() {
         let colour = COLOURS[i % COLOURS.len()];
-        let data = series.points.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite());
+        let data = series
+            .points
+            .iter()
+            .copied()
+            .filter(|(x, y)| x.is_finite() && y.is_finite());
         let line = colour.stroke_width(2);
         let annotation = match series.style {
             SeriesStyle::Line => chart.draw_series(LineSeries::new(data, line))?,
@@ -53,18 +69,22 @@ fn draw(figure: &Figure, out: &mut String) -> Result<(), Box<dyn std::error::Err
             }
         };
         let style = series.style;
-        annotation.label(&series.label).legend(move |(x, y)| -> DynElement<'static, _, _> {
-            match style {
-                SeriesStyle::Points => Circle::new((x + 10, y), 3, colour.filled()).into_dyn(),
-                SeriesStyle::Line | SeriesStyle::Dashed => {
-                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)).into_dyn()
+        annotation
+            .label(&series.label)
+            .legend(move |(x, y)| -> DynElement<'static, _, _> {
+                match style {
+                    SeriesStyle::Points => Circle::new((x + 10, y), 3, colour.filled()).into_dyn(),
+                    SeriesStyle::Line | SeriesStyle::Dashed => {
+                        PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                            .into_dyn()
+                    }
                 }
-            }
-        });
+            });
     }
     if figure.series.iter().any(|s| !s.label.is_empty()) {
         chart
             .configure_series_labels()
+            .label_font(("sans-serif", 16))
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .position(SeriesLabelPosition::UpperRight)
@@ -77,10 +97,16 @@ fn draw(figure: &Figure, out: &mut String) -> Result<(), Box<dyn std::error::Err
 /// The range of `values` with a 5 % margin; a unit range when empty, and
 /// widened around a single value.
 fn padded(values: impl Iterator<Item = f64>) -> Range<f64> {
-    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
     if lo > hi {
         return 0.0..1.0;
     }
-    let pad = if hi > lo { (hi - lo) * 0.05 } else { lo.abs().max(1.0) * 0.5 };
+    let pad = if hi > lo {
+        (hi - lo) * 0.05
+    } else {
+        lo.abs().max(1.0) * 0.5
+    };
     (lo - pad)..(hi + pad)
 }

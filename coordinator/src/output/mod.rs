@@ -70,7 +70,10 @@ pub fn render(run: &RunRecord) -> anyhow::Result<Vec<RenderedFile>> {
         files.push(RenderedFile { path, bytes });
         Ok(())
     };
-    add("manifest.toml".into(), resolved_toml(&run.manifest.manifest).into_bytes())?;
+    add(
+        "manifest.toml".into(),
+        resolved_toml(&run.manifest.manifest).into_bytes(),
+    )?;
     add("summary.csv".into(), tables::summary_csv(&run.results)?)?;
     for r in &run.results {
         for table in &r.output.tables {
@@ -79,7 +82,10 @@ pub fn render(run: &RunRecord) -> anyhow::Result<Vec<RenderedFile>> {
         }
         for figure in &r.output.figures {
             check_stem(&figure.name)?;
-            add(format!("figures/{}.svg", figure.name), figures::svg(figure)?.into_bytes())?;
+            add(
+                format!("figures/{}.svg", figure.name),
+                figures::svg(figure)?.into_bytes(),
+            )?;
         }
     }
     add("workers.csv".into(), tables::workers_csv(&run.workers)?)?;
@@ -99,9 +105,17 @@ pub fn write_run(dir: &Path, run: &RunRecord) -> anyhow::Result<()> {
 fn check_stem(name: &str) -> anyhow::Result<()> {
     let plain = !name.is_empty()
         && !name.starts_with('.')
-        && name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c));
-    anyhow::ensure!(plain, "output name `{name}` is not a plain file stem ([A-Za-z0-9._-])");
-    anyhow::ensure!(!RESERVED_STEMS.contains(&name), "output name `{name}` is reserved");
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c));
+    anyhow::ensure!(
+        plain,
+        "output name `{name}` is not a plain file stem ([A-Za-z0-9._-])"
+    );
+    anyhow::ensure!(
+        !RESERVED_STEMS.contains(&name),
+        "output name `{name}` is reserved"
+    );
     Ok(())
 }
 

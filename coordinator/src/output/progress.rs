@@ -46,12 +46,23 @@ impl Progress {
                 )
                 .unwrap_or_else(|_| ProgressStyle::default_bar())
                 .progress_chars("=> ");
-                let bar = multi.add(ProgressBar::new(units).with_style(style).with_prefix(name.to_owned()));
+                let bar = multi.add(
+                    ProgressBar::new(units)
+                        .with_style(style)
+                        .with_prefix(name.to_owned()),
+                );
                 Kind::Bar(bar)
             }
-            Mode::Plain => Kind::Plain(Mutex::new(Plain { last: None, printed: None })),
+            Mode::Plain => Kind::Plain(Mutex::new(Plain {
+                last: None,
+                printed: None,
+            })),
         };
-        StageProgress { name: name.to_owned(), units, kind }
+        StageProgress {
+            name: name.to_owned(),
+            units,
+            kind,
+        }
     }
 
     /// Ends all reporting (bars stay on screen).
@@ -118,6 +129,11 @@ impl StageProgress {
 
     fn line(&self, done: u64) {
         // Progress is best effort: a closed stderr must not fail the run.
-        let _ = writeln!(std::io::stderr().lock(), "stage {}: {done}/{} units", self.name, self.units);
+        let _ = writeln!(
+            std::io::stderr().lock(),
+            "stage {}: {done}/{} units",
+            self.name,
+            self.units
+        );
     }
 }

@@ -16,7 +16,11 @@ pub const INLINE_ROWS: usize = 30;
 pub fn markdown(run: &RunRecord) -> String {
     let mut md = String::new();
     let m = &run.manifest;
-    let names: Vec<String> = run.results.iter().map(|r| format!("`{}`", r.experiment.name)).collect();
+    let names: Vec<String> = run
+        .results
+        .iter()
+        .map(|r| format!("`{}`", r.experiment.name))
+        .collect();
     // Writing to a String cannot fail.
     let _ = writeln!(md, "# gaitfarm: reproducing Vogel (1991)\n");
     let _ = writeln!(
@@ -25,9 +29,13 @@ pub fn markdown(run: &RunRecord) -> String {
          an application to biped robot walking* (1991). Manifest `{}` ({}), seed {}; the \
          resolved parameters are in [manifest.toml](manifest.toml). Experiments: {}.\n",
         m.name,
-        m.origin,
+        code(&m.origin),
         m.manifest.seed,
-        if names.is_empty() { "none".to_owned() } else { names.join(", ") },
+        if names.is_empty() {
+            "none".to_owned()
+        } else {
+            names.join(", ")
+        },
     );
 
     let _ = writeln!(md, "## The thesis beside this run\n");
@@ -36,7 +44,10 @@ pub fn markdown(run: &RunRecord) -> String {
         let _ = writeln!(md, "No metrics were measured.\n");
     } else {
         let _ = writeln!(md, "All metrics are also in [summary.csv](summary.csv).\n");
-        let _ = writeln!(md, "| experiment | metric | thesis | measured | measured vs thesis |");
+        let _ = writeln!(
+            md,
+            "| experiment | metric | thesis | measured | measured vs thesis |"
+        );
         let _ = writeln!(md, "|---|---|---:|---:|---|");
         for m in metrics {
             let _ = writeln!(
@@ -63,7 +74,12 @@ pub fn markdown(run: &RunRecord) -> String {
             push_table(&mut md, table);
         }
         for figure in &r.output.figures {
-            let _ = writeln!(md, "![{}](figures/{}.svg)\n", figure.title.replace(['[', ']'], ""), figure.name);
+            let _ = writeln!(
+                md,
+                "![{}](figures/{}.svg)\n",
+                escape(&figure.title),
+                figure.name
+            );
         }
     }
     md
@@ -79,10 +95,18 @@ pub fn comparison(thesis: ThesisValue, measured: f64) -> String {
         ThesisValue::Value(t) => ratio(t),
         ThesisValue::Range(lo, hi) if (lo..=hi).contains(&measured) => "in range".to_owned(),
         ThesisValue::Range(lo, _) if measured < lo => {
-            if lo == 0.0 { format!("{:+.3} below", measured - lo) } else { format!("{} lo", ratio(lo)) }
+            if lo == 0.0 {
+                format!("{:+.3} below", measured - lo)
+            } else {
+                format!("{} lo", ratio(lo))
+            }
         }
         ThesisValue::Range(_, hi) => {
-            if hi == 0.0 { format!("{:+.3} above", measured - hi) } else { format!("{} hi", ratio(hi)) }
+            if hi == 0.0 {
+                format!("{:+.3} above", measured - hi)
+            } else {
+                format!("{} hi", ratio(hi))
+            }
         }
     }
 }
@@ -98,20 +122,42 @@ fn push_paragraph(md: &mut String, text: &str) {
 fn push_table(md: &mut String, table: &Table) {
     let _ = writeln!(
         md,
-        "**Table `{name}`** ({rows} rows): [{name}.csv]({name}.csv)\n",
+        "**Table `{name}`** ({rows} row{s}): [{name}.csv]({name}.csv)\n",
         name = table.name,
-        rows = table.rows.len()
+        rows = table.rows.len(),
+        s = if table.rows.len() == 1 { "" } else { "s" },
     );
     if table.rows.len() > INLINE_ROWS || table.columns.is_empty() {
         return;
     }
     let row = |cells: Vec<String>| format!("| {} |\n", cells.join(" | "));
     md.push_str(&row(table.columns.iter().map(|c| cell(c)).collect()));
-    md.push_str(&row(table.columns.iter().map(|_| "---".to_owned()).collect()));
+    md.push_str(&row(table
+        .columns
+        .iter()
+        .map(|_| "---".to_owned())
+        .collect()));
     for r in &table.rows {
         md.push_str(&row(r.iter().map(|v| cell(&v.to_string())).collect()));
     }
     md.push('\n');
+}
+
+/// Inline text with markdown's special characters escaped.
+fn escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        if "\\`*_[]<>|".contains(c) {
+            out.push('\\');
+        }
+        out.push(if c == '\n' { ' ' } else { c });
+    }
+    out
+}
+
+/// An inline code span for `text` (which holds no backtick in practice).
+fn code(text: &str) -> String {
+    format!("`{}`", text.replace('`', "'"))
 }
 
 /// A markdown table cell: pipes escaped, on one line.

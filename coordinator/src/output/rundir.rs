@@ -46,10 +46,12 @@ pub fn holds_complete_run(dir: &Path) -> bool {
 /// not already hold a complete run.
 pub fn check_out_dir(dir: &Path, force: bool) -> Result<(), OutDirError> {
     match fs::metadata(dir) {
-        Ok(md) if !md.is_dir() => Err(OutDirError::NotADirectory { path: dir.to_owned() }),
-        Ok(_) if !force && holds_complete_run(dir) => {
-            Err(OutDirError::HoldsCompleteRun { dir: dir.to_owned() })
-        }
+        Ok(md) if !md.is_dir() => Err(OutDirError::NotADirectory {
+            path: dir.to_owned(),
+        }),
+        Ok(_) if !force && holds_complete_run(dir) => Err(OutDirError::HoldsCompleteRun {
+            dir: dir.to_owned(),
+        }),
         Ok(_) => probe(dir),
         Err(error) => {
             // It will be created: its nearest existing ancestor must be a
@@ -63,7 +65,10 @@ pub fn check_out_dir(dir: &Path, force: bool) -> Result<(), OutDirError> {
             } else if error.kind() == io::ErrorKind::NotFound {
                 probe(&ancestor)
             } else {
-                Err(OutDirError::NotWritable { path: dir.to_owned(), error })
+                Err(OutDirError::NotWritable {
+                    path: dir.to_owned(),
+                    error,
+                })
             }
         }
     }
@@ -80,13 +85,22 @@ fn parent(path: &Path) -> PathBuf {
 
 fn probe(dir: &Path) -> Result<(), OutDirError> {
     let file = dir.join(format!(".gaitfarm-probe-{}", std::process::id()));
-    let result = fs::OpenOptions::new().write(true).create_new(true).open(&file);
+    let result = fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&file);
     match result {
         Ok(f) => {
             drop(f);
-            fs::remove_file(&file).map_err(|error| OutDirError::NotWritable { path: dir.to_owned(), error })
+            fs::remove_file(&file).map_err(|error| OutDirError::NotWritable {
+                path: dir.to_owned(),
+                error,
+            })
         }
-        Err(error) => Err(OutDirError::NotWritable { path: dir.to_owned(), error }),
+        Err(error) => Err(OutDirError::NotWritable {
+            path: dir.to_owned(),
+            error,
+        }),
     }
 }
 
@@ -101,7 +115,11 @@ pub(crate) fn commit(dir: &Path, files: &[RenderedFile]) -> anyhow::Result<()> {
         return Ok(());
     }
     move_into(&staging.path, dir, files).with_context(|| {
-        format!("moving the run's files from {} into {}", staging.path.display(), dir.display())
+        format!(
+            "moving the run's files from {} into {}",
+            staging.path.display(),
+            dir.display()
+        )
     })?;
     fs::remove_dir_all(&staging.path)
         .with_context(|| format!("removing the staging directory {}", staging.path.display()))
@@ -116,7 +134,9 @@ struct Staging {
 /// Claims a fresh staging directory beside `dir`, or inside it where its
 /// parent is not writable.
 fn staging_dir(dir: &Path) -> anyhow::Result<Staging> {
-    let name = dir.file_name().map_or_else(|| "run".into(), |n| n.to_string_lossy().into_owned());
+    let name = dir
+        .file_name()
+        .map_or_else(|| "run".into(), |n| n.to_string_lossy().into_owned());
     let pid = std::process::id();
     let beside = parent(dir);
     fs::create_dir_all(&beside).with_context(|| format!("creating {}", beside.display()))?;
@@ -132,13 +152,16 @@ fn staging_dir(dir: &Path) -> anyhow::Result<Staging> {
                 Ok(()) => return Ok(Staging { path, inside }),
                 Err(e) if e.kind() == io::ErrorKind::AlreadyExists => continue,
                 Err(e) => {
-                    first_error.get_or_insert(anyhow::Error::new(e).context(format!("creating {}", path.display())));
+                    first_error.get_or_insert(
+                        anyhow::Error::new(e).context(format!("creating {}", path.display())),
+                    );
                     break;
                 }
             }
         }
     }
-    Err(first_error.unwrap_or_else(|| anyhow::anyhow!("no free staging directory beside {}", dir.display())))
+    Err(first_error
+        .unwrap_or_else(|| anyhow::anyhow!("no free staging directory beside {}", dir.display())))
 }
 
 fn write_all(staging: &Path, files: &[RenderedFile]) -> anyhow::Result<()> {
@@ -152,8 +175,11 @@ fn write_file(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     if let Some(p) = path.parent() {
         fs::create_dir_all(p).with_context(|| format!("creating {}", p.display()))?;
     }
-    let mut file = fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
-    file.write_all(bytes).and_then(|()| file.sync_all()).with_context(|| format!("writing {}", path.display()))
+    let mut file =
+        fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+    file.write_all(bytes)
+        .and_then(|()| file.sync_all())
+        .with_context(|| format!("writing {}", path.display()))
 }
 
 fn marker(files: &[RenderedFile]) -> String {
@@ -167,10 +193,16 @@ fn marker(files: &[RenderedFile]) -> String {
 
 /// The files an earlier run's marker lists (only plain relative paths).
 fn listed_files(dir: &Path) -> BTreeSet<String> {
-    let Ok(text) = fs::read_to_string(dir.join(COMPLETE_MARKER)) else { return BTreeSet::new() };
+    let Ok(text) = fs::read_to_string(dir.join(COMPLETE_MARKER)) else {
+        return BTreeSet::new();
+    };
     text.lines()
         .filter(|l| !l.is_empty() && !l.starts_with('#'))
-        .filter(|l| !l.starts_with('/') && l.split('/').all(|part| !part.is_empty() && part != "." && part != ".."))
+        .filter(|l| {
+            !l.starts_with('/')
+                && l.split('/')
+                    .all(|part| !part.is_empty() && part != "." && part != "..")
+        })
         .map(str::to_owned)
         .collect()
 }
@@ -195,7 +227,9 @@ fn move_into(staging: &Path, dir: &Path, files: &[RenderedFile]) -> anyhow::Resu
         let path = dir.join(stale);
         match fs::remove_file(&path) {
             Err(e) if e.kind() != io::ErrorKind::NotFound => {
-                return Err(anyhow::Error::new(e).context(format!("removing the old run's {stale}")));
+                return Err(
+                    anyhow::Error::new(e).context(format!("removing the old run's {stale}"))
+                );
             }
             _ => {}
         }
@@ -203,5 +237,6 @@ fn move_into(staging: &Path, dir: &Path, files: &[RenderedFile]) -> anyhow::Resu
             let _ = fs::remove_dir(p); // only if now empty
         }
     }
-    fs::rename(staging.join(COMPLETE_MARKER), dir.join(COMPLETE_MARKER)).context("moving the marker")
+    fs::rename(staging.join(COMPLETE_MARKER), dir.join(COMPLETE_MARKER))
+        .context("moving the marker")
 }

@@ -16,7 +16,9 @@ where
     I: IntoIterator<Item = R>,
     R: IntoIterator<Item = String>,
 {
-    let mut w = csv::WriterBuilder::new().terminator(csv::Terminator::Any(b'\n')).from_writer(Vec::new());
+    let mut w = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
     w.write_record(header)?;
     for row in rows {
         w.write_record(row.into_iter().collect::<Vec<_>>())?;
@@ -36,14 +38,25 @@ pub fn table_csv(table: &Table) -> anyhow::Result<Vec<u8>> {
             header.len()
         );
     }
-    write(&header, table.rows.iter().map(|row| row.iter().map(ToString::to_string)))
+    write(
+        &header,
+        table
+            .rows
+            .iter()
+            .map(|row| row.iter().map(ToString::to_string)),
+    )
 }
 
 /// `summary.csv`: one row per metric; ranges read `lo..hi` and numbers are
 /// Rust's shortest round-tripping form.
 pub fn summary_csv(results: &[ExperimentResult]) -> anyhow::Result<Vec<u8>> {
     let rows = results.iter().flat_map(|r| &r.output.metrics).map(|m| {
-        [m.experiment.to_owned(), m.metric.to_owned(), m.thesis.to_string(), m.measured.to_string()]
+        [
+            m.experiment.to_owned(),
+            m.metric.to_owned(),
+            m.thesis.to_string(),
+            m.measured.to_string(),
+        ]
     });
     write(&SUMMARY_HEADER, rows)
 }

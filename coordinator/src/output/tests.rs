@@ -16,7 +16,8 @@ impl TempDir {
     pub(crate) fn new() -> Self {
         static NEXT: AtomicU64 = AtomicU64::new(0);
         let n = NEXT.fetch_add(1, Ordering::Relaxed);
-        let path = std::env::temp_dir().join(format!("gaitfarm-output-test-{}-{n}", std::process::id()));
+        let path =
+            std::env::temp_dir().join(format!("gaitfarm-output-test-{}-{n}", std::process::id()));
         let _ = fs::remove_dir_all(&path);
         fs::create_dir_all(&path).unwrap();
         TempDir(path)
@@ -43,22 +44,53 @@ static SYNTHETIC: Experiment = Experiment {
 fn record(pid: u32) -> RunRecord {
     let mut table = Table::new("synthetic_rows", &["unit", "value", "label"]);
     table.push(vec![Value::Int(0), Value::Float(0.1 + 0.2), "plain".into()]);
-    table.push(vec![Value::Int(1), Value::Float(-1e-7), "with, comma | pipe".into()]);
+    table.push(vec![
+        Value::Int(1),
+        Value::Float(-1e-7),
+        "with, comma | pipe".into(),
+    ]);
     let figure = Figure {
         name: "synthetic_curve".into(),
         title: "Fig. 0.1: survival <min/avg/max>".into(),
         x_label: "tests".into(),
         y_label: "survival time, s".into(),
         series: vec![
-            Series { label: "max".into(), style: SeriesStyle::Line, points: vec![(0.0, 1.0), (1.0, 3.0)] },
-            Series { label: "avg".into(), style: SeriesStyle::Dashed, points: vec![(0.0, 0.5), (1.0, 2.0)] },
-            Series { label: "min".into(), style: SeriesStyle::Points, points: vec![(0.0, 0.1), (1.0, 1.0)] },
+            Series {
+                label: "max".into(),
+                style: SeriesStyle::Line,
+                points: vec![(0.0, 1.0), (1.0, 3.0)],
+            },
+            Series {
+                label: "avg".into(),
+                style: SeriesStyle::Dashed,
+                points: vec![(0.0, 0.5), (1.0, 2.0)],
+            },
+            Series {
+                label: "min".into(),
+                style: SeriesStyle::Points,
+                points: vec![(0.0, 0.1), (1.0, 1.0)],
+            },
         ],
     };
     let metrics = vec![
-        Metric { experiment: "synthetic", metric: "rate", thesis: ThesisValue::Range(0.4, 0.8), measured: 0.55 },
-        Metric { experiment: "synthetic", metric: "count", thesis: ThesisValue::Value(19.0), measured: 17.0 },
-        Metric { experiment: "synthetic", metric: "zero", thesis: ThesisValue::Value(0.0), measured: 0.1 },
+        Metric {
+            experiment: "synthetic",
+            metric: "rate",
+            thesis: ThesisValue::Range(0.4, 0.8),
+            measured: 0.55,
+        },
+        Metric {
+            experiment: "synthetic",
+            metric: "count",
+            thesis: ThesisValue::Value(19.0),
+            measured: 17.0,
+        },
+        Metric {
+            experiment: "synthetic",
+            metric: "zero",
+            thesis: ThesisValue::Value(0.0),
+            measured: 0.1,
+        },
     ];
     let output = StageOutput {
         tables: vec![table],
@@ -68,8 +100,17 @@ fn record(pid: u32) -> RunRecord {
     };
     RunRecord {
         manifest: manifest_file::load(None).unwrap(),
-        results: vec![ExperimentResult { experiment: &SYNTHETIC, output }],
-        workers: vec![WorkerRecord { index: 0, pid, units_done: 10, batches_done: 2, restarts: 0 }],
+        results: vec![ExperimentResult {
+            experiment: &SYNTHETIC,
+            output,
+        }],
+        workers: vec![WorkerRecord {
+            index: 0,
+            pid,
+            units_done: 10,
+            batches_done: 2,
+            restarts: 0,
+        }],
     }
 }
 
@@ -95,12 +136,18 @@ fn a_run_directory_holds_every_file() {
         read(&dir, "synthetic_rows.csv"),
         "unit,value,label\n0,0.30000000000000004,plain\n1,-0.0000001,\"with, comma | pipe\"\n"
     );
-    assert_eq!(read(&dir, "workers.csv"), "slot,pid,units_done,batches_done,restarts\n0,42,10,2,0\n");
+    assert_eq!(
+        read(&dir, "workers.csv"),
+        "slot,pid,units_done,batches_done,restarts\n0,42,10,2,0\n"
+    );
     let manifest = read(&dir, "manifest.toml");
-    assert_eq!(manifest_file::parse("manifest.toml", &manifest).unwrap(), record(0).manifest.manifest);
+    assert_eq!(
+        manifest_file::parse("manifest.toml", &manifest).unwrap(),
+        record(0).manifest.manifest
+    );
     let report = read(&dir, "report.md");
     for needle in [
-        "`thesis` (<embedded thesis>), seed 1991",
+        "`thesis` (`<embedded thesis>`), seed 1991",
         "| synthetic | rate | 0.4..0.8 | 0.55 | in range |",
         "| synthetic | count | 19 | 17 | 0.89× |",
         "| synthetic | zero | 0 | 0.1 | +0.100 |",
@@ -109,12 +156,18 @@ fn a_run_directory_holds_every_file() {
         "Found what was expected.",
         "[synthetic_rows.csv](synthetic_rows.csv)",
         "| 1 | -0.0000001 | with, comma \\| pipe |",
-        "![Fig. 0.1: survival <min/avg/max>](figures/synthetic_curve.svg)",
+        r"![Fig. 0.1: survival \<min/avg/max\>](figures/synthetic_curve.svg)",
     ] {
-        assert!(report.contains(needle), "report.md lacks {needle:?}:\n{report}");
+        assert!(
+            report.contains(needle),
+            "report.md lacks {needle:?}:\n{report}"
+        );
     }
     assert!(read(&dir, COMPLETE_MARKER).contains("figures/synthetic_curve.svg\n"));
-    let leftovers: Vec<_> = fs::read_dir(tmp.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let leftovers: Vec<_> = fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
     assert_eq!(leftovers, ["run"], "staging directory left behind");
 }
 
@@ -123,11 +176,22 @@ fn an_svg_figure_has_its_title_and_labels_as_text() {
     let svg = figures::svg(&record(0).results[0].output.figures[0]).unwrap();
     assert!(svg.starts_with("<svg"), "{}", &svg[..100.min(svg.len())]);
     assert!(svg.contains("<text"));
-    for text in ["Fig. 0.1: survival &lt;min/avg/max&gt;", "survival time, s", "tests", "avg"] {
+    for text in [
+        "Fig. 0.1: survival &lt;min/avg/max&gt;",
+        "survival time, s",
+        "tests",
+        "avg",
+    ] {
         assert!(svg.contains(text), "svg lacks {text:?}");
     }
-    assert!(svg.contains("stroke-dasharray") || svg.matches("<polyline").count() > 2, "no dashed series");
-    assert_eq!(svg, figures::svg(&record(0).results[0].output.figures[0]).unwrap());
+    assert!(
+        svg.contains("stroke-dasharray") || svg.matches("<polyline").count() > 2,
+        "no dashed series"
+    );
+    assert_eq!(
+        svg,
+        figures::svg(&record(0).results[0].output.figures[0]).unwrap()
+    );
 }
 
 #[test]
@@ -136,10 +200,26 @@ fn identical_results_give_identical_bytes_whatever_the_workers() {
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
     write_run(&a, &record(1)).unwrap();
     let mut other = record(2);
-    other.workers.push(WorkerRecord { index: 1, pid: 3, units_done: 5, batches_done: 1, restarts: 1 });
+    other.workers.push(WorkerRecord {
+        index: 1,
+        pid: 3,
+        units_done: 5,
+        batches_done: 1,
+        restarts: 1,
+    });
     write_run(&b, &other).unwrap();
-    for file in ["summary.csv", "synthetic_rows.csv", "report.md", "manifest.toml", "figures/synthetic_curve.svg"] {
-        assert_eq!(fs::read(a.join(file)).unwrap(), fs::read(b.join(file)).unwrap(), "{file} differs");
+    for file in [
+        "summary.csv",
+        "synthetic_rows.csv",
+        "report.md",
+        "manifest.toml",
+        "figures/synthetic_curve.svg",
+    ] {
+        assert_eq!(
+            fs::read(a.join(file)).unwrap(),
+            fs::read(b.join(file)).unwrap(),
+            "{file} differs"
+        );
     }
     assert_ne!(read(&a, "workers.csv"), read(&b, "workers.csv"));
 }
@@ -182,7 +262,10 @@ fn a_failed_render_leaves_the_old_run_untouched() {
     assert!(write_run(&dir, &bad).is_err());
     assert_eq!(read(&dir, "summary.csv"), before);
     assert!(dir.join(COMPLETE_MARKER).exists());
-    let entries: Vec<_> = fs::read_dir(tmp.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let entries: Vec<_> = fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
     assert_eq!(entries, ["run"]);
 }
 
@@ -191,8 +274,14 @@ fn an_output_dir_that_is_a_file_is_refused() {
     let tmp = TempDir::new();
     let file = tmp.path().join("file");
     fs::write(&file, "x").unwrap();
-    assert!(matches!(check_out_dir(&file, true), Err(OutDirError::NotADirectory { .. })));
-    assert!(matches!(check_out_dir(&file.join("sub"), true), Err(OutDirError::NotADirectory { .. })));
+    assert!(matches!(
+        check_out_dir(&file, true),
+        Err(OutDirError::NotADirectory { .. })
+    ));
+    assert!(matches!(
+        check_out_dir(&file.join("sub"), true),
+        Err(OutDirError::NotADirectory { .. })
+    ));
     check_out_dir(&tmp.path().join("new/deeper"), false).unwrap();
 }
 

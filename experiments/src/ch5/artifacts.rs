@@ -14,4 +14,6 @@ pub struct Artifacts {
     pub ranges: Option<super::survival_time::Ranges>,
     /// Survival-time weights (5.5.3), read by chapter 6's search.
     pub weights: Option<super::survival_time::Weights>,
+    /// The start positions of 6.2.2.
+    pub start_positions: Option<crate::ch6::start_positions::StartPositions>,
 }

@@ -26,7 +26,10 @@ pub struct LookupTableParams {
 
 impl Default for LookupTableParams {
     fn default() -> Self {
-        LookupTableParams { states: 400, slices: 1 }
+        LookupTableParams {
+            states: 400,
+            slices: 1,
+        }
     }
 }
 
@@ -61,7 +64,9 @@ pub struct LookupTable {
 impl LookupTable {
     /// look_up(P, Δ) of 5.3.2.
     pub fn look_up(&self, param: usize, increase: bool) -> Option<&LookupEntry> {
-        self.entries.iter().find(|e| e.param == param && e.increase == increase)
+        self.entries
+            .iter()
+            .find(|e| e.param == param && e.increase == increase)
     }
 }
 
@@ -84,7 +89,10 @@ pub struct Trials;
 impl TypedStage for Trials {
     type Context = Context;
     type Output = Effects;
-    const KEY: StageKey = StageKey { experiment: "lookup-table", stage: "trials" };
+    const KEY: StageKey = StageKey {
+        experiment: "lookup-table",
+        stage: "trials",
+    };
 
     fn prepare(m: &Manifest, a: &Artifacts) -> Context {
         Context {
@@ -92,7 +100,10 @@ impl TypedStage for Trials {
             model: m.model,
             states: m.random_states.clone(),
             env: m.environment.clone(),
-            subspaces: a.subspaces.clone().expect("operator-subspaces runs before lookup-table"),
+            subspaces: a
+                .subspaces
+                .clone()
+                .expect("operator-subspaces runs before lookup-table"),
         }
     }
     fn units(c: &Context) -> u64 {
@@ -125,12 +136,24 @@ impl TypedStage for Trials {
         }
         out
     }
-    fn gather(c: &Context, outputs: Vec<Effects>, artifacts: &mut Artifacts, out: &mut StageOutput) {
+    fn gather(
+        c: &Context,
+        outputs: Vec<Effects>,
+        artifacts: &mut Artifacts,
+        out: &mut StageOutput,
+    ) {
         let n = outputs.len() as f64;
         let t = &c.model.torques;
         let mut table = Table::new(
             "lookup-table",
-            &["parameter", "direction", "motor", "torque_nm", "agreement", "mean_effect_per_nm"],
+            &[
+                "parameter",
+                "direction",
+                "motor",
+                "torque_nm",
+                "agreement",
+                "mean_effect_per_nm",
+            ],
         );
         let mut lut = LookupTable::default();
         for &p in &ROBOT {
@@ -138,17 +161,37 @@ impl TypedStage for Trials {
             if ops.is_empty() {
                 continue;
             }
-            let smallest = ops.iter().map(|&m| c.subspaces.motors[m].len()).min().unwrap_or(0);
+            let smallest = ops
+                .iter()
+                .map(|&m| c.subspaces.motors[m].len())
+                .min()
+                .unwrap_or(0);
             ops.retain(|&m| c.subspaces.motors[m].len() == smallest);
             // Strongest mean |effect| per N m among the smallest subspaces.
             let strength = |m: usize| {
-                outputs.iter().map(|o| o[m][0][p].abs() + o[m][1][p].abs()).sum::<f64>() / (2.0 * n * t.step_nm[m])
+                outputs
+                    .iter()
+                    .map(|o| o[m][0][p].abs() + o[m][1][p].abs())
+                    .sum::<f64>()
+                    / (2.0 * n * t.step_nm[m])
             };
-            let motor = ops.iter().copied().max_by(|&a, &b| strength(a).total_cmp(&strength(b))).unwrap_or(0);
+            let motor = ops
+                .iter()
+                .copied()
+                .max_by(|&a, &b| strength(a).total_cmp(&strength(b)))
+                .unwrap_or(0);
             for increase in [true, false] {
                 let share = |l: usize| {
-                    outputs.iter().filter(|o| if increase { o[motor][l][p] > 0.0 } else { o[motor][l][p] < 0.0 }).count()
-                        as f64
+                    outputs
+                        .iter()
+                        .filter(|o| {
+                            if increase {
+                                o[motor][l][p] > 0.0
+                            } else {
+                                o[motor][l][p] < 0.0
+                            }
+                        })
+                        .count() as f64
                         / n
                 };
                 // Ties go to the lower torque level: less risk of overshoot.
@@ -218,10 +261,14 @@ mod tests {
                 vec![d("psi"), d("phi"), d("psi_rate"), d("phi_rate")],
             ],
         };
-        let arts = Artifacts { subspaces: Some(subspaces), ..Artifacts::default() };
+        let arts = Artifacts {
+            subspaces: Some(subspaces),
+            ..Artifacts::default()
+        };
         let ctx = Trials::prepare(&m, &arts);
-        let outputs =
-            (0..40).map(|u| Trials::run_unit(&ctx, u, &mut crate::rng::unit_rng(9, "lt", "t", u))).collect();
+        let outputs = (0..40)
+            .map(|u| Trials::run_unit(&ctx, u, &mut crate::rng::unit_rng(9, "lt", "t", u)))
+            .collect();
         let mut arts = arts;
         Trials::gather(&ctx, outputs, &mut arts, &mut StageOutput::default());
         let lut = arts.lookup.unwrap();

@@ -13,7 +13,8 @@ use serde::{Deserialize, Serialize};
 use crate::manifest::Checker;
 use crate::model::{Command, Model};
 use crate::pipeline::{
-    Artifacts, Experiment, Figure, Series, SeriesStyle, StageKey, StageOutput, Table, TypedStage, erase,
+    Artifacts, Experiment, Figure, Series, SeriesStyle, StageKey, StageOutput, Table, TypedStage,
+    erase,
 };
 use crate::rng::UnitRng;
 use crate::space::{self, BASE, NAMES, Scene};
@@ -84,9 +85,14 @@ impl Probe for Biped<'_> {
         BASE.len()
     }
     fn step(&self, s: &Scene, u: &[f64]) -> Option<Scene> {
-        let u = Command { u: [u[0], u[1], u[2]] };
+        let u = Command {
+            u: [u[0], u[1], u[2]],
+        };
         let walker = s.walker.advance(self.model, &s.terrain, u).ok()?;
-        Some(Scene { walker, terrain: s.terrain.clone() })
+        Some(Scene {
+            walker,
+            terrain: s.terrain.clone(),
+        })
     }
     fn observe(&self, s: &Scene, out: &mut [f64]) {
         let v = s.vector(self.model);
@@ -114,7 +120,13 @@ pub struct OperatorSubspacesParams {
 
 impl Default for OperatorSubspacesParams {
     fn default() -> Self {
-        OperatorSubspacesParams { tests: 400, slices: 10, alternatives: 3, threshold: 1e-4, series_length: 10 }
+        OperatorSubspacesParams {
+            tests: 400,
+            slices: 10,
+            alternatives: 3,
+            threshold: 1e-4,
+            series_length: 10,
+        }
     }
 }
 
@@ -156,7 +168,10 @@ impl TypedStage for Tests {
     type Context = Context;
     /// The bit mask (over [`BASE`]) found for each motor.
     type Output = [u64; 3];
-    const KEY: StageKey = StageKey { experiment: "operator-subspaces", stage: "tests" };
+    const KEY: StageKey = StageKey {
+        experiment: "operator-subspaces",
+        stage: "tests",
+    };
 
     fn prepare(m: &Manifest, _: &Artifacts) -> Context {
         Context {
@@ -178,15 +193,33 @@ impl TypedStage for Tests {
         let probe_sys = Biped { model: &model };
         let mut out = [0; 3];
         for (j, o) in out.iter_mut().enumerate() {
-            let alts: Vec<f64> = (0..c.params.alternatives).map(|_| rng.random_range(range(j))).collect();
-            *o = probe(&probe_sys, &scene, &u, j, &alts, c.params.slices as usize, c.params.threshold);
+            let alts: Vec<f64> = (0..c.params.alternatives)
+                .map(|_| rng.random_range(range(j)))
+                .collect();
+            *o = probe(
+                &probe_sys,
+                &scene,
+                &u,
+                j,
+                &alts,
+                c.params.slices as usize,
+                c.params.threshold,
+            );
         }
         out
     }
-    fn gather(c: &Context, outputs: Vec<[u64; 3]>, artifacts: &mut Artifacts, out: &mut StageOutput) {
+    fn gather(
+        c: &Context,
+        outputs: Vec<[u64; 3]>,
+        artifacts: &mut Artifacts,
+        out: &mut StageOutput,
+    ) {
         let full: [u64; 3] = std::array::from_fn(|j| outputs.iter().fold(0, |acc, o| acc | o[j]));
         let n = outputs.len() as f64;
-        let per_test = outputs.iter().map(|o| (0..3).filter(|&j| o[j] == full[j]).count()).sum::<usize>() as f64
+        let per_test = outputs
+            .iter()
+            .map(|o| (0..3).filter(|&j| o[j] == full[j]).count())
+            .sum::<usize>() as f64
             / (3.0 * n);
         // Detection after a series of n tests: disjoint runs of n tests.
         let after = |len: usize| -> f64 {
@@ -196,16 +229,35 @@ impl TypedStage for Tests {
             }
             let hits: usize = groups
                 .iter()
-                .map(|g| (0..3).filter(|&j| g.iter().fold(0, |a, o| a | o[j]) == full[j]).count())
+                .map(|g| {
+                    (0..3)
+                        .filter(|&j| g.iter().fold(0, |a, o| a | o[j]) == full[j])
+                        .count()
+                })
                 .sum();
             hits as f64 / (3.0 * groups.len() as f64)
         };
         let series = c.params.series_length as usize;
-        out.metrics.push(thesis::metric("operator-subspaces", "detect_rate_per_test", per_test));
-        out.metrics.push(thesis::metric("operator-subspaces", "detect_rate_after_10_tests", after(series)));
+        out.metrics.push(thesis::metric(
+            "operator-subspaces",
+            "detect_rate_per_test",
+            per_test,
+        ));
+        out.metrics.push(thesis::metric(
+            "operator-subspaces",
+            "detect_rate_after_10_tests",
+            after(series),
+        ));
 
-        let mut table =
-            Table::new("operator-subspaces", &["motor", "parameter", "in_subspace", "share_of_tests_detecting"]);
+        let mut table = Table::new(
+            "operator-subspaces",
+            &[
+                "motor",
+                "parameter",
+                "in_subspace",
+                "share_of_tests_detecting",
+            ],
+        );
         let mut subspaces = Subspaces::default();
         for j in 0..3 {
             for (b, &d) in BASE.iter().enumerate() {
@@ -237,9 +289,19 @@ impl TypedStage for Tests {
             title: "5.3.1: share of test series that find all of R(u), by series length".into(),
             x_label: "tests in the series".into(),
             y_label: "share finding the whole subspace".into(),
-            series: vec![Series { label: "measured".into(), style: SeriesStyle::Line, points }],
+            series: vec![Series {
+                label: "measured".into(),
+                style: SeriesStyle::Line,
+                points,
+            }],
         });
-        let names = |j: usize| subspaces.motors[j].iter().map(|&d| NAMES[d]).collect::<Vec<_>>().join(", ");
+        let names = |j: usize| {
+            subspaces.motors[j]
+                .iter()
+                .map(|&d| NAMES[d])
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
         out.notes.push(format!(
             "Found R(u1) = {{{}}}, R(u2) = {{{}}}, R(u3) = {{{}}} over {} tests of up to {} slices \
              (threshold {}). A single test found the whole subspace in {:.0}% of cases, a series of \
@@ -303,13 +365,23 @@ mod tests {
     fn the_car_example_of_5_3_1() {
         let s0 = [1.0, 0.3, 0.0, 0.0];
         let u = [0.1, 0.05];
-        assert_eq!(probe(&Car, &s0, &u, 0, &[0.3, -0.2], 10, 1e-9), V | X | Y, "R(accelerate)");
-        assert_eq!(probe(&Car, &s0, &u, 1, &[0.2, -0.1], 10, 1e-9), ALPHA | X | Y, "R(turn)");
+        assert_eq!(
+            probe(&Car, &s0, &u, 0, &[0.3, -0.2], 10, 1e-9),
+            V | X | Y,
+            "R(accelerate)"
+        );
+        assert_eq!(
+            probe(&Car, &s0, &u, 1, &[0.2, -0.1], 10, 1e-9),
+            ALPHA | X | Y,
+            "R(turn)"
+        );
     }
 
     #[test]
     fn the_biped_motors_move_exactly_their_joints() {
-        let m = Manifest { ..toml::from_str(crate::manifest::THESIS).unwrap() };
+        let m = Manifest {
+            ..toml::from_str(crate::manifest::THESIS).unwrap()
+        };
         let ctx = Tests::prepare(&m, &Artifacts::default());
         let outputs: Vec<[u64; 3]> = (0..60)
             .map(|u| Tests::run_unit(&ctx, u, &mut crate::rng::unit_rng(5, "os", "t", u)))

@@ -17,7 +17,8 @@ use serde::{Deserialize, Serialize};
 use crate::manifest::Checker;
 use crate::model::{Command, Failure, Model};
 use crate::pipeline::{
-    Artifacts, Experiment, Figure, Series, SeriesStyle, StageKey, StageOutput, Table, TypedStage, erase,
+    Artifacts, Experiment, Figure, Series, SeriesStyle, StageKey, StageOutput, Table, TypedStage,
+    erase,
 };
 use crate::rng::UnitRng;
 use crate::space::{self, BASE, DIMS, NAMES, Scene};
@@ -78,7 +79,11 @@ impl SurvivalTimeParams {
         c.count("command-length", self.command_length, 1, 100_000);
         c.count("range-tests", self.range_tests, 1, 10_000_000);
         c.real("perturbation-scale", self.perturbation_scale, 0.0, 100.0);
-        c.custom("thresholds", !self.thresholds.is_empty() && self.thresholds.len() <= 64, "1 to 64 thresholds");
+        c.custom(
+            "thresholds",
+            !self.thresholds.is_empty() && self.thresholds.len() <= 64,
+            "1 to 64 thresholds",
+        );
         for (i, t) in self.thresholds.iter().enumerate() {
             c.real(&format!("thresholds[{i}]"), *t, 0.0, 1e6);
         }
@@ -107,14 +112,24 @@ pub fn survive(
     let mut s = scene.clone();
     track(&s);
     if let Some(f) = s.walker.posture_failure(model, terrain) {
-        return Survival { slices: 0, failure: Some(f), exchanges: 0 };
+        return Survival {
+            slices: 0,
+            failure: Some(f),
+            exchanges: 0,
+        };
     }
     let mut exchanges = 0;
     for (i, &u) in commands.iter().enumerate() {
         let before = s.walker.clearance(model, terrain);
         match s.walker.advance(model, terrain, u) {
             Ok(w) => s.walker = w,
-            Err(f) => return Survival { slices: i as u64, failure: Some(f), exchanges },
+            Err(f) => {
+                return Survival {
+                    slices: i as u64,
+                    failure: Some(f),
+                    exchanges,
+                };
+            }
         }
         if rule == ExchangeRule::OnContact
             && s.walker.clearance(model, terrain) < before
@@ -123,18 +138,28 @@ pub fn survive(
             s.walker = s.walker.exchange(model);
             exchanges += 1;
             if let Some(f) = s.walker.posture_failure(model, terrain) {
-                return Survival { slices: i as u64 + 1, failure: Some(f), exchanges };
+                return Survival {
+                    slices: i as u64 + 1,
+                    failure: Some(f),
+                    exchanges,
+                };
             }
         }
         track(&s);
     }
-    Survival { slices: commands.len() as u64, failure: None, exchanges }
+    Survival {
+        slices: commands.len() as u64,
+        failure: None,
+        exchanges,
+    }
 }
 
 /// A random command sequence over the 27 commands.
 pub fn random_commands(rng: &mut impl Rng, model: &Model, k: u64) -> Vec<Command> {
     let all = model.commands();
-    (0..k).map(|_| all[rng.random_range(0..all.len())]).collect()
+    (0..k)
+        .map(|_| all[rng.random_range(0..all.len())])
+        .collect()
 }
 
 /// The typical change of each dimension.
@@ -153,18 +178,40 @@ impl Ranges {
     /// sizes, which no test changes (within a test they only change when the
     /// nearest obstacle of a kind is passed).
     pub fn perturbation(&self, dim: usize) -> f64 {
-        if space::is_obstacle_size(dim) { self.across_starts[dim] } else { self.within_test[dim] }
+        if space::is_obstacle_size(dim) {
+            self.across_starts[dim]
+        } else {
+            self.within_test[dim]
+        }
     }
 }
 
 /// Survival-time weights (5.5.3), per dimension of the 24-D space.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Weights {
-    /// Mean |change of survival time| in slices; NaN for the derived
-    /// dimensions (foot and hip height), which are never perturbed.
+    /// Mean |change of survival time| in slices, per dimension of the 24-D
+    /// space (foot and hip height perturbed through φ and η).
     pub by_dim: Vec<f64>,
-    /// The dimensions above the highest threshold: the inner state space.
+    /// The base parameters above the highest threshold: the inner state
+    /// space (the thesis adds foot and hip height, which follow from the angles).
     pub inner: Vec<usize>,
+}
+
+impl Weights {
+    /// The weights of θ ψ φ η ζ, foot height and hip height: chapter 6's
+    /// evaluation.
+    pub fn inner7(&self) -> [f64; 7] {
+        let d = &self.by_dim;
+        [
+            d[0],
+            d[1],
+            d[2],
+            d[3],
+            d[4],
+            d[space::FOOT_HEIGHT],
+            d[space::HIP_HEIGHT],
+        ]
+    }
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -196,7 +243,10 @@ type RangeOutput = (Vec<(f64, f64)>, Vec<f64>);
 impl TypedStage for RangesStage {
     type Context = Context;
     type Output = RangeOutput;
-    const KEY: StageKey = StageKey { experiment: "survival-time", stage: "ranges" };
+    const KEY: StageKey = StageKey {
+        experiment: "survival-time",
+        stage: "ranges",
+    };
 
     fn prepare(m: &Manifest, a: &Artifacts) -> Context {
         context(m, a)
@@ -217,22 +267,38 @@ impl TypedStage for RangesStage {
         });
         (mm, start)
     }
-    fn gather(_: &Context, outputs: Vec<RangeOutput>, artifacts: &mut Artifacts, out: &mut StageOutput) {
+    fn gather(
+        _: &Context,
+        outputs: Vec<RangeOutput>,
+        artifacts: &mut Artifacts,
+        out: &mut StageOutput,
+    ) {
         let n = outputs.len() as f64;
-        let within: Vec<f64> =
-            (0..DIMS).map(|d| outputs.iter().map(|(mm, _)| mm[d].1 - mm[d].0).sum::<f64>() / n).collect();
+        let within: Vec<f64> = (0..DIMS)
+            .map(|d| outputs.iter().map(|(mm, _)| mm[d].1 - mm[d].0).sum::<f64>() / n)
+            .collect();
         let across: Vec<f64> = (0..DIMS)
             .map(|d| {
                 let (lo, hi) = outputs
                     .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (_, s)| (lo.min(s[d]), hi.max(s[d])));
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (_, s)| {
+                        (lo.min(s[d]), hi.max(s[d]))
+                    });
                 hi - lo
             })
             .collect();
-        let ranges = Ranges { within_test: within, across_starts: across };
+        let ranges = Ranges {
+            within_test: within,
+            across_starts: across,
+        };
         let mut table = Table::new(
             "survival-time-ranges",
-            &["parameter", "within_test_range", "across_starts_range", "perturbation_range"],
+            &[
+                "parameter",
+                "within_test_range",
+                "across_starts_range",
+                "perturbation_range",
+            ],
         );
         for &d in &BASE {
             table.push(vec![
@@ -252,16 +318,36 @@ impl TypedStage for RangesStage {
 #[derive(Debug)]
 pub struct TestsStage;
 
-/// Baseline survival and |change| per base parameter (in [`BASE`] order).
+/// Baseline survival and |change| per perturbed parameter: the base
+/// parameters in [`BASE`] order, then foot and hip height.
 type TestOutput = (u64, Vec<u32>);
+
+/// The dimensions a test perturbs, in output order.
+const PERTURBED: [usize; 24] = {
+    let mut p = [0; 24];
+    let mut i = 0;
+    while i < 22 {
+        p[i] = BASE[i];
+        i += 1;
+    }
+    p[22] = space::FOOT_HEIGHT;
+    p[23] = space::HIP_HEIGHT;
+    p
+};
 
 impl TypedStage for TestsStage {
     type Context = Context;
     type Output = TestOutput;
-    const KEY: StageKey = StageKey { experiment: "survival-time", stage: "tests" };
+    const KEY: StageKey = StageKey {
+        experiment: "survival-time",
+        stage: "tests",
+    };
 
     fn prepare(m: &Manifest, a: &Artifacts) -> Context {
-        assert!(a.ranges.is_some(), "survival-time/ranges runs before survival-time/tests");
+        assert!(
+            a.ranges.is_some(),
+            "survival-time/ranges runs before survival-time/tests"
+        );
         context(m, a)
     }
     fn units(c: &Context) -> u64 {
@@ -274,20 +360,33 @@ impl TypedStage for TestsStage {
         let commands = random_commands(rng, &model, c.params.command_length);
         let g = survive(&model, &scene, &commands, c.params.exchange, |_| ()).slices;
         let start = scene.vector(&model);
-        let changes = BASE
+        let changes = PERTURBED
             .iter()
             .map(|&d| {
                 let r = c.params.perturbation_scale * ranges.perturbation(d);
-                let delta = if r > 0.0 { rng.random_range(-r..=r) } else { 0.0 };
+                let delta = if r > 0.0 {
+                    rng.random_range(-r..=r)
+                } else {
+                    0.0
+                };
                 let mut s = scene.clone();
-                s.set(d, start[d] + delta);
+                if d == space::FOOT_HEIGHT || d == space::HIP_HEIGHT {
+                    s.set_derived(&model, d, start[d] + delta);
+                } else {
+                    s.set(d, start[d] + delta);
+                }
                 let f = survive(&model, &s, &commands, c.params.exchange, |_| ()).slices;
                 f.abs_diff(g) as u32
             })
             .collect();
         (g, changes)
     }
-    fn gather(c: &Context, outputs: Vec<TestOutput>, artifacts: &mut Artifacts, out: &mut StageOutput) {
+    fn gather(
+        c: &Context,
+        outputs: Vec<TestOutput>,
+        artifacts: &mut Artifacts,
+        out: &mut StageOutput,
+    ) {
         let p = &c.params;
         let per = p.tests_per_series as usize;
         let series: Vec<&[TestOutput]> = outputs.chunks(per).collect();
@@ -296,6 +395,7 @@ impl TypedStage for TestsStage {
         let counts: Vec<Vec<Vec<usize>>> = series
             .iter()
             .map(|tests| {
+                // The figures count base parameters only, as the thesis's do.
                 let mut sums = vec![0.0; BASE.len()];
                 let mut by_t = vec![Vec::with_capacity(per); p.thresholds.len()];
                 for (n, (_, ch)) in tests.iter().enumerate() {
@@ -310,7 +410,16 @@ impl TypedStage for TestsStage {
             })
             .collect();
 
-        let mut curve = Table::new("survival-time", &["threshold_slices", "tests", "min_params", "avg_params", "max_params"]);
+        let mut curve = Table::new(
+            "survival-time",
+            &[
+                "threshold_slices",
+                "tests",
+                "min_params",
+                "avg_params",
+                "max_params",
+            ],
+        );
         for (t, th) in p.thresholds.iter().enumerate() {
             let mut lo_pts = Vec::new();
             let mut avg_pts = Vec::new();
@@ -319,25 +428,49 @@ impl TypedStage for TestsStage {
                 let v: Vec<usize> = counts.iter().map(|c| c[t][n]).collect();
                 let (lo, hi) = (*v.iter().min().unwrap_or(&0), *v.iter().max().unwrap_or(&0));
                 let avg = v.iter().sum::<usize>() as f64 / v.len() as f64;
-                curve.push(vec![(*th).into(), (n + 1).into(), lo.into(), avg.into(), hi.into()]);
+                curve.push(vec![
+                    (*th).into(),
+                    (n + 1).into(),
+                    lo.into(),
+                    avg.into(),
+                    hi.into(),
+                ]);
                 let x = (n + 1) as f64;
                 lo_pts.push((x, lo as f64));
                 avg_pts.push((x, avg));
                 hi_pts.push((x, hi as f64));
             }
-            let fig = ["5.2", "5.3", "5.4", "5.5"].get(t).copied().unwrap_or("5.x");
+            let fig = ["5.2", "5.3", "5.4", "5.5"]
+                .get(t)
+                .copied()
+                .unwrap_or("5.x");
             out.figures.push(Figure {
                 name: format!("survival-time-threshold-{th}"),
-                title: format!("Figure {fig}: parameters above θ = {th} against the number of tests"),
+                title: format!(
+                    "Figure {fig}: parameters above θ = {th} against the number of tests"
+                ),
                 x_label: "tests".into(),
                 y_label: "parameters above threshold".into(),
                 series: vec![
-                    Series { label: "max".into(), style: SeriesStyle::Dashed, points: hi_pts },
-                    Series { label: "average".into(), style: SeriesStyle::Line, points: avg_pts },
-                    Series { label: "min".into(), style: SeriesStyle::Dashed, points: lo_pts },
+                    Series {
+                        label: "max".into(),
+                        style: SeriesStyle::Dashed,
+                        points: hi_pts,
+                    },
+                    Series {
+                        label: "average".into(),
+                        style: SeriesStyle::Line,
+                        points: avg_pts,
+                    },
+                    Series {
+                        label: "min".into(),
+                        style: SeriesStyle::Dashed,
+                        points: lo_pts,
+                    },
                 ],
             });
-            let last: f64 = counts.iter().map(|c| c[t][per - 1] as f64).sum::<f64>() / counts.len() as f64;
+            let last: f64 =
+                counts.iter().map(|c| c[t][per - 1] as f64).sum::<f64>() / counts.len() as f64;
             let key = match *th {
                 0.0 => Some("params_at_0"),
                 0.5 => Some("params_at_0.5"),
@@ -354,18 +487,26 @@ impl TypedStage for TestsStage {
         // Weights over every test of every series.
         let n = outputs.len() as f64;
         let mut by_dim = vec![f64::NAN; DIMS];
-        for (b, &d) in BASE.iter().enumerate() {
+        for (b, &d) in PERTURBED.iter().enumerate() {
             by_dim[d] = outputs.iter().map(|(_, ch)| f64::from(ch[b])).sum::<f64>() / n;
         }
-        let top = p.thresholds.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let top = p
+            .thresholds
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
         let inner: Vec<usize> = BASE.iter().copied().filter(|&d| by_dim[d] > top).collect();
         let mut cols = vec!["parameter", "weight_slices"];
         let above: Vec<String> = p.thresholds.iter().map(|t| format!("above_{t}")).collect();
         cols.extend(above.iter().map(String::as_str));
         let mut weights = Table::new("survival-time-weights", &cols);
-        for &d in &BASE {
+        for &d in &PERTURBED {
             let mut row = vec![NAMES[d].into(), by_dim[d].into()];
-            row.extend(p.thresholds.iter().map(|t| i64::from(by_dim[d] > *t).into()));
+            row.extend(
+                p.thresholds
+                    .iter()
+                    .map(|t| i64::from(by_dim[d] > *t).into()),
+            );
             weights.push(row);
         }
         out.tables.push(weights);
@@ -445,7 +586,15 @@ mod tests {
     fn all_four_thesis_metrics_are_reported() {
         let (_, out) = run_small();
         let keys: Vec<&str> = out.metrics.iter().map(|m| m.metric).collect();
-        assert_eq!(keys, ["params_at_0", "params_at_0.5", "params_at_1", "params_at_1.5"]);
+        assert_eq!(
+            keys,
+            [
+                "params_at_0",
+                "params_at_0.5",
+                "params_at_1",
+                "params_at_1.5"
+            ]
+        );
         assert_eq!(out.figures.len(), 4);
     }
 }

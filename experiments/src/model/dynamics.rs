@@ -77,7 +77,14 @@ impl Model {
         let e = (m * params.dt_s).exp();
         let phi = e.fixed_view::<10, 10>(0, 0).into_owned();
         let gamma = e.fixed_view::<10, 4>(0, 10).into_owned();
-        Model { params, k, b, c, phi, gamma }
+        Model {
+            params,
+            k,
+            b,
+            c,
+            phi,
+            gamma,
+        }
     }
 
     pub fn params(&self) -> &ModelParams {
@@ -107,9 +114,9 @@ impl Model {
                 let a = self.acceleration(s, u);
                 let dt = self.params.dt_s;
                 let mut n = *s;
-                for i in 0..5 {
-                    n.v[i] += a[i] * dt;
-                    n.q[i] += n.v[i] * dt;
+                for ((q, v), a) in n.q.iter_mut().zip(&mut n.v).zip(a) {
+                    *v += a * dt;
+                    *q += *v * dt;
                 }
                 n
             }
@@ -169,7 +176,10 @@ mod tests {
     use super::*;
 
     fn model(integrator: Integrator) -> Model {
-        Model::new(ModelParams { integrator, ..ModelParams::default() })
+        Model::new(ModelParams {
+            integrator,
+            ..ModelParams::default()
+        })
     }
 
     #[test]
@@ -180,7 +190,11 @@ mod tests {
             s = m.step(&s, m.neutral());
             let t = 0.04 * f64::from(n);
             let expected = 0.01 * (34f64.sqrt() * t).cosh();
-            assert!((s.q[0] - expected).abs() < 1e-12, "slice {n}: {} vs {expected}", s.q[0]);
+            assert!(
+                (s.q[0] - expected).abs() < 1e-12,
+                "slice {n}: {} vs {expected}",
+                s.q[0]
+            );
         }
     }
 
@@ -188,13 +202,21 @@ mod tests {
     fn semi_implicit_euler_tracks_the_exact_step_over_one_slice() {
         let e = model(Integrator::Exact);
         let s = model(Integrator::SemiImplicitEuler);
-        let x = BipedState { q: [0.05, 0.1, -0.1, 0.05, -0.05], v: [0.1, -0.2, 0.3, 0.1, 0.0] };
+        let x = BipedState {
+            q: [0.05, 0.1, -0.1, 0.05, -0.05],
+            v: [0.1, -0.2, 0.3, 0.1, 0.0],
+        };
         let (a, b) = (e.step(&x, e.neutral()), s.step(&x, s.neutral()));
         let acc = e.acceleration(&x, e.neutral());
-        for i in 0..5 {
+        for (i, acc) in acc.iter().enumerate() {
             // Semi-implicit Euler overshoots the exact step by about a dt²/2.
-            let bound = 0.6 * acc[i].abs() * 0.04f64.powi(2) + 1e-6;
-            assert!((a.q[i] - b.q[i]).abs() < bound, "joint {i}: {} vs {}", a.q[i], b.q[i]);
+            let bound = 0.6 * acc.abs() * 0.04f64.powi(2) + 1e-6;
+            assert!(
+                (a.q[i] - b.q[i]).abs() < bound,
+                "joint {i}: {} vs {}",
+                a.q[i],
+                b.q[i]
+            );
         }
     }
 
@@ -204,8 +226,11 @@ mod tests {
         let a = m.acceleration(&BipedState::default(), m.neutral());
         // 201 * 0.6 - 132 = -11.4 rad/s², against ±30..50 of the other commands.
         assert!(a[1].abs() < 12.0, "{}", a[1]);
-        let extremes: Vec<f64> =
-            m.commands().iter().map(|&u| m.acceleration(&BipedState::default(), u)[1]).collect();
+        let extremes: Vec<f64> = m
+            .commands()
+            .iter()
+            .map(|&u| m.acceleration(&BipedState::default(), u)[1])
+            .collect();
         let spread = extremes.iter().cloned().fold(f64::MIN, f64::max)
             - extremes.iter().cloned().fold(f64::MAX, f64::min);
         assert!(spread > 7.0 * a[1].abs());
@@ -214,7 +239,10 @@ mod tests {
     #[test]
     fn the_exchange_applied_twice_restores_the_angles() {
         let m = model(Integrator::Exact);
-        let s = BipedState { q: [0.05, 0.1, -0.1, 0.05, -0.07], v: [0.1, -0.2, 0.3, 0.4, 0.0] };
+        let s = BipedState {
+            q: [0.05, 0.1, -0.1, 0.05, -0.07],
+            v: [0.1, -0.2, 0.3, 0.4, 0.0],
+        };
         let twice = m.exchange(&m.exchange(&s));
         assert_eq!(twice.q, s.q);
         // Rates follow assumption 8: renaming, so only the support leg's survive.
@@ -225,7 +253,10 @@ mod tests {
     #[test]
     fn the_exchange_renames_as_equations_4_6_to_4_9() {
         let m = model(Integrator::Exact);
-        let s = BipedState { q: [0.05, 0.1, -0.1, 0.05, -0.07], v: [0.1, -0.2, 0.3, 0.4, 0.0] };
+        let s = BipedState {
+            q: [0.05, 0.1, -0.1, 0.05, -0.07],
+            v: [0.1, -0.2, 0.3, 0.4, 0.0],
+        };
         let n = m.exchange(&s);
         assert_eq!(n.q, [0.1, -0.1, -0.05, -0.07, 0.05]);
         assert_eq!(n.v, [-0.1, 0.2, -0.1, 0.4, 0.4]);

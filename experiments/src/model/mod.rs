@@ -28,7 +28,9 @@ pub mod terrain;
 pub mod walker;
 
 pub use dynamics::Model;
-pub use params::{ContactParams, FailureParams, Integrator, ModelParams, PsiAtExchange, PsiReading, Torques};
+pub use params::{
+    ContactParams, FailureParams, Integrator, ModelParams, PsiAtExchange, PsiReading, Torques,
+};
 pub use state::{BipedState, Command, Joint};
 pub use terrain::{Obstacle, ObstacleKind, Terrain};
 pub use walker::{Failure, Walker};

@@ -48,7 +48,10 @@ pub struct Torques {
 
 impl Default for Torques {
     fn default() -> Self {
-        Torques { neutral_nm: [0.1, 0.6, 0.0], step_nm: [0.05, 0.15, 0.05] }
+        Torques {
+            neutral_nm: [0.1, 0.6, 0.0],
+            step_nm: [0.05, 0.15, 0.05],
+        }
     }
 }
 
@@ -65,7 +68,10 @@ pub struct ContactParams {
 
 impl Default for ContactParams {
     fn default() -> Self {
-        ContactParams { exchange_window_m: 0.005, max_sink_m: 0.010 }
+        ContactParams {
+            exchange_window_m: 0.005,
+            max_sink_m: 0.010,
+        }
     }
 }
 
@@ -83,7 +89,11 @@ pub struct FailureParams {
 
 impl Default for FailureParams {
     fn default() -> Self {
-        FailureParams { fall_rad: 0.5, roll_spread_rad: 0.5, free_leg_rad: 0.8 }
+        FailureParams {
+            fall_rad: 0.5,
+            roll_spread_rad: 0.5,
+            free_leg_rad: 0.8,
+        }
     }
 }
 
@@ -132,10 +142,20 @@ impl ModelParams {
         for (i, v) in self.torques.step_nm.iter().enumerate() {
             c.real(&format!("torques.step-nm[{i}]"), *v, 0.0, 10.0);
         }
-        c.real("contact.exchange-window-m", self.contact.exchange_window_m, 0.0, 0.1);
+        c.real(
+            "contact.exchange-window-m",
+            self.contact.exchange_window_m,
+            0.0,
+            0.1,
+        );
         c.real("contact.max-sink-m", self.contact.max_sink_m, 0.0, 0.1);
         c.real("failure.fall-rad", self.failure.fall_rad, 0.01, 1.5);
-        c.real("failure.roll-spread-rad", self.failure.roll_spread_rad, 0.01, 3.0);
+        c.real(
+            "failure.roll-spread-rad",
+            self.failure.roll_spread_rad,
+            0.01,
+            3.0,
+        );
         c.real("failure.free-leg-rad", self.failure.free_leg_rad, 0.01, 1.5);
     }
 }

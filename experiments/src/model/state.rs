@@ -20,7 +20,13 @@ pub enum Joint {
 }
 
 impl Joint {
-    pub const ALL: [Joint; 5] = [Joint::Theta, Joint::Psi, Joint::Phi, Joint::Eta, Joint::Zeta];
+    pub const ALL: [Joint; 5] = [
+        Joint::Theta,
+        Joint::Psi,
+        Joint::Phi,
+        Joint::Eta,
+        Joint::Zeta,
+    ];
 
     pub const fn name(self) -> &'static str {
         match self {

@@ -20,8 +20,12 @@ pub enum ObstacleKind {
 }
 
 impl ObstacleKind {
-    pub const ALL: [ObstacleKind; 4] =
-        [ObstacleKind::Wall, ObstacleKind::Ditch, ObstacleKind::Step, ObstacleKind::Slope];
+    pub const ALL: [ObstacleKind; 4] = [
+        ObstacleKind::Wall,
+        ObstacleKind::Ditch,
+        ObstacleKind::Step,
+        ObstacleKind::Slope,
+    ];
 
     pub const fn name(self) -> &'static str {
         match self {
@@ -79,7 +83,10 @@ impl Terrain {
     }
 
     pub fn surface(&self, x: f64) -> Surface {
-        let mut s = Surface { height: 0.0, solid: true };
+        let mut s = Surface {
+            height: 0.0,
+            solid: true,
+        };
         for o in &self.obstacles {
             match o.kind {
                 ObstacleKind::Wall | ObstacleKind::Step => {
@@ -105,7 +112,11 @@ impl Terrain {
     /// The first vertical face a point moving from `(x0, z0)` to `(x1, z1)`
     /// runs into: a face blocks motion from its low side to its high side
     /// below the high side's top (a ditch's far wall reaches down forever).
-    pub fn blocking_face(&self, (x0, z0): (f64, f64), (x1, z1): (f64, f64)) -> Option<ObstacleKind> {
+    pub fn blocking_face(
+        &self,
+        (x0, z0): (f64, f64),
+        (x1, z1): (f64, f64),
+    ) -> Option<ObstacleKind> {
         if x0 == x1 {
             return None;
         }
@@ -151,17 +162,33 @@ impl Terrain {
 
     /// Rough terrain (10.2): from `start_x` on, segments of `segment_m` whose
     /// gradients are drawn uniformly from ±`max_gradient`.
-    pub fn rough(rng: &mut impl Rng, start_x: f64, length_m: f64, segment_m: f64, max_gradient: f64) -> Self {
+    pub fn rough(
+        rng: &mut impl Rng,
+        start_x: f64,
+        length_m: f64,
+        segment_m: f64,
+        max_gradient: f64,
+    ) -> Self {
         let mut obstacles = Vec::new();
         let mut gradient = 0.0;
         let mut x = start_x;
         while x < start_x + length_m {
             let g = rng.random_range(-max_gradient..=max_gradient);
-            obstacles.push(Obstacle { kind: ObstacleKind::Slope, x, height: g - gradient, width: segment_m });
+            obstacles.push(Obstacle {
+                kind: ObstacleKind::Slope,
+                x,
+                height: g - gradient,
+                width: segment_m,
+            });
             gradient = g;
             x += segment_m;
         }
-        obstacles.push(Obstacle { kind: ObstacleKind::Slope, x, height: -gradient, width: 0.0 });
+        obstacles.push(Obstacle {
+            kind: ObstacleKind::Slope,
+            x,
+            height: -gradient,
+            width: 0.0,
+        });
         Terrain { obstacles }
     }
 }
@@ -171,14 +198,27 @@ mod tests {
     use super::*;
 
     fn one(kind: ObstacleKind, height: f64, width: f64) -> Terrain {
-        Terrain { obstacles: vec![Obstacle { kind, x: 0.1, height, width }] }
+        Terrain {
+            obstacles: vec![Obstacle {
+                kind,
+                x: 0.1,
+                height,
+                width,
+            }],
+        }
     }
 
     #[test]
     fn a_wall_blocks_a_low_foot_from_either_side_but_not_a_high_one() {
         let t = one(ObstacleKind::Wall, 0.01, 123.0);
-        assert_eq!(t.blocking_face((0.09, 0.005), (0.11, 0.005)), Some(ObstacleKind::Wall));
-        assert_eq!(t.blocking_face((0.13, 0.005), (0.10, 0.005)), Some(ObstacleKind::Wall));
+        assert_eq!(
+            t.blocking_face((0.09, 0.005), (0.11, 0.005)),
+            Some(ObstacleKind::Wall)
+        );
+        assert_eq!(
+            t.blocking_face((0.13, 0.005), (0.10, 0.005)),
+            Some(ObstacleKind::Wall)
+        );
         assert_eq!(t.blocking_face((0.09, 0.015), (0.12, 0.015)), None);
         // The width parameter is never read.
         assert_eq!(t.surface(0.105).height, 0.01);
@@ -191,7 +231,10 @@ mod tests {
         assert!(!t.surface(0.12).solid);
         assert!(t.surface(0.14).solid);
         assert_eq!(t.blocking_face((0.09, 0.0), (0.11, -0.05)), None);
-        assert_eq!(t.blocking_face((0.12, -0.05), (0.14, -0.001)), Some(ObstacleKind::Ditch));
+        assert_eq!(
+            t.blocking_face((0.12, -0.05), (0.14, -0.001)),
+            Some(ObstacleKind::Ditch)
+        );
         assert_eq!(t.blocking_face((0.12, 0.002), (0.14, 0.002)), None);
     }
 

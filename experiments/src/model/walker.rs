@@ -59,7 +59,11 @@ pub struct Walker {
 impl Walker {
     /// The biped with its support foot at the world origin.
     pub fn at_origin(state: BipedState) -> Walker {
-        Walker { state, foot: [0.0; 3], side: 1.0 }
+        Walker {
+            state,
+            foot: [0.0; 3],
+            side: 1.0,
+        }
     }
 
     pub fn kinematics(&self, model: &Model) -> Kinematics {
@@ -69,13 +73,21 @@ impl Walker {
     /// World position of the free foot, m.
     pub fn free_foot(&self, model: &Model) -> [f64; 3] {
         let k = self.kinematics(model);
-        [self.foot[0] + k.foot_x, self.foot[1] + self.side * k.foot_y, self.foot[2] + k.foot_z]
+        [
+            self.foot[0] + k.foot_x,
+            self.foot[1] + self.side * k.foot_y,
+            self.foot[2] + k.foot_z,
+        ]
     }
 
     /// World position of the support hip, m.
     pub fn hip(&self, model: &Model) -> [f64; 3] {
         let k = self.kinematics(model);
-        [self.foot[0] + k.hip_x, self.foot[1] + self.side * k.hip_y, self.foot[2] + k.hip_height]
+        [
+            self.foot[0] + k.hip_x,
+            self.foot[1] + self.side * k.hip_y,
+            self.foot[2] + k.hip_height,
+        ]
     }
 
     /// Free foot above the surface under it, m (over a ditch: above its rims).
@@ -114,12 +126,20 @@ impl Walker {
     /// One slice under `u`, then the failure checks (including a face the
     /// free foot ran into during the slice).
     pub fn advance(&self, model: &Model, terrain: &Terrain, u: Command) -> Result<Walker, Failure> {
-        let next = Walker { state: model.step(&self.state, u), ..*self };
+        let next = Walker {
+            state: model.step(&self.state, u),
+            ..*self
+        };
         self.checked(model, terrain, next)
     }
 
     /// `next` (reached from `self` within one slice) if it has not failed.
-    pub fn checked(&self, model: &Model, terrain: &Terrain, next: Walker) -> Result<Walker, Failure> {
+    pub fn checked(
+        &self,
+        model: &Model,
+        terrain: &Terrain,
+        next: Walker,
+    ) -> Result<Walker, Failure> {
         let (a, b) = (self.free_foot(model), next.free_foot(model));
         if let Some(kind) = terrain.blocking_face((a[0], a[2]), (b[0], b[2])) {
             return Err(Failure::HitObstacle(kind));
@@ -147,7 +167,11 @@ impl Walker {
     /// it stands, the angles are renamed (4.6-4.9). The caller checks
     /// [`Walker::can_exchange`] first.
     pub fn exchange(&self, model: &Model) -> Walker {
-        Walker { state: model.exchange(&self.state), foot: self.free_foot(model), side: -self.side }
+        Walker {
+            state: model.exchange(&self.state),
+            foot: self.free_foot(model),
+            side: -self.side,
+        }
     }
 }
 
@@ -164,10 +188,20 @@ mod tests {
     fn a_foot_swung_into_a_fence_fails_with_the_fence_as_the_reason() {
         let m = model();
         // Free foot behind the body, just above the ground; the fence 3 cm ahead of it.
-        let w = Walker::at_origin(BipedState { q: [0.0, 0.0, 0.0, 0.0, 0.1], v: [0.0, 0.0, 0.0, 0.0, -3.0] });
+        let w = Walker::at_origin(BipedState {
+            q: [0.0, 0.0, 0.0, 0.0, 0.1],
+            v: [0.0, 0.0, 0.0, 0.0, -3.0],
+        });
         let foot = w.free_foot(&m);
-        let fence = Obstacle { kind: ObstacleKind::Wall, x: foot[0] + 0.002, height: 0.02, width: 0.0 };
-        let terrain = Terrain { obstacles: vec![fence] };
+        let fence = Obstacle {
+            kind: ObstacleKind::Wall,
+            x: foot[0] + 0.002,
+            height: 0.02,
+            width: 0.0,
+        };
+        let terrain = Terrain {
+            obstacles: vec![fence],
+        };
         let mut w = w;
         let reason = loop {
             match w.advance(&m, &terrain, m.commands()[13]) {

@@ -1,0 +1,14 @@
+//! Chapter 6: searching for gaits.
+//!
+//! * [`start_positions`] (6.2.2): the 392 interval cells and their postures.
+//! * [`search`] (6.2.4): the step search, the thesis's and gaitfarm's.
+//! * [`step_search`] (6.2.4): walking from every start position.
+
+pub mod search;
+pub mod start_positions;
+pub mod step_search;
+
+use crate::pipeline::Experiment;
+
+/// Chapter 6's experiments, in pipeline order.
+pub const EXPERIMENTS: &[Experiment] = &[start_positions::EXPERIMENT, step_search::EXPERIMENT];

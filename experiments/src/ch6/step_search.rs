@@ -1,0 +1,396 @@
+//! 6.2.4: walking from every start position, with each search.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use super::search::{SearchParams, Searcher, WalkFailure, WeightSource, walk};
+use super::start_positions::StartPositions;
+use crate::manifest::Checker;
+use crate::model::{BipedState, Model, Terrain, Walker};
+use crate::pipeline::{
+    Artifacts, Experiment, Figure, Series, SeriesStyle, StageKey, StageOutput, Table, TypedStage,
+    erase,
+};
+use crate::rng::UnitRng;
+use crate::{Manifest, thesis};
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
+pub struct StepSearchParams {
+    /// The searches to run, by name (see `[searches]`).
+    pub searches: Vec<String>,
+    /// Steps per walk (the thesis: 20, and 200 for gait discovery).
+    pub max_steps: u64,
+    /// The shorter milestone the thesis reports (20 steps).
+    pub short_steps: u64,
+    /// Cells whose walks are drawn as footstep plots.
+    pub footstep_plots: u64,
+}
+
+impl Default for StepSearchParams {
+    fn default() -> Self {
+        StepSearchParams {
+            searches: vec![
+                "thesis".into(),
+                "thesis-backtrack".into(),
+                "gaitfarm".into(),
+            ],
+            max_steps: 200,
+            short_steps: 20,
+            footstep_plots: 6,
+        }
+    }
+}
+
+impl StepSearchParams {
+    pub(crate) fn check(&self, c: &mut Checker, searches: &BTreeMap<String, SearchParams>) {
+        c.custom(
+            "searches",
+            !self.searches.is_empty(),
+            "names at least one search",
+        );
+        for (i, s) in self.searches.iter().enumerate() {
+            c.custom(
+                &format!("searches[{i}]"),
+                searches.contains_key(s),
+                &format!("no search `{s}` in [searches]"),
+            );
+        }
+        c.count("max-steps", self.max_steps, 1, 100_000);
+        c.count("short-steps", self.short_steps, 1, self.max_steps.max(1));
+        c.count("footstep-plots", self.footstep_plots, 0, 1000);
+    }
+}
+
+/// The searches of a manifest: the thesis's plain and backtracking searches
+/// and gaitfarm's beam search.
+pub fn default_searches() -> BTreeMap<String, SearchParams> {
+    BTreeMap::from([
+        ("thesis".to_owned(), SearchParams::thesis(false)),
+        ("thesis-backtrack".to_owned(), SearchParams::thesis(true)),
+        ("gaitfarm".to_owned(), SearchParams::gaitfarm()),
+    ])
+}
+
+/// Summary of one walk.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WalkRecord {
+    pub search: u32,
+    pub cell: u64,
+    pub steps: u64,
+    pub failure: Option<WalkFailure>,
+    /// World (x, y) of the support foot after each exchange, m.
+    pub footsteps: Vec<(f64, f64)>,
+    /// Slices of each step.
+    pub slices: Vec<u8>,
+    /// E at each step end.
+    pub evaluations: Vec<f64>,
+}
+
+impl WalkRecord {
+    /// Forward displacement of the first `n` steps, m.
+    pub fn forward(&self, n: usize) -> f64 {
+        self.footsteps
+            .get(n.min(self.footsteps.len()).wrapping_sub(1))
+            .map_or(0.0, |f| f.0)
+    }
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Context {
+    params: StepSearchParams,
+    searches: Vec<(String, SearchParams)>,
+    model: crate::model::ModelParams,
+    weights: [f64; 7],
+    starts: Vec<(u64, [f64; 5])>,
+    cells: u64,
+}
+
+/// The 7-D weights a search uses.
+pub fn weights_for(source: &WeightSource, survival: [f64; 7]) -> [f64; 7] {
+    match source {
+        WeightSource::Survival => survival,
+        WeightSource::Unit => [1.0; 7],
+        WeightSource::Fixed(w) => *w,
+    }
+}
+
+#[derive(Debug)]
+pub struct Walks;
+
+impl TypedStage for Walks {
+    type Context = Context;
+    type Output = WalkRecord;
+    const KEY: StageKey = StageKey {
+        experiment: "step-search",
+        stage: "walks",
+    };
+
+    fn prepare(m: &Manifest, a: &Artifacts) -> Context {
+        let starts: &StartPositions = a
+            .start_positions
+            .as_ref()
+            .expect("start-positions runs first");
+        let weights = a
+            .weights
+            .as_ref()
+            .expect("survival-time runs first")
+            .inner7();
+        Context {
+            params: m.step_search.clone(),
+            searches: m
+                .step_search
+                .searches
+                .iter()
+                .map(|s| (s.clone(), m.searches[s].clone()))
+                .collect(),
+            model: m.model,
+            weights,
+            starts: starts.feasible().collect(),
+            cells: starts.cells.len() as u64,
+        }
+    }
+    fn units(c: &Context) -> u64 {
+        (c.searches.len() * c.starts.len()) as u64
+    }
+    fn run_unit(c: &Context, unit: u64, _: &mut UnitRng) -> WalkRecord {
+        let (search, start) = (
+            (unit as usize) / c.starts.len(),
+            (unit as usize) % c.starts.len(),
+        );
+        let (cell, q) = c.starts[start];
+        let params = &c.searches[search].1;
+        let model = Model::new(c.model);
+        let terrain = Terrain::flat();
+        let start = Walker::at_origin(BipedState::at_rest(q));
+        let weights = weights_for(&params.weights, c.weights);
+        let searcher = Searcher::new(&model, &terrain, params, weights, &start);
+        let w = walk(&searcher, start, c.params.max_steps);
+        let mut footsteps = Vec::with_capacity(w.steps.len());
+        let mut before = start;
+        for s in &w.steps {
+            let f = before.free_foot(&model);
+            footsteps.push((f[0], f[1]));
+            before = s.end;
+        }
+        WalkRecord {
+            search: search as u32,
+            cell,
+            steps: w.steps.len() as u64,
+            failure: w.failure,
+            footsteps,
+            slices: w.steps.iter().map(|s| s.commands.len() as u8).collect(),
+            evaluations: w.steps.iter().map(|s| s.evaluation).collect(),
+        }
+    }
+    fn gather(c: &Context, walks: Vec<WalkRecord>, _: &mut Artifacts, out: &mut StageOutput) {
+        let dt = c.model.dt_s;
+        let (short, long) = (c.params.short_steps, c.params.max_steps);
+        let mut per_walk = Table::new(
+            "step-search",
+            &[
+                "search",
+                "cell",
+                "steps",
+                "failure",
+                "forward_short_mm",
+                "forward_mm",
+                "mean_step_s",
+                "mean_step_length_mm",
+                "mean_end_evaluation",
+            ],
+        );
+        let mut summary = Table::new(
+            "step-search-summary",
+            &[
+                "search",
+                "walks",
+                "success_short",
+                "success_long",
+                "rate_short_of_cells",
+                "rate_long_of_cells",
+                "mean_step_s",
+                "mean_step_length_mm",
+                "net_forward_per_step_mm",
+            ],
+        );
+        let mut failures = Table::new("step-search-failures", &["search", "failure", "walks"]);
+        let mut rates = Vec::new();
+        for (si, (name, _)) in c.searches.iter().enumerate() {
+            let mine: Vec<&WalkRecord> = walks.iter().filter(|w| w.search as usize == si).collect();
+            for w in &mine {
+                let n = w.steps as usize;
+                let step_s =
+                    w.slices.iter().map(|&s| f64::from(s)).sum::<f64>() * dt / n.max(1) as f64;
+                let lengths = step_lengths(w);
+                let len_mm = 1000.0 * lengths.iter().map(|d| d.abs()).sum::<f64>()
+                    / lengths.len().max(1) as f64;
+                let e = w.evaluations.iter().sum::<f64>() / n.max(1) as f64;
+                per_walk.push(vec![
+                    name.as_str().into(),
+                    w.cell.into(),
+                    w.steps.into(),
+                    w.failure.map_or("none".into(), |f| f.name()).into(),
+                    (1000.0 * w.forward(short as usize)).into(),
+                    (1000.0 * w.forward(n)).into(),
+                    step_s.into(),
+                    len_mm.into(),
+                    e.into(),
+                ]);
+            }
+            let ok_short: Vec<&&WalkRecord> = mine.iter().filter(|w| w.steps >= short).collect();
+            let ok_long = mine.iter().filter(|w| w.steps >= long).count();
+            // Step statistics over the walks that managed the short milestone.
+            let (mut slices, mut steps, mut len, mut fwd) = (0.0, 0usize, 0.0, 0.0);
+            for w in &ok_short {
+                slices += w.slices.iter().map(|&s| f64::from(s)).sum::<f64>();
+                steps += w.steps as usize;
+                let l = step_lengths(w);
+                len += l.iter().map(|d| d.abs()).sum::<f64>();
+                fwd += l.iter().sum::<f64>();
+            }
+            let per = |x: f64| {
+                if steps == 0 {
+                    f64::NAN
+                } else {
+                    x / steps as f64
+                }
+            };
+            let rate_short = ok_short.len() as f64 / c.cells as f64;
+            let rate_long = ok_long as f64 / c.cells as f64;
+            summary.push(vec![
+                name.as_str().into(),
+                mine.len().into(),
+                ok_short.len().into(),
+                ok_long.into(),
+                rate_short.into(),
+                rate_long.into(),
+                per(slices * dt).into(),
+                (1000.0 * per(len)).into(),
+                (1000.0 * per(fwd)).into(),
+            ]);
+            rates.push((
+                name.clone(),
+                rate_short,
+                rate_long,
+                per(slices * dt),
+                1000.0 * per(len),
+                1000.0 * per(fwd),
+            ));
+            let mut hist: BTreeMap<String, usize> = BTreeMap::new();
+            for w in &mine {
+                *hist
+                    .entry(w.failure.map_or("none".into(), |f| f.name()))
+                    .or_default() += 1;
+            }
+            for (f, n) in hist {
+                failures.push(vec![name.as_str().into(), f.into(), n.into()]);
+            }
+        }
+        let find = |n: &str| rates.iter().find(|r| r.0 == n);
+        if let Some(r) = find("thesis") {
+            out.metrics
+                .push(thesis::metric("step-search", "success_20_steps_plain", r.1));
+        }
+        if let Some(r) = find("thesis-backtrack") {
+            out.metrics.push(thesis::metric(
+                "step-search",
+                "success_20_steps_backtrack",
+                r.1,
+            ));
+        }
+        // Step statistics of the search that walks best over the long walk.
+        if let Some(best) = rates
+            .iter()
+            .max_by(|a, b| a.2.total_cmp(&b.2).then(a.1.total_cmp(&b.1)))
+        {
+            out.metrics.push(thesis::metric(
+                "step-search",
+                "mean_step_duration_s",
+                best.3,
+            ));
+            out.metrics
+                .push(thesis::metric("step-search", "mean_step_length_mm", best.4));
+            out.notes.push(format!(
+                "Step duration and length are those of `{}`, the search that walked {long} steps from \
+                 the most cells.",
+                best.0
+            ));
+        }
+        for r in &rates {
+            out.notes.push(format!(
+                "`{}`: {short} steps from {:.1}% and {long} steps from {:.1}% of the {} cells; steps of \
+                 {:.3} s, {:.1} mm long, net {:+.1} mm forward per step.",
+                r.0,
+                100.0 * r.1,
+                100.0 * r.2,
+                c.cells,
+                r.3,
+                r.4,
+                r.5
+            ));
+        }
+        out.tables.push(summary);
+        out.tables.push(failures);
+        out.tables.push(per_walk);
+
+        // Footstep plots (the thesis's figures 6.3-6.5): per search, the
+        // first cells' footsteps, one row each.
+        for (si, (name, _)) in c.searches.iter().enumerate() {
+            let mine: Vec<&WalkRecord> = walks.iter().filter(|w| w.search as usize == si).collect();
+            let series = mine
+                .iter()
+                .take(c.params.footstep_plots as usize)
+                .enumerate()
+                .map(|(row, w)| Series {
+                    label: format!("cell {} ({} steps)", w.cell, w.steps),
+                    style: SeriesStyle::Points,
+                    points: w
+                        .footsteps
+                        .iter()
+                        .take(40)
+                        .map(|f| (1000.0 * f.0, row as f64))
+                        .collect(),
+                })
+                .collect();
+            out.figures.push(Figure {
+                name: format!("step-search-footsteps-{name}"),
+                title: format!("Footsteps of `{name}` (first 40 steps; a row per start cell; the dots stop at failure)"),
+                x_label: "forward position of the support foot (mm)".into(),
+                y_label: "start cell".into(),
+                series,
+            });
+        }
+    }
+}
+
+/// Forward displacement of each step, m.
+fn step_lengths(w: &WalkRecord) -> Vec<f64> {
+    let mut prev = 0.0;
+    w.footsteps
+        .iter()
+        .map(|f| {
+            let d = f.0 - prev;
+            prev = f.0;
+            d
+        })
+        .collect()
+}
+
+pub const EXPERIMENT: Experiment = Experiment {
+    name: "step-search",
+    section: "6.2.4",
+    requires: &["start-positions", "survival-time"],
+    stages: &[erase::<Walks>()],
+    method: "From every start position each search walks up to 200 steps on flat ground; a step is a \
+             support exchange followed by search over the 27 commands. `thesis` is the thesis's \
+             hill-climbing on the survival-weighted 7-D evaluation (the five angles, foot and hip \
+             height divided by the leg length) toward the start posture, ending a step at the first \
+             local minimum; `thesis-backtrack` adds one-level backtracking. `gaitfarm` is this \
+             project's departure: centred torques (u1 0, u2 0.657 N m at neutral), unit weights, a \
+             foot-placement term, the exchange posture of a symmetric 12 mm cycle as the goal, a beam \
+             of 20 over the commands and a check that the next step can start. Rates are over all \
+             cells, infeasible ones counting as failures; forward displacement is the support foot's \
+             x, separate from the feet's lateral alternation.",
+};
