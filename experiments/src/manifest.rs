@@ -63,6 +63,9 @@ pub struct FarmParams {
     pub batch_size: u64,
     /// Batches kept in flight per worker, so a worker never waits.
     pub batches_in_flight: u64,
+    /// Seconds a unit may take before its worker counts as hung and is
+    /// replaced; a batch of n units may take n times this.
+    pub unit_deadline_s: f64,
 }
 
 impl Default for FarmParams {
@@ -70,6 +73,7 @@ impl Default for FarmParams {
         FarmParams {
             batch_size: 0,
             batches_in_flight: 2,
+            unit_deadline_s: 60.0,
         }
     }
 }
@@ -157,6 +161,7 @@ impl Manifest {
         c.section("farm", |c| {
             c.count("batch-size", self.farm.batch_size, 0, 1_000_000);
             c.count("batches-in-flight", self.farm.batches_in_flight, 1, 64);
+            c.real("unit-deadline-s", self.farm.unit_deadline_s, 0.01, 86_400.0);
         });
         c.section("operator-subspaces", |c| self.operator_subspaces.check(c));
         c.section("lookup-table", |c| self.lookup_table.check(c));

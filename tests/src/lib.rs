@@ -50,7 +50,8 @@ pub fn run_ok(args: &[&str]) -> Output {
     out
 }
 
-/// A small manifest: every chapter 5 experiment, fewer units.
+/// A small manifest: every experiment, far fewer units (8 start cells,
+/// walks of 4 steps).
 pub const SMALL_MANIFEST: &str = r#"
 seed = 7
 
@@ -64,6 +65,15 @@ states = 50
 series = 3
 tests-per-series = 12
 range-tests = 60
+
+[start-positions]
+theta = [[-0.08, 0.0], [0.0, 0.08]]
+eta = [[-0.05, -0.01], [0.01, 0.05]]
+zeta = [[-0.05, -0.01], [0.01, 0.05]]
+
+[step-search]
+max-steps = 4
+short-steps = 2
 "#;
 
 /// Writes `text` as `name` in `dir` and returns its path as a string.

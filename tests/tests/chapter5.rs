@@ -6,7 +6,8 @@ use std::sync::OnceLock;
 
 use tests::{csv_rows, run_ok};
 
-/// One default-manifest run (2 workers) shared by the tests of this file.
+/// One run of the default manifest's chapter 5 experiments (2 workers),
+/// shared by the tests of this file.
 fn run_dir() -> &'static Path {
     static DIR: OnceLock<(tempfile::TempDir, PathBuf)> = OnceLock::new();
     &DIR.get_or_init(|| {

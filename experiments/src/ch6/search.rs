@@ -493,3 +493,93 @@ pub fn replay(model: &Model, commands: &[Command; 27], start: Walker, walk: &Wal
     }
     ends
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ch6::start_positions::{StartPositionsParams, find_posture};
+    use crate::model::{BipedState, ModelParams};
+
+    fn start(cell: u64) -> Walker {
+        let model = Model::new(ModelParams::default());
+        let p = StartPositionsParams::default();
+        let (q, _) = find_posture(&model, &p.cell(cell), p.grid);
+        Walker::at_origin(BipedState::at_rest(q.expect("feasible cell")))
+    }
+
+    const SURVIVAL: [f64; 7] = [2.3, 3.1, 1.4, 3.3, 2.4, 1.0, 1.0];
+
+    fn walk_with(params: &SearchParams, weights: [f64; 7], cell: u64, steps: u64) -> Walk {
+        let model = Model::new(ModelParams::default());
+        let terrain = Terrain::flat();
+        let s = start(cell);
+        walk(
+            &Searcher::new(&model, &terrain, params, weights, &s),
+            s,
+            steps,
+        )
+    }
+
+    #[test]
+    fn the_thesis_search_reads_its_weights() {
+        let p = SearchParams::thesis(false);
+        let differs = (0..392).step_by(13).any(|cell| {
+            let a = walk_with(&p, SURVIVAL, cell, 3);
+            let b = walk_with(&p, [1.0, 0.1, 1.0, 0.1, 3.0, 0.5, 0.5], cell, 3);
+            a != b
+        });
+        assert!(differs, "changing the weights changed no walk");
+    }
+
+    #[test]
+    fn backtracking_never_completes_fewer_steps_than_plain_search() {
+        for cell in (0..392).step_by(9) {
+            let plain = walk_with(&SearchParams::thesis(false), SURVIVAL, cell, 20);
+            let back = walk_with(&SearchParams::thesis(true), SURVIVAL, cell, 20);
+            assert!(back.steps.len() >= plain.steps.len(), "cell {cell}");
+        }
+    }
+
+    #[test]
+    fn a_recorded_walk_replayed_command_by_command_reproduces_its_states() {
+        let model = Model::new(ModelParams::default());
+        let p = SearchParams::gaitfarm();
+        let s = start(200);
+        let w = walk_with(&p, SURVIVAL, 200, 10);
+        assert!(!w.steps.is_empty());
+        let mut torques = model.params().torques;
+        torques.neutral_nm = p.neutral_nm.unwrap();
+        let ends = replay(&model, &Command::all(&torques), s, &w);
+        let recorded: Vec<Walker> = w.steps.iter().map(|s| s.end).collect();
+        assert_eq!(ends, recorded);
+    }
+
+    /// Pins gaitfarm's search from one start so a refactor cannot change
+    /// behaviour unnoticed.
+    #[test]
+    fn gaitfarm_search_first_steps_from_cell_200_are_pinned() {
+        let w = walk_with(&SearchParams::gaitfarm(), SURVIVAL, 200, 4);
+        let summary: Vec<String> = w
+            .steps
+            .iter()
+            .map(|s| {
+                format!(
+                    "{:?} x={:.4} E={:.5}",
+                    s.commands, s.end.foot[0], s.evaluation
+                )
+            })
+            .collect();
+        expect_test::expect![[r#"
+            (
+                [
+                    "[18] x=-0.0476 E=0.06238",
+                    "[23, 23] x=-0.0069 E=0.12509",
+                    "[21, 18] x=-0.0516 E=0.08796",
+                    "[23] x=-0.0266 E=0.18642",
+                ],
+                None,
+            )
+        "#]]
+        .assert_debug_eq(&(summary, w.failure));
+    }
+}
