@@ -1,5 +1,6 @@
 //! The model's hot path: one 0.04 s slice (`Model::step`, both integrators),
-//! a slice with kinematics and failure checks (`Walker::advance`), and one
+//! the foot and hip positions of a posture (`Kinematics::of`), a slice with
+//! kinematics and failure checks (`Walker::advance`), and one
 //! hill-climbing step of 6.2.4 (the 27 successors advanced, evaluated and
 //! sorted, as `Searcher` does), from a real start posture of chapter 6.
 //!
@@ -54,6 +55,9 @@ fn slices(c: &mut Criterion) {
         let u = m.neutral();
         g.bench_function(format!("step_{name}"), |b| {
             b.iter(|| m.step(black_box(&w.state), black_box(u)))
+        });
+        g.bench_function(format!("kinematics_{name}"), |b| {
+            b.iter(|| black_box(&w).kinematics(&m))
         });
         g.bench_function(format!("advance_{name}"), |b| {
             b.iter(|| black_box(&w).advance(&m, &terrain, black_box(u)))

@@ -53,6 +53,8 @@ pub struct Manifest {
     pub searches: BTreeMap<String, SearchParams>,
     #[serde(default)]
     pub step_search: StepSearchParams,
+    #[serde(default)]
+    pub weightings: crate::ch6::weightings::WeightingsParams,
 }
 
 /// How work is spread over workers. None of it changes any result.
@@ -171,6 +173,7 @@ impl Manifest {
             c.section(&format!("searches.{name}"), |c| s.check(c));
         }
         c.section("step-search", |c| self.step_search.check(c, &self.searches));
+        c.section("weightings", |c| self.weightings.check(c, &self.searches));
         match c.errors.into_iter().next() {
             Some(e) => Err(e),
             None => Ok(()),

@@ -16,4 +16,6 @@ pub struct Artifacts {
     pub weights: Option<super::survival_time::Weights>,
     /// The start positions of 6.2.2.
     pub start_positions: Option<crate::ch6::start_positions::StartPositions>,
+    /// Every walk of the step search (6.2.4).
+    pub walks: Option<crate::ch6::step_search::WalkLibrary>,
 }

@@ -3,12 +3,18 @@
 //! * [`start_positions`] (6.2.2): the 392 interval cells and their postures.
 //! * [`search`] (6.2.4): the step search, the thesis's and gaitfarm's.
 //! * [`step_search`] (6.2.4): walking from every start position.
+//! * [`weightings`] (figures 6.3-6.5): the weighting study.
 
 pub mod search;
 pub mod start_positions;
 pub mod step_search;
+pub mod weightings;
 
 use crate::pipeline::Experiment;
 
 /// Chapter 6's experiments, in pipeline order.
-pub const EXPERIMENTS: &[Experiment] = &[start_positions::EXPERIMENT, step_search::EXPERIMENT];
+pub const EXPERIMENTS: &[Experiment] = &[
+    start_positions::EXPERIMENT,
+    step_search::EXPERIMENT,
+    weightings::EXPERIMENT,
+];

@@ -179,6 +179,9 @@ pub struct Goal(pub [f64; 7]);
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Evaluation {
     pub weights: [f64; 7],
+    /// Weights of the five rates (goal: at rest); zero in the thesis's
+    /// evaluation, random in the "dynamic" weightings of Fig. 6.5.
+    pub rate_weights: [f64; 5],
     pub goal: Goal,
     pub foot_placement: f64,
 }
@@ -202,7 +205,16 @@ impl Evaluation {
         e[4] += k * v[3] / OMEGA_PITCH;
         e[5] = (w.clearance(model, terrain) - g[5]) / l;
         e[6] = (w.hip_height(model) - g[6]) / l;
-        e.iter().zip(&self.weights).map(|(e, w)| w * e * e).sum()
+        let rates: f64 = v
+            .iter()
+            .zip(&self.rate_weights)
+            .map(|(v, w)| w * v * v)
+            .sum();
+        e.iter()
+            .zip(&self.weights)
+            .map(|(e, w)| w * e * e)
+            .sum::<f64>()
+            + rates
     }
 }
 
@@ -298,6 +310,7 @@ impl<'a> Searcher<'a> {
             commands: Command::all(&torques),
             eval: Evaluation {
                 weights,
+                rate_weights: [0.0; 5],
                 goal,
                 foot_placement: params.foot_placement,
             },

@@ -86,6 +86,68 @@ pub struct WalkRecord {
     pub slices: Vec<u8>,
     /// E at each step end.
     pub evaluations: Vec<f64>,
+    /// Each step's commands (indices into the search's 27 commands).
+    pub commands: Vec<Vec<u8>>,
+}
+
+/// Every walk of the step search, for later stages (gait discovery,
+/// the weighting study's choice of start).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct WalkLibrary {
+    /// Search names, indexed by `WalkRecord::search`.
+    pub searches: Vec<String>,
+    pub walks: Vec<WalkRecord>,
+}
+
+impl WalkLibrary {
+    /// The walks of search `name`.
+    pub fn of<'a>(&'a self, name: &str) -> impl Iterator<Item = &'a WalkRecord> + 'a {
+        let i = self.searches.iter().position(|s| s == name);
+        self.walks
+            .iter()
+            .filter(move |w| Some(w.search as usize) == i)
+    }
+
+    /// The search that walked the long walk from the most cells.
+    pub fn best_search(&self) -> Option<&str> {
+        let steps = |i: usize| {
+            self.walks
+                .iter()
+                .filter(|w| w.search as usize == i)
+                .map(|w| w.steps)
+                .sum::<u64>()
+        };
+        (0..self.searches.len())
+            .max_by_key(|&i| (steps(i), std::cmp::Reverse(i)))
+            .map(|i| self.searches[i].as_str())
+    }
+}
+
+/// Summarises a walk from `start` (the support foot at the origin).
+pub fn record(
+    model: &Model,
+    start: Walker,
+    search: u32,
+    cell: u64,
+    w: &super::search::Walk,
+) -> WalkRecord {
+    let mut footsteps = Vec::with_capacity(w.steps.len());
+    let mut before = start;
+    for s in &w.steps {
+        let f = before.free_foot(model);
+        footsteps.push((f[0], f[1]));
+        before = s.end;
+    }
+    WalkRecord {
+        search,
+        cell,
+        steps: w.steps.len() as u64,
+        failure: w.failure,
+        footsteps,
+        slices: w.steps.iter().map(|s| s.commands.len() as u8).collect(),
+        evaluations: w.steps.iter().map(|s| s.evaluation).collect(),
+        commands: w.steps.iter().map(|s| s.commands.clone()).collect(),
+    }
 }
 
 impl WalkRecord {
@@ -167,24 +229,14 @@ impl TypedStage for Walks {
         let weights = weights_for(&params.weights, c.weights);
         let searcher = Searcher::new(&model, &terrain, params, weights, &start);
         let w = walk(&searcher, start, c.params.max_steps);
-        let mut footsteps = Vec::with_capacity(w.steps.len());
-        let mut before = start;
-        for s in &w.steps {
-            let f = before.free_foot(&model);
-            footsteps.push((f[0], f[1]));
-            before = s.end;
-        }
-        WalkRecord {
-            search: search as u32,
-            cell,
-            steps: w.steps.len() as u64,
-            failure: w.failure,
-            footsteps,
-            slices: w.steps.iter().map(|s| s.commands.len() as u8).collect(),
-            evaluations: w.steps.iter().map(|s| s.evaluation).collect(),
-        }
+        record(&model, start, search as u32, cell, &w)
     }
-    fn gather(c: &Context, walks: Vec<WalkRecord>, _: &mut Artifacts, out: &mut StageOutput) {
+    fn gather(
+        c: &Context,
+        walks: Vec<WalkRecord>,
+        artifacts: &mut Artifacts,
+        out: &mut StageOutput,
+    ) {
         let dt = c.model.dt_s;
         let (short, long) = (c.params.short_steps, c.params.max_steps);
         let mut per_walk = Table::new(
@@ -362,11 +414,15 @@ impl TypedStage for Walks {
                 series,
             });
         }
+        artifacts.walks = Some(WalkLibrary {
+            searches: c.searches.iter().map(|(n, _)| n.clone()).collect(),
+            walks,
+        });
     }
 }
 
 /// Forward displacement of each step, m.
-fn step_lengths(w: &WalkRecord) -> Vec<f64> {
+pub fn step_lengths(w: &WalkRecord) -> Vec<f64> {
     let mut prev = 0.0;
     w.footsteps
         .iter()
