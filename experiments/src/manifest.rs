@@ -55,6 +55,8 @@ pub struct Manifest {
     pub step_search: StepSearchParams,
     #[serde(default)]
     pub weightings: crate::ch6::weightings::WeightingsParams,
+    #[serde(default)]
+    pub model_sweep: crate::ch6::model_sweep::ModelSweepParams,
 }
 
 /// How work is spread over workers. None of it changes any result.
@@ -174,6 +176,7 @@ impl Manifest {
         }
         c.section("step-search", |c| self.step_search.check(c, &self.searches));
         c.section("weightings", |c| self.weightings.check(c, &self.searches));
+        c.section("model-sweep", |c| self.model_sweep.check(c, &self.searches));
         match c.errors.into_iter().next() {
             Some(e) => Err(e),
             None => Ok(()),

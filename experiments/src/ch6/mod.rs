@@ -4,7 +4,9 @@
 //! * [`search`] (6.2.4): the step search, the thesis's and gaitfarm's.
 //! * [`step_search`] (6.2.4): walking from every start position.
 //! * [`weightings`] (figures 6.3-6.5): the weighting study.
+//! * [`model_sweep`]: readings of the unprinted details, and the ablation.
 
+pub mod model_sweep;
 pub mod search;
 pub mod start_positions;
 pub mod step_search;
@@ -17,4 +19,5 @@ pub const EXPERIMENTS: &[Experiment] = &[
     start_positions::EXPERIMENT,
     step_search::EXPERIMENT,
     weightings::EXPERIMENT,
+    model_sweep::EXPERIMENT,
 ];
