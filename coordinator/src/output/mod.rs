@@ -58,7 +58,14 @@ pub struct RenderedFile {
 }
 
 /// Names the run directory itself uses; tables and figures may not.
-const RESERVED_STEMS: &[&str] = &["summary", "workers", "manifest", "report", COMPLETE_MARKER];
+const RESERVED_STEMS: &[&str] = &[
+    "summary",
+    "workers",
+    "manifest",
+    "report",
+    "model-of-record",
+    COMPLETE_MARKER,
+];
 
 /// Renders every file of the run directory, in a fixed order.
 pub fn render(run: &RunRecord) -> anyhow::Result<Vec<RenderedFile>> {
@@ -75,6 +82,8 @@ pub fn render(run: &RunRecord) -> anyhow::Result<Vec<RenderedFile>> {
         resolved_toml(&run.manifest.manifest).into_bytes(),
     )?;
     add("summary.csv".into(), tables::summary_csv(&run.results)?)?;
+    let record = run.manifest.manifest.model.record_table();
+    add(format!("{}.csv", record.name), tables::table_csv(&record)?)?;
     for r in &run.results {
         for table in &r.output.tables {
             check_stem(&table.name)?;

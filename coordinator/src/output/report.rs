@@ -63,6 +63,14 @@ pub fn markdown(run: &RunRecord) -> String {
         md.push('\n');
     }
 
+    let _ = writeln!(md, "## The model of record\n");
+    push_paragraph(
+        &mut md,
+        "Every detail the thesis leaves unprinted is a named option of the model; these are the \
+         values this run used (`[model]` in manifest.toml), what the thesis says and why.",
+    );
+    push_table(&mut md, &run.manifest.manifest.model.record_table());
+
     for r in &run.results {
         let e = r.experiment;
         let _ = writeln!(md, "## {} (thesis {})\n", e.name, e.section);

@@ -159,3 +159,77 @@ impl ModelParams {
         c.real("failure.free-leg-rad", self.failure.free_leg_rad, 0.01, 1.5);
     }
 }
+
+impl ModelParams {
+    /// The model of record as a table for the report: every unprinted
+    /// detail, its value in this run, and why.
+    pub fn record_table(&self) -> crate::pipeline::Table {
+        let mut t = crate::pipeline::Table::new(
+            "model-of-record",
+            &["option", "value", "thesis", "reading"],
+        );
+        let rows: [(&str, String, &str, &str); 9] = [
+            (
+                "integrator",
+                format!("{:?}", self.integrator),
+                "\"recomputed the position every 0.04 s\"",
+                "semi-implicit Euler walked better than the exact step in the prototypes and here (see model-sweep)",
+            ),
+            (
+                "psi-reading",
+                format!("{:?}", self.psi_reading),
+                "ψ'' = 201 u3 - 201 u2 - 132",
+                "as printed ψ sags at every allowed torque; rederived from Fig. 4.2 the support-hip motor holds the body up",
+            ),
+            (
+                "psi-at-exchange",
+                format!("{:?}", self.psi_at_exchange),
+                "not stated (assumption 7 relaxed)",
+                "mirroring keeps the hip geometrically continuous across the exchange",
+            ),
+            (
+                "contact.exchange-window-m",
+                format!("{}", self.contact.exchange_window_m),
+                "\"both feet touch the ground\"",
+                "5 mm: the window all 392 start cells need; a 0.04 s slice moves the foot ~4 mm",
+            ),
+            (
+                "contact.max-sink-m",
+                format!("{}", self.contact.max_sink_m),
+                "the foot ends 1-2 mm below the surface in plots",
+                "10 mm: random command sequences survive long enough for weights above 1.5 (figures 5.2-5.5)",
+            ),
+            (
+                "failure.fall-rad",
+                format!("{}", self.failure.fall_rad),
+                "falling",
+                "|θ| or |η| beyond 0.5 rad",
+            ),
+            (
+                "failure.roll-spread-rad",
+                format!("{}", self.failure.roll_spread_rad),
+                "legs spread too far in roll (Fig. 6.14)",
+                "|θ - φ| beyond 0.5 rad",
+            ),
+            (
+                "failure.free-leg-rad",
+                format!("{}", self.failure.free_leg_rad),
+                "not stated",
+                "|ζ| beyond 0.8 rad",
+            ),
+            (
+                "torques",
+                format!(
+                    "neutral {:?}, step {:?}",
+                    self.torques.neutral_nm, self.torques.step_nm
+                ),
+                "u1 0.1±0.05, u2 0.6±0.15, u3 0±0.05 N m",
+                "as printed; gaitfarm's search may centre them (its own option)",
+            ),
+        ];
+        for (o, v, th, why) in rows {
+            t.push(vec![o.into(), v.into(), th.into(), why.into()]);
+        }
+        t
+    }
+}
