@@ -1,14 +1,21 @@
 //! `gaitfarm`: runs the thesis's experiments over a farm of worker processes.
 //!
-//! Exit codes: 0 success, 1 the run failed, 2 bad input.
+//! Exit codes: 0 success, 1 the run failed, 2 bad input, 130 interrupted
+//! (Ctrl-C or SIGTERM; the journal is kept and the run can be resumed).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use anyhow::Context;
 use clap::{Parser, Subcommand};
 use coordinator::manifest_file::{self, LoadedManifest};
-use coordinator::output;
-use coordinator::run::{self, BadInput, RunPlan};
+use coordinator::output::rundir::holds_complete_run;
+use coordinator::plan::{BadInput, RunPlan, Target};
+use coordinator::run::{self, RunError};
+use coordinator::shard::Shard;
+use coordinator::slurm::{self, SlurmPlan};
+use coordinator::state::RunState;
+use coordinator::{interrupt, output, shell};
 
 /// Reproduces Vogel (1991), "Learning in large state spaces with an
 /// application to biped robot walking", as stages of experiments computed by
@@ -24,6 +31,12 @@ struct Cli {
 enum Command {
     /// Run a manifest's experiments and write their results.
     Run(RunArgs),
+    /// Check that every unit of a stage was computed (by its shards), and
+    /// gather it; after the last stage, write the run's results.
+    Gather(GatherArgs),
+    /// Write (and with --submit, submit) a run as a chain of Slurm jobs:
+    /// per stage an array of shard tasks, then a gather job.
+    Slurm(SlurmArgs),
     /// Work with manifests.
     Manifest {
         #[command(subcommand)]
@@ -37,6 +50,9 @@ enum Command {
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
     },
+    /// Test the farm's fault handling (for the end-to-end tests).
+    #[command(hide = true)]
+    Diagnostics(coordinator::diagnostics::DiagnosticsArgs),
 }
 
 #[derive(Debug, Subcommand)]
@@ -57,81 +73,198 @@ struct RunArgs {
     /// Default: the number of cores.
     #[arg(long, short = 'w')]
     workers: Option<usize>,
-    /// Output directory.
+    /// Output directory. A partial run of the same manifest there is
+    /// resumed; one of another manifest is refused.
     #[arg(long, short = 'o', default_value = "results/thesis")]
     out: PathBuf,
     /// Only these experiments (and their prerequisites), comma-separated.
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
-    /// Replace a complete earlier run in the output directory.
-    #[arg(long)]
+    /// Replace a complete earlier run, or discard a partial one, in the
+    /// output directory.
+    #[arg(long, conflicts_with = "stage")]
     force: bool,
+    /// Resume the partial run in DIR, with its manifest and selection
+    /// (with --stage and --shard: compute that shard of DIR's run).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["manifest", "out", "only", "force"])]
+    resume: Option<PathBuf>,
+    /// Compute only one shard (--shard) of this stage (`experiment/stage`,
+    /// see `gaitfarm stages`); earlier stages must have been gathered.
+    #[arg(long, requires = "shard")]
+    stage: Option<String>,
+    /// Shard K of N (0-based): the units u with u % N == K.
+    #[arg(long, value_name = "K/N", requires = "stage")]
+    shard: Option<Shard>,
     /// No progress output.
     #[arg(long, short = 'q')]
     quiet: bool,
 }
 
-fn load(path: Option<&std::path::Path>) -> Result<LoadedManifest, BadInput> {
-    manifest_file::load(path).map_err(|e| BadInput(e.to_string()))
+#[derive(Debug, clap::Args)]
+struct GatherArgs {
+    /// The run directory (its manifest is the one its shards ran).
+    #[arg(long, short = 'o')]
+    out: PathBuf,
+    /// The stage to gather (`experiment/stage`).
+    #[arg(long)]
+    stage: String,
+    /// No progress output.
+    #[arg(long, short = 'q')]
+    quiet: bool,
 }
 
-fn run(args: RunArgs) -> Result<(), Fail> {
-    let manifest = load(args.manifest.as_deref())?;
+#[derive(Debug, clap::Args)]
+struct SlurmArgs {
+    /// A manifest file (TOML); the embedded `thesis` manifest when omitted.
+    manifest: Option<PathBuf>,
+    /// Shards per stage: the array size of each stage's job.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=coordinator::shard::MAX_SHARDS))]
+    shards: u64,
+    /// The run directory, on a file system every node shares.
+    #[arg(long, short = 'o')]
+    out: PathBuf,
+    /// Only these experiments (and their prerequisites), comma-separated.
+    #[arg(long, value_delimiter = ',')]
+    only: Vec<String>,
+    /// Worker processes per task (0: in-process). Default: the task's
+    /// `$SLURM_CPUS_PER_TASK`, else 1.
+    #[arg(long, short = 'w')]
+    workers: Option<usize>,
+    /// Discard a partial run (or replace a complete one) in the directory.
+    #[arg(long)]
+    force: bool,
+    /// Submit the chain with sbatch (else only write the scripts).
+    #[arg(long)]
+    submit: bool,
+    /// Options for every sbatch, after `--` (e.g. -- --partition=long).
+    #[arg(last = true)]
+    sbatch_options: Vec<String>,
+}
+
+fn load(path: Option<&Path>) -> Result<LoadedManifest, BadInput> {
+    Ok(manifest_file::load(path)?)
+}
+
+fn run(args: RunArgs) -> Result<(), RunError> {
+    let (manifest, only, out) = match args.resume {
+        Some(dir) => {
+            let (manifest, only) = RunState::stored(&dir).map_err(BadInput::from)?;
+            if holds_complete_run(&dir) {
+                eprintln!("nothing to resume: {} holds a complete run", dir.display());
+                return Ok(());
+            }
+            (manifest, only, dir)
+        }
+        None => (load(args.manifest.as_deref())?, args.only, args.out),
+    };
     let workers = args
         .workers
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, std::num::NonZero::get));
+    let mut plan = RunPlan::new(manifest, &only, out, workers)?;
+    plan.force = args.force;
+    plan.quiet = args.quiet;
+    if let (Some(stage), Some(shard)) = (args.stage, args.shard) {
+        plan.target = Target::Shard {
+            stage: plan.stage_index(&stage)?,
+            shard,
+        };
+    }
+    run::run(plan)
+}
+
+fn slurm(args: SlurmArgs) -> Result<(), RunError> {
+    let manifest = load(args.manifest.as_deref())?;
     let plan = RunPlan::new(
         manifest,
         &args.only,
         args.out.clone(),
-        workers,
-        args.force,
-        args.quiet,
+        args.workers.unwrap_or(0),
     )?;
-    output::check_out_dir(&plan.out, plan.force).map_err(|e| BadInput(e.to_string()))?;
-    run::run(plan).map_err(Fail::Run)
-}
-
-fn stages(manifest: Option<PathBuf>, only: Vec<String>) -> Result<(), Fail> {
-    let manifest = load(manifest.as_deref())?;
-    let plan = RunPlan::new(manifest, &only, PathBuf::new(), 0, false, true)?;
-    for e in &plan.experiments {
-        for s in e.stages {
-            println!("{}", s.key());
-        }
+    if args.workers.unwrap_or(0) > 0 {
+        coordinator::exec::find_worker().map_err(BadInput::from)?;
     }
+    if args.submit && !slurm::have_sbatch() {
+        return Err(RunError::Bad(BadInput::NoSbatch));
+    }
+    output::check_out_dir(&plan.out, args.force).map_err(BadInput::from)?;
+    RunState::open(&plan.out, &plan.manifest, &plan.only, true, args.force)
+        .map_err(BadInput::from)?;
+    let absolute =
+        |p: &Path| std::path::absolute(p).with_context(|| format!("resolving {}", p.display()));
+    let spec = SlurmPlan {
+        gaitfarm: std::env::current_exe().context("finding the gaitfarm executable")?,
+        dir: absolute(&plan.out)?,
+        shards: args.shards,
+        workers: args.workers,
+        sbatch_options: args.sbatch_options,
+    };
+    let submit = slurm::write(&plan, &spec)?;
+    if !args.submit {
+        eprintln!(
+            "wrote the chain's scripts; submit them with `bash {}`",
+            shell::quote(&submit.to_string_lossy())
+        );
+        return Ok(());
+    }
+    let jobs = slurm::submit(&submit)?;
+    for job in &jobs {
+        println!("{} {}", job.id, job.script);
+    }
+    eprintln!(
+        "submitted {} jobs; the run is complete when {} exists; failed tasks are listed, with the command \
+         that reruns them, in {}",
+        jobs.len(),
+        spec.dir.join(output::COMPLETE_MARKER).display(),
+        spec.dir.join("slurm/failed.log").display()
+    );
     Ok(())
 }
 
-enum Fail {
-    BadInput(BadInput),
-    Run(anyhow::Error),
+fn gather(args: GatherArgs) -> Result<(), RunError> {
+    let (manifest, only) = RunState::stored(&args.out).map_err(BadInput::from)?;
+    let mut plan = RunPlan::new(manifest, &only, args.out, 0)?;
+    plan.quiet = args.quiet;
+    plan.target = Target::Gather {
+        stage: plan.stage_index(&args.stage)?,
+    };
+    run::gather(plan)
 }
 
-impl From<BadInput> for Fail {
-    fn from(e: BadInput) -> Self {
-        Fail::BadInput(e)
+fn stages(manifest: Option<PathBuf>, only: Vec<String>) -> Result<(), RunError> {
+    let plan = RunPlan::new(load(manifest.as_deref())?, &only, PathBuf::new(), 0)?;
+    for (_, s) in plan.stages() {
+        println!("{}", s.key());
     }
+    Ok(())
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => run(args),
+        Command::Gather(args) => gather(args),
+        Command::Slurm(args) => slurm(args),
         Command::Manifest {
             command: ManifestCommand::Show { name },
         } => manifest_file::embedded(&name)
             .map(|m| print!("{}", m.text))
-            .map_err(|e| Fail::BadInput(BadInput(e.to_string()))),
+            .map_err(|e| RunError::Bad(e.into())),
         Command::Stages { manifest, only } => stages(manifest, only),
+        Command::Diagnostics(args) => {
+            coordinator::diagnostics::run(&args).map_err(RunError::Failed)
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(Fail::BadInput(e)) => {
+        Err(RunError::Bad(e)) => {
             eprintln!("error: {e}");
             ExitCode::from(2)
         }
-        Err(Fail::Run(e)) => {
+        Err(RunError::Interrupted { hint }) => {
+            eprintln!("{hint}");
+            ExitCode::from(interrupt::EXIT_CODE)
+        }
+        Err(RunError::Failed(e)) => {
             eprintln!("error: {e:#}");
             ExitCode::from(1)
         }

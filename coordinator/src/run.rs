@@ -1,90 +1,109 @@
-//! A run: the selected experiments' stages in pipeline order, each fanned
-//! out over an executor and gathered into artifacts for the next.
+//! A run: the selected experiments' stages in pipeline order. Each stage's
+//! missing units are computed by an executor and journaled as they arrive;
+//! the stage is then gathered from its journal, in unit order, into the
+//! artifacts of the next. Gathering only ever reads the journal, so a run
+//! that was resumed, or computed in shards on many machines, writes the
+//! same bytes as one that ran straight through.
 
-use std::path::PathBuf;
+use std::collections::BTreeMap;
+use std::fs;
 
-use anyhow::Context;
-use experiments::pipeline::{self, Artifacts, StageOutput};
+use anyhow::{Context, bail};
+use experiments::pipeline::{Artifacts, Prepared, Stage, StageOutput};
 
-use crate::exec::{Executor, WorkerRecord, farm::Farm, inprocess::InProcess};
-use crate::manifest_file::LoadedManifest;
+use crate::exec::farm::{Farm, UnitsFailed, failures_csv};
+use crate::exec::{self, Executor, inprocess::InProcess};
+use crate::interrupt::{self, Interrupted};
+use crate::journal::{self, Header, StageRecords};
 use crate::output::{self, ExperimentResult, Progress, RunRecord};
+use crate::plan::{BadInput, RunPlan, Target};
+use crate::shard::Shard;
+use crate::shell;
+use crate::state::{Opened, RunState, StateError};
 
-/// What the user asked for, validated.
-#[derive(Debug)]
-pub struct RunPlan {
-    pub manifest: LoadedManifest,
-    pub experiments: Vec<&'static experiments::Experiment>,
-    pub out: PathBuf,
-    /// 0: in-process on rayon.
-    pub workers: usize,
-    pub force: bool,
-    pub quiet: bool,
+/// Units that failed every attempt, written by a run that had some.
+pub const FAILURES_CSV: &str = "failures.csv";
+
+/// How a run ended without success.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// Nothing was run (exit code 2).
+    #[error(transparent)]
+    Bad(#[from] BadInput),
+    /// Stopped by a signal; the journal is kept (exit code 130).
+    #[error("{hint}")]
+    Interrupted { hint: String },
+    /// The run failed (exit code 1).
+    #[error(transparent)]
+    Failed(#[from] anyhow::Error),
 }
 
-/// Bad input, found before anything runs (exit code 2).
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct BadInput(pub String);
-
-impl RunPlan {
-    /// Resolves `--only` (or the manifest's `experiments`) against the
-    /// catalogue; prerequisites are added.
-    pub fn new(
-        manifest: LoadedManifest,
-        only: &[String],
-        out: PathBuf,
-        workers: usize,
-        force: bool,
-        quiet: bool,
-    ) -> Result<RunPlan, BadInput> {
-        let (names, source) = if only.is_empty() {
-            (
-                manifest.manifest.experiments.clone(),
-                format!("{}: field `experiments`", manifest.origin),
-            )
-        } else {
-            (only.to_vec(), "--only".to_owned())
-        };
-        let experiments = pipeline::select(&names).map_err(|bad| {
-            let known: Vec<&str> = pipeline::catalog().iter().map(|e| e.name).collect();
-            BadInput(format!(
-                "{source}: unknown experiment `{bad}` (known: {})",
-                known.join(", ")
-            ))
-        })?;
-        if experiments.is_empty() {
-            return Err(BadInput(format!("{source}: selects no experiment")));
-        }
-        Ok(RunPlan {
-            manifest,
-            experiments,
-            out,
-            workers,
-            force,
-            quiet,
-        })
+impl From<StateError> for RunError {
+    fn from(e: StateError) -> Self {
+        RunError::Bad(BadInput::State(e))
     }
 }
 
-/// Runs the plan and writes its directory.
-pub fn run(plan: RunPlan) -> anyhow::Result<()> {
-    let mut exec: Box<dyn Executor> = if plan.workers == 0 {
-        Box::new(InProcess::new())
-    } else {
-        Box::new(
-            Farm::start(plan.workers, &plan.manifest.manifest.farm)
-                .context("starting the workers")?,
-        )
+/// Runs the whole plan, or one shard of one stage (`Target::Shard`).
+pub fn run(plan: RunPlan) -> Result<(), RunError> {
+    // Bad input first: nothing is written before these pass.
+    let worker = (plan.workers > 0)
+        .then(exec::find_worker)
+        .transpose()
+        .map_err(BadInput::from)?;
+    output::check_out_dir(&plan.out, plan.force).map_err(BadInput::from)?;
+    RunState::check(&plan.out, &plan.manifest, plan.force)?;
+    if let Target::Shard { stage, .. } = plan.target {
+        require_gathered_before(&plan, &RunState::existing(&plan.out, &plan.manifest), stage)?;
+    }
+
+    let hint = match plan.target {
+        Target::Whole => format!(
+            "interrupted: the results so far are journaled in {}; resume with `gaitfarm run --resume {}`",
+            plan.out.display(),
+            shell::quote(&plan.out.to_string_lossy())
+        ),
+        Target::Shard { .. } => format!(
+            "interrupted: the shard's results so far are journaled in {}; run `{}` again to finish it",
+            plan.out.display(),
+            shell::this_command()
+        ),
+        Target::Gather { .. } => unreachable!("gather runs through `gather`"),
     };
-    let result = run_stages(&plan, exec.as_mut());
+    interrupt::install(hint.clone()).context("handling Ctrl-C")?;
+    let mut exec: Box<dyn Executor> = match worker {
+        None => Box::new(InProcess::new()),
+        Some(exe) => Box::new(
+            Farm::start_with_worker(plan.workers, &plan.manifest.manifest.farm, exe)
+                .context("starting the workers")?,
+        ),
+    };
+    let whole = plan.target == Target::Whole;
+    let (state, opened) = RunState::open(&plan.out, &plan.manifest, &plan.only, whole, plan.force)?;
+    if opened == Opened::Resumed && !plan.quiet {
+        eprintln!("resuming the partial run in {}", plan.out.display());
+    }
+    let result = drive(&plan, &state, Some(exec.as_mut()));
     let stopped = exec.shutdown();
-    let (results, workers) = result?;
+    let results = match result {
+        Err(e) if e.downcast_ref::<Interrupted>().is_some() || interrupt::requested() => {
+            return Err(RunError::Interrupted { hint });
+        }
+        r => r?,
+    };
     stopped.context("stopping the workers")?;
+    if let Target::Shard { stage, shard } = plan.target {
+        if !plan.quiet {
+            eprintln!("stage {} shard {shard}: done", plan.stages()[stage].1.key());
+        }
+        return Ok(());
+    }
+    // Every unit succeeded this time: an earlier run's failures are stale.
+    let _ = fs::remove_file(plan.out.join(FAILURES_CSV));
     let record = RunRecord {
         manifest: plan.manifest,
         results,
-        workers,
+        workers: exec.workers(),
     };
     output::write_run(&plan.out, &record)
         .with_context(|| format!("writing results to {}", plan.out.display()))?;
@@ -94,29 +113,287 @@ pub fn run(plan: RunPlan) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn run_stages(
+/// Checks and gathers one stage (`Target::Gather`) from its journals; after
+/// the run's last stage, writes the run directory's files.
+pub fn gather(plan: RunPlan) -> Result<(), RunError> {
+    let Target::Gather { stage } = plan.target else {
+        unreachable!("gather needs Target::Gather");
+    };
+    let state = RunState::existing(&plan.out, &plan.manifest);
+    require_gathered_before(&plan, &state, stage)?;
+    let results = drive(&plan, &state, None)?;
+    let stages = plan.stages();
+    let key = stages[stage].1.key();
+    if stage + 1 < stages.len() {
+        if !plan.quiet {
+            eprintln!("stage {key}: gathered");
+        }
+        return Ok(());
+    }
+    let record = RunRecord {
+        manifest: plan.manifest,
+        results,
+        workers: Vec::new(),
+    };
+    output::write_run(&plan.out, &record)
+        .with_context(|| format!("writing results to {}", plan.out.display()))?;
+    if !plan.quiet {
+        eprintln!("stage {key}: gathered; results in {}", plan.out.display());
+    }
+    Ok(())
+}
+
+fn require_gathered_before(
     plan: &RunPlan,
-    exec: &mut dyn Executor,
-) -> anyhow::Result<(Vec<ExperimentResult>, Vec<WorkerRecord>)> {
+    state: &RunState,
+    stage: usize,
+) -> Result<(), StateError> {
+    plan.stages()[..stage]
+        .iter()
+        .try_for_each(|(_, s)| state.require_gathered(&s.key()))
+}
+
+/// What a run does with one stage.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Role {
+    /// Compute the missing units (of one shard, or all), journal them.
+    Compute(Option<Shard>),
+    /// Only gather (the units must all be journaled).
+    Gather,
+}
+
+/// Walks the plan's stages up to its target; returns the results of the
+/// experiments whose stages were all gathered.
+fn drive(
+    plan: &RunPlan,
+    state: &RunState,
+    mut exec: Option<&mut dyn Executor>,
+) -> anyhow::Result<Vec<ExperimentResult>> {
     let manifest = &plan.manifest.manifest;
     let progress = Progress::new(plan.quiet);
+    let stages = plan.stages();
     let mut artifacts = Artifacts::default();
     let mut results = Vec::new();
-    for experiment in &plan.experiments {
-        let mut output = StageOutput::default();
-        for stage in experiment.stages {
-            let key = stage.key();
-            let prepared = stage.prepare(manifest, &artifacts);
-            let bar = progress.stage(&key.to_string(), prepared.units);
-            let outputs = exec
-                .run_stage(*stage, &prepared, manifest.seed, &mut |done| bar.set(done))
-                .with_context(|| format!("running stage {key}"))?;
-            bar.finish();
-            stage
-                .gather(&prepared.context, &outputs, &mut artifacts, &mut output)
-                .with_context(|| format!("gathering stage {key}"))?;
+    let mut output = StageOutput::default();
+    for (i, &(experiment, stage)) in stages.iter().enumerate() {
+        let key = stage.key();
+        let role = match plan.target {
+            Target::Whole => Role::Compute(None),
+            Target::Shard { stage, shard } if stage == i => Role::Compute(Some(shard)),
+            Target::Shard { .. } | Target::Gather { .. } => Role::Gather,
+        };
+        let prepared = stage.prepare(manifest, &artifacts);
+        let header = Header {
+            manifest: state.digest.clone(),
+            stage: key.to_string(),
+            shard: None,
+            units: prepared.units,
+            context: journal::digest(&prepared.context),
+        };
+        let mut records = journal::read_stage(&state.journal_dir(), &key, &header)?;
+        if !plan.quiet {
+            for (path, bytes) in &records.torn {
+                eprintln!(
+                    "{}: ignoring a torn or corrupt tail of {bytes} bytes; its units are computed again",
+                    path.display()
+                );
+            }
         }
-        results.push(ExperimentResult { experiment, output });
+        check_doubled(&key, &records)?;
+        if let Role::Compute(shard) = role {
+            let exec = exec
+                .as_deref_mut()
+                .context("no executor to compute units")?;
+            compute(
+                plan,
+                state,
+                exec,
+                stage,
+                &prepared,
+                Header { shard, ..header },
+                &mut records.outputs,
+                &progress,
+            )
+            .with_context(|| format!("running stage {key}"))?;
+            if shard.is_some() {
+                // A shard computes and journals; the gather job merges.
+                return Ok(results);
+            }
+        }
+        let outputs = complete(plan, &key, prepared.units, records)?;
+        stage
+            .gather(&prepared.context, &outputs, &mut artifacts, &mut output)
+            .with_context(|| format!("gathering stage {key}"))?;
+        if role == Role::Compute(None) || plan.target == (Target::Gather { stage: i }) {
+            state.mark_gathered(&key)?;
+        }
+        if stages
+            .get(i + 1)
+            .is_none_or(|(e, _)| e.name != experiment.name)
+        {
+            results.push(ExperimentResult {
+                experiment,
+                output: std::mem::take(&mut output),
+            });
+        }
+        if plan.target == (Target::Gather { stage: i }) {
+            break;
+        }
     }
-    Ok((results, exec.workers()))
+    progress.finish();
+    Ok(results)
+}
+
+/// Computes the units of `header.shard` (all units for `None`) that are
+/// not in `outputs`, journaling each as it arrives.
+#[allow(clippy::too_many_arguments)]
+fn compute(
+    plan: &RunPlan,
+    state: &RunState,
+    exec: &mut dyn Executor,
+    stage: &'static dyn Stage,
+    prepared: &Prepared,
+    header: Header,
+    outputs: &mut BTreeMap<u64, Vec<u8>>,
+    progress: &Progress,
+) -> anyhow::Result<()> {
+    let key = stage.key();
+    let wanted: Vec<u64> = match header.shard {
+        None => (0..prepared.units).collect(),
+        Some(s) => s.units(prepared.units).collect(),
+    };
+    let missing: Vec<u64> = wanted
+        .iter()
+        .copied()
+        .filter(|u| !outputs.contains_key(u))
+        .collect();
+    let label = match header.shard {
+        None => key.to_string(),
+        Some(s) => format!("{key} [{s}]"),
+    };
+    let bar = progress.stage(&label, wanted.len() as u64);
+    let mut done = (wanted.len() - missing.len()) as u64;
+    bar.set(done);
+    if !missing.is_empty() {
+        let path = state
+            .journal_dir()
+            .join(journal::file_name(&key, header.shard));
+        let mut writer = journal::Writer::open(&path, &header)?;
+        // A journal that cannot be written fails the stage (the executor
+        // cannot be stopped from here; outputs after the error are dropped).
+        let mut failed = None;
+        let result = exec.run_units(
+            stage,
+            prepared,
+            plan.manifest.manifest.seed,
+            &missing,
+            &mut |unit, output| {
+                if failed.is_some() {
+                    return;
+                }
+                if let Err(e) = writer.append(unit, &output) {
+                    failed = Some(e);
+                    return;
+                }
+                outputs.insert(unit, output);
+                done += 1;
+                bar.set(done);
+            },
+        );
+        // Whatever happened, what was journaled reaches the disk.
+        writer.sync()?;
+        if let Some(e) = failed {
+            return Err(e.into());
+        }
+        if let Err(e) = result {
+            return Err(match e.downcast::<UnitsFailed>() {
+                Ok(units) => record_failures(plan, units),
+                Err(e) => e,
+            });
+        }
+    }
+    bar.finish();
+    Ok(())
+}
+
+/// Writes `DIR/failures.csv` for units that failed every attempt; the
+/// other outputs are journaled, so a rerun retries only these.
+fn record_failures(plan: &RunPlan, units: UnitsFailed) -> anyhow::Error {
+    let path = plan.out.join(FAILURES_CSV);
+    if let Err(e) = fs::write(&path, failures_csv(&units.failures)) {
+        return anyhow::Error::new(e).context(format!("writing {}", path.display()));
+    }
+    anyhow::anyhow!(
+        "{units}; see {}; every other result is journaled: rerun (or \
+         `gaitfarm run --resume {}`) to retry only those",
+        path.display(),
+        shell::quote(&plan.out.to_string_lossy())
+    )
+}
+
+fn check_doubled(key: &experiments::StageKey, records: &StageRecords) -> anyhow::Result<()> {
+    if records.doubled.is_empty() {
+        return Ok(());
+    }
+    let files: Vec<String> = records
+        .files
+        .iter()
+        .map(|f| f.display().to_string())
+        .collect();
+    bail!(
+        "stage {key}: {} unit(s) are journaled more than once ({}): shards of different splits \
+         overlap; remove the files of the wrong split among {}",
+        records.doubled.len(),
+        list(&records.doubled),
+        files.join(", ")
+    )
+}
+
+/// The outputs in unit order, or an error naming the missing units and the
+/// shards (of the splits seen) that hold them.
+fn complete(
+    plan: &RunPlan,
+    key: &experiments::StageKey,
+    units: u64,
+    records: StageRecords,
+) -> anyhow::Result<Vec<Vec<u8>>> {
+    let missing: Vec<u64> = (0..units)
+        .filter(|u| !records.outputs.contains_key(u))
+        .collect();
+    if missing.is_empty() {
+        return Ok(records.outputs.into_values().collect());
+    }
+    let mut counts: Vec<u64> = records.shards.iter().map(|s| s.count).collect();
+    counts.sort_unstable();
+    counts.dedup();
+    let mut rerun = Vec::new();
+    for count in counts {
+        let mut lacking: Vec<u64> = missing.iter().map(|u| u % count).collect();
+        lacking.sort_unstable();
+        lacking.dedup();
+        rerun.extend(lacking.into_iter().map(|index| Shard { index, count }));
+    }
+    let hint = if rerun.is_empty() {
+        format!(
+            "run its shards (`gaitfarm run ... --out {} --stage {key} --shard K/N`)",
+            shell::quote(&plan.out.to_string_lossy())
+        )
+    } else {
+        let shards: Vec<String> = rerun.iter().map(ToString::to_string).collect();
+        format!("rerun shard(s) {} of it", shards.join(", "))
+    };
+    bail!(
+        "stage {key}: {} of {units} units are missing ({}); {hint}",
+        missing.len(),
+        list(&missing)
+    )
+}
+
+/// The first few numbers of `units`, comma-separated.
+fn list(units: &[u64]) -> String {
+    let mut s: Vec<String> = units.iter().take(10).map(ToString::to_string).collect();
+    if units.len() > 10 {
+        s.push(format!("… {} more", units.len() - 10));
+    }
+    format!("unit {}", s.join(", "))
 }

@@ -6,11 +6,11 @@ use std::process::Command;
 use std::sync::Once;
 
 use coordinator::exec::Executor;
-use coordinator::exec::farm::Farm;
+use coordinator::exec::farm::{Farm, MAX_ATTEMPTS, UnitsFailed};
 use coordinator::exec::inprocess::InProcess;
 use experiments::manifest::FarmParams;
 use experiments::pipeline::Prepared;
-use experiments::pipeline::diagnostics::{ECHO, echo_context};
+use experiments::pipeline::diagnostics::{ECHO, FAULTY, Fault, echo_context, faulty_context};
 
 const SEED: u64 = 11;
 
@@ -102,6 +102,7 @@ fn a_stage_with_no_units_and_a_stage_of_one_unit_work() {
         &FarmParams {
             batch_size: 3,
             batches_in_flight: 1,
+            ..FarmParams::default()
         },
     )
     .unwrap();
@@ -120,6 +121,7 @@ fn a_worker_killed_mid_stage_is_replaced_and_the_bytes_are_the_same() {
         &FarmParams {
             batch_size: 50,
             batches_in_flight: 2,
+            ..FarmParams::default()
         },
     )
     .unwrap();
@@ -159,5 +161,125 @@ fn a_worker_that_exits_before_its_hello_is_a_clear_error() {
     assert!(
         message.contains("worker 0") && message.contains("before saying hello"),
         "{message}"
+    );
+}
+
+#[test]
+fn run_units_computes_only_the_listed_units_and_streams_them() {
+    ensure_worker_built();
+    let mut farm = Farm::start(
+        2,
+        &FarmParams {
+            batch_size: 4,
+            ..FarmParams::default()
+        },
+    )
+    .unwrap();
+    let prepared = echo_context(100, 8);
+    let reference = in_process(&prepared);
+    let wanted: Vec<u64> = [3, 4, 5, 6, 7, 8, 50, 99, 20, 21].to_vec();
+    let mut got = Vec::new();
+    farm.run_units(ECHO, &prepared, SEED, &wanted, &mut |unit, output| {
+        got.push((unit, output));
+    })
+    .unwrap();
+    got.sort();
+    let mut expected: Vec<(u64, Vec<u8>)> = wanted
+        .iter()
+        .map(|&u| (u, reference[u as usize].clone()))
+        .collect();
+    expected.sort();
+    assert!(
+        got == expected,
+        "{:?}",
+        got.iter().map(|g| g.0).collect::<Vec<_>>()
+    );
+    let done: u64 = farm.workers().iter().map(|w| w.units_done).sum();
+    assert_eq!(done, wanted.len() as u64);
+    let err = farm
+        .run_units(ECHO, &prepared, SEED, &[100], &mut |_, _| {})
+        .unwrap_err();
+    assert!(format!("{err:#}").contains("does not exist"), "{err:#}");
+}
+
+/// Every unit but the poisoned ones comes back, each exactly once, and the
+/// poisoned ones are reported after `MAX_ATTEMPTS` attempts.
+fn check_poisoned(fault: Fault, params: FarmParams) {
+    ensure_worker_built();
+    let mut farm = Farm::start(2, &params).unwrap();
+    let prefix = farm.run_id().file_prefix();
+    let poisoned = vec![5, 17];
+    let clean = faulty_context(40, 8, Vec::new(), fault);
+    let reference = InProcess::new()
+        .run_stage(FAULTY, &clean, SEED, &mut |_| {})
+        .unwrap();
+    let prepared = faulty_context(40, 8, poisoned.clone(), fault);
+    let all: Vec<u64> = (0..40).collect();
+    let mut got = vec![None; 40];
+    let err = farm
+        .run_units(FAULTY, &prepared, SEED, &all, &mut |unit, output| {
+            assert!(
+                got[unit as usize].replace(output).is_none(),
+                "unit {unit} twice"
+            );
+        })
+        .unwrap_err();
+    let failed = err
+        .downcast_ref::<UnitsFailed>()
+        .expect("a UnitsFailed error");
+    let units: Vec<u64> = failed.failures.iter().map(|f| f.unit).collect();
+    assert_eq!(units, poisoned, "{failed:?}");
+    assert!(
+        failed
+            .failures
+            .iter()
+            .all(|f| f.attempts == MAX_ATTEMPTS && f.stage == "diagnostics/faulty")
+    );
+    assert_eq!(farm.failures(), &failed.failures[..]);
+    for (unit, output) in got.iter().enumerate() {
+        if poisoned.contains(&(unit as u64)) {
+            assert!(output.is_none(), "poisoned unit {unit} delivered");
+        } else {
+            assert!(output.as_ref() == Some(&reference[unit]), "unit {unit}");
+        }
+    }
+    // The farm still works afterwards.
+    let again = echo_context(50, 3);
+    assert!(farm.run_stage(ECHO, &again, SEED, &mut |_| {}).unwrap() == in_process(&again));
+    farm.shutdown().unwrap();
+    assert_eq!(leftovers(&prefix), Vec::<PathBuf>::new());
+}
+
+#[test]
+fn a_panicking_unit_is_bisected_out_and_reported() {
+    check_poisoned(
+        Fault::Panic,
+        FarmParams {
+            batch_size: 8,
+            ..FarmParams::default()
+        },
+    );
+}
+
+#[test]
+fn an_aborting_unit_is_bisected_out_and_reported() {
+    check_poisoned(
+        Fault::Abort,
+        FarmParams {
+            batch_size: 8,
+            ..FarmParams::default()
+        },
+    );
+}
+
+#[test]
+fn a_hanging_unit_is_caught_by_the_deadline() {
+    check_poisoned(
+        Fault::Hang,
+        FarmParams {
+            batch_size: 2,
+            unit_deadline_s: 0.5,
+            ..FarmParams::default()
+        },
     );
 }

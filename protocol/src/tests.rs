@@ -174,4 +174,6 @@ fn run_ids_are_checked() {
     assert!(run::RunId::parse("a_b").is_err());
     let id = run::RunId::generate();
     assert_eq!(run::RunId::parse(id.as_str()).unwrap(), id);
+    assert_eq!(id.coordinator_pid(), Some(std::process::id()));
+    assert_eq!(run::RunId::parse("abc").unwrap().coordinator_pid(), None);
 }

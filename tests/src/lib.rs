@@ -4,6 +4,8 @@
 //! The binaries are the ones `cargo test --workspace` builds next to the
 //! test executables (`target/<profile>/`).
 
+pub mod procs;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -29,7 +31,9 @@ pub fn bin_dir() -> PathBuf {
 /// A `gaitfarm` command with the given arguments.
 pub fn gaitfarm(args: &[&str]) -> Command {
     let mut c = Command::new(bin_dir().join("gaitfarm"));
-    c.args(args);
+    // Under `cargo run` gaitfarm builds its worker first; under `cargo test`
+    // the worker is already built beside it.
+    c.args(args).env_remove("CARGO");
     c
 }
 
@@ -74,6 +78,15 @@ zeta = [[-0.05, -0.01], [0.01, 0.05]]
 [step-search]
 max-steps = 4
 short-steps = 2
+
+[weightings]
+steps = 4
+random-inner = 3
+random-dynamic = 2
+
+[model-sweep]
+steps = 2
+cell-stride = 2
 "#;
 
 /// Writes `text` as `name` in `dir` and returns its path as a string.
@@ -109,4 +122,78 @@ pub fn deterministic_files(dir: &Path) -> Vec<PathBuf> {
         .collect();
     files.sort();
     files
+}
+
+/// A manifest whose run takes several seconds in-process (about 100 µs of
+/// CPU per unit), long enough to be interrupted mid-stage well after the
+/// journal's first sync (0.5 s): `survival-time` only, 90,000 test runs.
+pub const RESUMABLE_MANIFEST: &str = r#"
+seed = 7
+experiments = ["survival-time"]
+
+[survival-time]
+series = 3
+tests-per-series = 30000
+"#;
+
+/// Panics unless the run directories `a` and `b` hold the same
+/// deterministic files (and figures) with the same bytes.
+pub fn assert_same_results(a: &Path, b: &Path) {
+    let names = |d: &Path| -> Vec<PathBuf> {
+        let mut files: Vec<PathBuf> = deterministic_files(d)
+            .iter()
+            .map(|p| PathBuf::from(p.file_name().expect("file name")))
+            .collect();
+        if let Ok(entries) = std::fs::read_dir(d.join("figures")) {
+            files.extend(
+                entries.map(|e| Path::new("figures").join(e.expect("dir entry").file_name())),
+            );
+        }
+        files.sort();
+        files
+    };
+    let files = names(a);
+    assert!(
+        files.iter().any(|f| f.ends_with("summary.csv")),
+        "{} holds no results: {files:?}",
+        a.display()
+    );
+    assert_eq!(
+        files,
+        names(b),
+        "{} and {} hold different files",
+        a.display(),
+        b.display()
+    );
+    for f in &files {
+        assert!(
+            std::fs::read(a.join(f)).expect("reading a result")
+                == std::fs::read(b.join(f)).expect("reading a result"),
+            "{} differs between {} and {}",
+            f.display(),
+            a.display(),
+            b.display()
+        );
+    }
+}
+
+/// Sends `signal` (e.g. "INT") to process `pid` with kill(1).
+pub fn send_signal(pid: u32, signal: &str) {
+    let status = Command::new("kill")
+        .args([&format!("-{signal}"), &pid.to_string()])
+        .status()
+        .expect("running kill");
+    assert!(status.success(), "kill -{signal} {pid} failed");
+}
+
+/// Waits (up to `limit`) until `ready` holds, polling every 10 ms.
+pub fn wait_until(limit: std::time::Duration, what: &str, mut ready: impl FnMut() -> bool) {
+    let start = std::time::Instant::now();
+    while !ready() {
+        assert!(
+            start.elapsed() < limit,
+            "gave up after {limit:?} waiting for {what}"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
 }

@@ -13,12 +13,16 @@ fn run_dir() -> &'static Path {
     &DIR.get_or_init(|| {
         let tmp = tempfile::tempdir().unwrap();
         let out = tmp.path().join("thesis");
+        let only = "operator-subspaces,lookup-table,survival-time";
+        let out_dir = out.to_str().unwrap();
         run_ok(&[
             "run",
             "--workers",
             "2",
+            "--only",
+            only,
             "--out",
-            out.to_str().unwrap(),
+            out_dir,
             "--quiet",
         ]);
         (tmp, out)

@@ -5,9 +5,16 @@
 //! batches; the next batch goes to whichever worker returns one. Outputs are
 //! placed by unit index, so the result does not depend on who computed what.
 //!
-//! A worker that dies is reaped, its in-flight batches go back to the front
-//! of the queue, and its slot gets a fresh process on fresh channels, at most
-//! [`MAX_RESTARTS`] times per slot; after that the run fails naming the slot.
+//! Faults (see [`faults`]):
+//! - a worker that dies or exceeds its deadline (`unit-deadline-s` per unit
+//!   of its batch) is reaped (killed first if hung), its in-flight batches go
+//!   back to the queue and its slot gets a fresh process on fresh channels;
+//! - the batch it was computing (the oldest in flight: workers are FIFO), or
+//!   a batch it reported as failed (a caught panic), is *charged*: split in
+//!   half while it has several units, and retried as a single unit at most
+//!   [`MAX_ATTEMPTS`] times, on another worker where there is one;
+//! - a unit that fails every attempt becomes a [`UnitFailure`]; every other
+//!   unit still completes, and `run_units` then returns [`UnitsFailed`].
 
 use std::collections::VecDeque;
 use std::path::PathBuf;
@@ -23,24 +30,39 @@ use protocol::{FromWorker, PROTOCOL_VERSION, Role, ToWorker};
 
 use super::{Executor, WorkerRecord};
 
+mod faults;
+
+pub use faults::{FAILURES_CSV_HEADER, UnitFailure, UnitsFailed, failures_csv};
+
 /// Environment variable naming the worker binary (default: `gaitfarm-worker`
 /// next to the running executable).
 pub const WORKER_ENV: &str = "GAITFARM_WORKER";
-/// Restarts per slot before the run fails.
-pub const MAX_RESTARTS: u32 = 3;
+/// Attempts at a single unit before it is recorded as failed.
+pub const MAX_ATTEMPTS: u32 = 3;
+/// Deaths of one slot's workers in a row that no batch can be blamed for
+/// (died idle) before the run fails.
+pub const MAX_IDLE_DEATHS: u32 = 3;
+/// Worker deaths (and hangs) in one `run_units` call before the run fails:
+/// a stage whose every unit kills workers is not worth finishing.
+pub const MAX_DEATHS_PER_STAGE: u32 = 200;
 /// How long a started worker has to say hello.
 const HELLO_TIMEOUT: Duration = Duration::from_secs(20);
-/// Longest block on the WaitSet; children are checked at least this often.
+/// Longest block on the WaitSet; children and deadlines are checked at least
+/// this often.
 const WAIT: Duration = Duration::from_millis(100);
 /// How long workers have to exit after `Shutdown` before they are killed.
 const EXIT_TIMEOUT: Duration = Duration::from_secs(5);
 
 /// A batch of units `first..first + count`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 struct Batch {
     id: u64,
     first: u64,
     count: u64,
+    /// Failed attempts at this batch as a single unit.
+    attempts: u32,
+    /// Slots whose workers failed on it (or on the batch it was split from).
+    tried: Vec<usize>,
 }
 
 /// One worker slot: its process and bookkeeping (its channels live in
@@ -52,9 +74,32 @@ struct Slot {
     child: Option<Child>,
     pid: u32,
     in_flight: VecDeque<Batch>,
+    /// Since when the worker has been computing the oldest in-flight batch.
+    front_since: Option<Instant>,
     units_done: u64,
     batches_done: u64,
     restarts: u32,
+    /// Deaths in a row with nothing in flight to blame.
+    idle_deaths: u32,
+}
+
+impl Slot {
+    fn push(&mut self, batch: Batch) {
+        if self.in_flight.is_empty() {
+            self.front_since = Some(Instant::now());
+        }
+        self.in_flight.push_back(batch);
+    }
+
+    /// Takes in-flight batch `id` out (after its result or failure).
+    fn take(&mut self, id: u64) -> Option<Batch> {
+        let at = self.in_flight.iter().position(|b| b.id == id)?;
+        let batch = self.in_flight.remove(at);
+        if at == 0 {
+            self.front_since = (!self.in_flight.is_empty()).then(Instant::now);
+        }
+        batch
+    }
 }
 
 /// The iceoryx2 farm executor.
@@ -65,26 +110,48 @@ pub struct Farm {
     channels: ChannelParams,
     batch_size: u64,
     in_flight: usize,
+    unit_deadline: Duration,
     slots: Vec<Slot>,
     /// One per slot, same index.
     links: Vec<CoordinatorLink>,
     /// Dropped last, after every port.
     node: Option<RunNode>,
     stage_seq: u64,
-    next_batch_id: u64,
+    failures: Vec<UnitFailure>,
+}
+
+/// Why a worker is being replaced.
+#[derive(Debug)]
+enum Death {
+    Exited(ExitStatus),
+    /// Killed after computing its oldest batch for longer than this.
+    Hung(Duration),
+}
+
+impl std::fmt::Display for Death {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Death::Exited(status) => write!(f, "died ({status})"),
+            Death::Hung(d) => write!(
+                f,
+                "hung (no result after {:.1} s, past its unit-deadline-s) and was killed",
+                d.as_secs_f64()
+            ),
+        }
+    }
 }
 
 /// What ended a stretch of waiting.
 enum Outcome {
     Done,
-    Died(usize, ExitStatus),
+    Died(usize, Death),
 }
 
 impl Farm {
     /// Starts `workers` worker processes and waits for each one's hello.
     /// First removes what crashed earlier runs left in shared memory.
     pub fn start(workers: usize, params: &FarmParams) -> anyhow::Result<Farm> {
-        Farm::start_with_worker(workers, params, worker_exe()?)
+        Farm::start_with_worker(workers, params, super::find_worker()?)
     }
 
     /// [`Farm::start`] with an explicit worker binary.
@@ -101,17 +168,22 @@ impl Farm {
         let run = RunId::generate();
         let node = RunNode::new(&run, "gaitfarm-coordinator")?;
         let in_flight = params.batches_in_flight.clamp(1, 64) as usize;
+        let unit_deadline = Duration::try_from_secs_f64(params.unit_deadline_s)
+            .ok()
+            .filter(|d| !d.is_zero())
+            .ok_or_else(|| anyhow!("invalid unit deadline {} s", params.unit_deadline_s))?;
         let mut farm = Farm {
             run,
             worker_exe,
             channels: ChannelParams { in_flight },
             batch_size: params.batch_size,
             in_flight,
+            unit_deadline,
             slots: Vec::with_capacity(workers),
             links: Vec::with_capacity(workers),
             node: Some(node),
             stage_seq: 0,
-            next_batch_id: 0,
+            failures: Vec::new(),
         };
         let mut started = Vec::with_capacity(workers);
         for slot in 0..workers {
@@ -124,9 +196,11 @@ impl Farm {
                 child: Some(child),
                 pid,
                 in_flight: VecDeque::new(),
+                front_since: None,
                 units_done: 0,
                 batches_done: 0,
                 restarts: 0,
+                idle_deaths: 0,
             });
             farm.links.push(link);
         }
@@ -136,6 +210,12 @@ impl Farm {
     /// The run id (names the shared-memory files: `gf_<run-id>_*`).
     pub fn run_id(&self) -> &RunId {
         &self.run
+    }
+
+    /// Every unit given up on so far, over all stages: stage by stage in
+    /// the order they ran, by unit within a stage.
+    pub fn failures(&self) -> &[UnitFailure] {
+        &self.failures
     }
 
     fn node(&self) -> anyhow::Result<&RunNode> {
@@ -214,37 +294,73 @@ impl Farm {
         Ok((child, pid))
     }
 
-    fn batch_size(&self, units: u64) -> u64 {
+    /// The size of the next batch when `remaining` units are still to be
+    /// cut. Automatic sizing is guided self-scheduling: each batch takes a
+    /// quarter of a worker's fair share of what remains (at most 4096), so
+    /// early batches amortise dispatch and the last ones are single units
+    /// that even out the tail when units differ in cost.
+    fn batch_size(&self, remaining: u64) -> u64 {
         match self.batch_size {
-            0 => (units / (self.slots.len() as u64 * 8)).clamp(1, 4096),
+            0 => remaining
+                .div_ceil(self.slots.len() as u64 * 4)
+                .clamp(1, 4096),
             n => n,
         }
     }
 
-    /// Replaces the dead worker of `slot`: its batches go back to the queue.
-    fn replace(
-        &mut self,
-        slot: usize,
-        status: ExitStatus,
-        pending: &mut VecDeque<Batch>,
-        stage: &ToWorker,
-    ) -> anyhow::Result<()> {
+    /// Replaces the dead (or hung, then killed) worker of `slot`: its
+    /// oldest batch is charged with the death, the others go back to the
+    /// queue as they were.
+    fn replace(&mut self, slot: usize, death: Death, run: &mut Progress<'_>) -> anyhow::Result<()> {
+        let unit_deadline = self.unit_deadline;
         let s = &mut self.slots[slot];
-        s.child = None;
-        for batch in s.in_flight.drain(..).rev() {
-            pending.push_front(batch);
+        let pid = s.pid;
+        if let Some(mut child) = s.child.take() {
+            let _ = child.kill();
+            let _ = child.wait();
         }
-        if s.restarts >= MAX_RESTARTS {
+        let blamed = s.in_flight.pop_front();
+        for batch in s.in_flight.drain(..).rev() {
+            run.pending.push_front(batch);
+        }
+        s.front_since = None;
+        run.deaths += 1;
+        match blamed {
+            Some(batch) => {
+                s.idle_deaths = 0;
+                eprintln!(
+                    "gaitfarm: worker {slot} (pid {pid}) {death} on units {}..{} of {}; restarting it",
+                    batch.first,
+                    batch.first + batch.count,
+                    run.key
+                );
+                let error = match &death {
+                    Death::Exited(status) => format!("the worker computing it died ({status})"),
+                    Death::Hung(_) => format!(
+                        "the worker computing it hung past the deadline ({} s per unit) and was killed",
+                        unit_deadline.as_secs_f64()
+                    ),
+                };
+                run.charge(batch, slot, error);
+            }
+            None => {
+                s.idle_deaths += 1;
+                eprintln!("gaitfarm: worker {slot} (pid {pid}) {death} while idle; restarting it");
+                if s.idle_deaths >= MAX_IDLE_DEATHS {
+                    bail!(
+                        "worker {slot} died {} times in a row without a batch to blame; giving up",
+                        s.idle_deaths
+                    );
+                }
+            }
+        }
+        if run.deaths > MAX_DEATHS_PER_STAGE {
             bail!(
-                "worker {slot} (pid {}) died ({status}) after {} restarts; giving up",
-                s.pid,
-                s.restarts
+                "workers died or hung {} times in stage {}; giving up",
+                run.deaths,
+                run.key
             );
         }
-        eprintln!(
-            "gaitfarm: worker {slot} (pid {}) died ({status}); restarting it",
-            s.pid
-        );
         s.restarts += 1;
         s.generation += 1;
         let generation = s.generation;
@@ -253,7 +369,7 @@ impl Farm {
         let (child, link) = self.spawn(slot, generation)?;
         let (child, pid) = self.await_hello(slot, child, &link)?;
         link.jobs
-            .send(stage)
+            .send(&run.stage_msg)
             .with_context(|| format!("sending the stage to worker {slot}"))?;
         self.links[slot] = link;
         let s = &mut self.slots[slot];
@@ -270,19 +386,182 @@ impl Farm {
             }
         }
     }
+
+    /// The scheduling loop of one stage; returns when every unit is done or
+    /// given up on.
+    fn drive(&mut self, run: &mut Progress<'_>) -> anyhow::Result<()> {
+        for (k, (link, slot)) in self.links.iter().zip(self.slots.iter_mut()).enumerate() {
+            if let Err(e) = link.jobs.send(&run.stage_msg) {
+                // A dead worker is found and replaced by the loop below.
+                if !exited(slot) {
+                    return Err(e).context(format!("sending the stage to worker {k}"));
+                }
+            }
+        }
+        loop {
+            let outcome = {
+                let Farm {
+                    links,
+                    slots,
+                    in_flight,
+                    unit_deadline,
+                    ..
+                } = &mut *self;
+                let (in_flight, unit_deadline) = (*in_flight, *unit_deadline);
+                let receivers: Vec<_> = links.iter().map(|l| &l.results).collect();
+                with_waiter(&receivers, |waiter| -> anyhow::Result<Outcome> {
+                    let mut checked = Instant::now();
+                    loop {
+                        crate::interrupt::check()?;
+                        for (k, (link, slot)) in links.iter().zip(slots.iter_mut()).enumerate() {
+                            for message in link
+                                .results
+                                .drain()
+                                .with_context(|| format!("worker {k}"))?
+                            {
+                                run.accept(k, slot, message)?;
+                            }
+                        }
+                        if run.remaining == 0 {
+                            return Ok(Outcome::Done);
+                        }
+                        let n = slots.len();
+                        for (k, (link, slot)) in links.iter().zip(slots.iter_mut()).enumerate() {
+                            while slot.child.is_some() && slot.in_flight.len() < in_flight {
+                                let Some(b) = run.next_for(k, n) else {
+                                    break;
+                                };
+                                let message = ToWorker::Batch {
+                                    stage_seq: run.stage_seq,
+                                    batch_id: b.id,
+                                    first: b.first,
+                                    count: b.count,
+                                };
+                                slot.push(b);
+                                if let Err(e) = link.jobs.send(&message) {
+                                    // A dead worker is found below; anything
+                                    // else is an error.
+                                    if !exited(slot) {
+                                        return Err(e)
+                                            .context(format!("sending a batch to worker {k}"));
+                                    }
+                                    break;
+                                }
+                            }
+                        }
+                        let woken = waiter.wait(WAIT)?;
+                        if !woken || checked.elapsed() >= WAIT {
+                            checked = Instant::now();
+                            for (k, (link, slot)) in links.iter().zip(slots.iter_mut()).enumerate()
+                            {
+                                let Some(child) = slot.child.as_mut() else {
+                                    continue;
+                                };
+                                if let Some(status) = child.try_wait()? {
+                                    // Take what it sent before dying.
+                                    for message in link.results.drain().unwrap_or_default() {
+                                        run.accept(k, slot, message)?;
+                                    }
+                                    return Ok(Outcome::Died(k, Death::Exited(status)));
+                                }
+                                if let (Some(since), Some(front)) =
+                                    (slot.front_since, slot.in_flight.front())
+                                {
+                                    let limit = unit_deadline.saturating_mul(
+                                        u32::try_from(front.count).unwrap_or(u32::MAX),
+                                    );
+                                    if since.elapsed() > limit {
+                                        return Ok(Outcome::Died(k, Death::Hung(since.elapsed())));
+                                    }
+                                }
+                            }
+                        }
+                    }
+                })??
+            };
+            match outcome {
+                Outcome::Done => return Ok(()),
+                Outcome::Died(k, death) => {
+                    // Ctrl-C reaches the workers' process group too: stop,
+                    // do not restart.
+                    crate::interrupt::check()?;
+                    self.replace(k, death, run)?;
+                }
+            }
+        }
+    }
 }
 
-/// The stage being run: its queue and its outputs by unit.
+/// The stage being run: its queue and where its outputs go.
 struct Progress<'p> {
     stage_seq: u64,
     key: String,
+    stage_msg: ToWorker,
     pending: VecDeque<Batch>,
-    outputs: Vec<Vec<u8>>,
-    done: u64,
-    report: &'p mut dyn FnMut(u64),
+    next_id: u64,
+    /// Units neither delivered nor given up on.
+    remaining: u64,
+    deaths: u32,
+    failures: Vec<UnitFailure>,
+    on_output: &'p mut dyn FnMut(u64, Vec<u8>),
 }
 
 impl Progress<'_> {
+    fn new_batch(&mut self, first: u64, count: u64, tried: Vec<usize>) -> Batch {
+        self.next_id += 1;
+        Batch {
+            id: self.next_id,
+            first,
+            count,
+            attempts: 0,
+            tried,
+        }
+    }
+
+    /// The next pending batch for slot `k` of `n`: the first one that `k`
+    /// has not failed on, or that every slot has failed on.
+    fn next_for(&mut self, k: usize, n: usize) -> Option<Batch> {
+        let at = self
+            .pending
+            .iter()
+            .position(|b| !b.tried.contains(&k) || (0..n).all(|j| b.tried.contains(&j)))?;
+        self.pending.remove(at)
+    }
+
+    /// A batch failed on slot `k` with `error`: bisect it, retry it, or give
+    /// its single unit up.
+    fn charge(&mut self, mut batch: Batch, k: usize, error: String) {
+        if !batch.tried.contains(&k) {
+            batch.tried.push(k);
+        }
+        if batch.count > 1 {
+            // Halves run as new batches; splitting costs no attempt.
+            let half = batch.count / 2;
+            let second =
+                self.new_batch(batch.first + half, batch.count - half, batch.tried.clone());
+            let first = self.new_batch(batch.first, half, batch.tried);
+            self.pending.push_front(second);
+            self.pending.push_front(first);
+            return;
+        }
+        batch.attempts += 1;
+        if batch.attempts >= MAX_ATTEMPTS {
+            eprintln!(
+                "gaitfarm: unit {} of {} failed {} times; giving up on it: {error}",
+                batch.first, self.key, batch.attempts
+            );
+            self.failures.push(UnitFailure {
+                stage: self.key.clone(),
+                unit: batch.first,
+                attempts: batch.attempts,
+                error,
+            });
+            self.remaining -= 1;
+        } else {
+            self.pending.push_front(batch);
+        }
+    }
+
     /// Takes one message from worker `k`.
     fn accept(&mut self, k: usize, slot: &mut Slot, message: FromWorker) -> anyhow::Result<()> {
         match message {
@@ -292,13 +571,14 @@ impl Progress<'_> {
                 first,
                 outputs,
             } => {
-                let at = slot.in_flight.iter().position(|b| b.id == batch_id);
-                let Some(at) = at.filter(|_| stage_seq == self.stage_seq) else {
+                let batch = (stage_seq == self.stage_seq)
+                    .then(|| slot.take(batch_id))
+                    .flatten();
+                let Some(batch) = batch else {
                     bail!(
                         "worker {k} returned batch {batch_id} of stage {stage_seq}, which it was not sent"
                     );
                 };
-                let batch = slot.in_flight.remove(at).expect("position is in range");
                 if first != batch.first || outputs.len() as u64 != batch.count {
                     bail!(
                         "worker {k} returned units {first}+{} for batch {batch_id} of units {}+{}",
@@ -307,14 +587,27 @@ impl Progress<'_> {
                         batch.count
                     );
                 }
-                let start = first as usize;
-                for (place, output) in self.outputs[start..].iter_mut().zip(outputs) {
-                    *place = output;
+                for (unit, output) in (first..).zip(outputs) {
+                    (self.on_output)(unit, output);
                 }
                 slot.units_done += batch.count;
                 slot.batches_done += 1;
-                self.done += batch.count;
-                (self.report)(self.done);
+                slot.idle_deaths = 0;
+                self.remaining -= batch.count;
+                Ok(())
+            }
+            FromWorker::Failed {
+                stage_seq,
+                batch_id: Some(batch_id),
+                message,
+            } if stage_seq == self.stage_seq => {
+                let Some(batch) = slot.take(batch_id) else {
+                    bail!(
+                        "worker {k} reported a failure of batch {batch_id}, which it was not sent"
+                    );
+                };
+                eprintln!("gaitfarm: worker {k} (pid {}): {message}", slot.pid);
+                self.charge(batch, k, message);
                 Ok(())
             }
             FromWorker::Failed {
@@ -341,122 +634,88 @@ impl Executor for Farm {
         seed: u64,
         progress: &mut dyn FnMut(u64),
     ) -> anyhow::Result<Vec<Vec<u8>>> {
+        let mut outputs = vec![Vec::new(); prepared.units as usize];
+        let mut done = 0;
+        let all: Vec<u64> = (0..prepared.units).collect();
+        self.run_units(stage, prepared, seed, &all, &mut |unit, output| {
+            outputs[unit as usize] = output;
+            done += 1;
+            progress(done);
+        })?;
+        Ok(outputs)
+    }
+
+    fn run_units(
+        &mut self,
+        stage: &'static dyn Stage,
+        prepared: &Prepared,
+        seed: u64,
+        units: &[u64],
+        on_output: &mut dyn FnMut(u64, Vec<u8>),
+    ) -> anyhow::Result<()> {
         self.node()?;
-        let units = prepared.units;
+        let mut units = units.to_vec();
+        units.sort_unstable();
+        units.dedup();
+        if let Some(&bad) = units.last().filter(|&&u| u >= prepared.units) {
+            bail!(
+                "unit {bad} of stage {} does not exist (it has {} units)",
+                stage.key(),
+                prepared.units
+            );
+        }
         self.stage_seq += 1;
-        let batch = self.batch_size(units);
+        let key = stage.key().to_string();
         let mut run = Progress {
             stage_seq: self.stage_seq,
-            key: stage.key().to_string(),
+            key: key.clone(),
+            stage_msg: ToWorker::Stage {
+                stage_seq: self.stage_seq,
+                key,
+                seed,
+                context: prepared.context.clone(),
+            },
             pending: VecDeque::new(),
-            outputs: vec![Vec::new(); units as usize],
-            done: 0,
-            report: progress,
+            next_id: 0,
+            remaining: units.len() as u64,
+            deaths: 0,
+            failures: Vec::new(),
+            on_output,
         };
-        let mut first = 0;
-        while first < units {
-            let count = batch.min(units - first);
-            run.pending.push_back(Batch {
-                id: self.next_batch_id,
-                first,
-                count,
-            });
-            self.next_batch_id += 1;
-            first += count;
+        // Maximal runs of consecutive units, cut into batches.
+        let mut rest = units.as_slice();
+        while let Some(&start) = rest.first() {
+            let size = self.batch_size(rest.len() as u64);
+            let len = rest
+                .iter()
+                .zip(start..)
+                .take_while(|(u, want)| **u == *want)
+                .count()
+                .min(size as usize);
+            let batch = run.new_batch(start, len as u64, Vec::new());
+            run.pending.push_back(batch);
+            rest = &rest[len..];
         }
-        if units == 0 {
-            return Ok(run.outputs);
+        if units.is_empty() {
+            return Ok(());
         }
-        let stage_msg = ToWorker::Stage {
-            stage_seq: self.stage_seq,
-            key: run.key.clone(),
-            seed,
-            context: prepared.context.clone(),
-        };
-        for (k, link) in self.links.iter().enumerate() {
-            link.jobs
-                .send(&stage_msg)
-                .with_context(|| format!("sending the stage to worker {k}"))?;
-        }
-
-        loop {
-            let outcome = {
-                let Farm {
-                    links,
-                    slots,
-                    in_flight,
-                    ..
-                } = &mut *self;
-                let receivers: Vec<_> = links.iter().map(|l| &l.results).collect();
-                with_waiter(&receivers, |waiter| -> anyhow::Result<Outcome> {
-                    let mut checked = Instant::now();
-                    loop {
-                        for (k, (link, slot)) in links.iter().zip(slots.iter_mut()).enumerate() {
-                            for message in link
-                                .results
-                                .drain()
-                                .with_context(|| format!("worker {k}"))?
-                            {
-                                run.accept(k, slot, message)?;
-                            }
-                        }
-                        if run.done == units {
-                            return Ok(Outcome::Done);
-                        }
-                        for (k, (link, slot)) in links.iter().zip(slots.iter_mut()).enumerate() {
-                            while slot.in_flight.len() < *in_flight {
-                                let Some(b) = run.pending.pop_front() else {
-                                    break;
-                                };
-                                let message = ToWorker::Batch {
-                                    stage_seq: run.stage_seq,
-                                    batch_id: b.id,
-                                    first: b.first,
-                                    count: b.count,
-                                };
-                                slot.in_flight.push_back(b);
-                                if let Err(e) = link.jobs.send(&message) {
-                                    // A dead worker is found below; anything
-                                    // else is an error.
-                                    if !exited(slot) {
-                                        return Err(e)
-                                            .context(format!("sending a batch to worker {k}"));
-                                    }
-                                    break;
-                                }
-                            }
-                        }
-                        let woken = waiter.wait(WAIT)?;
-                        if !woken || checked.elapsed() >= WAIT {
-                            checked = Instant::now();
-                            for (k, (link, slot)) in links.iter().zip(slots.iter_mut()).enumerate()
-                            {
-                                let Some(child) = slot.child.as_mut() else {
-                                    continue;
-                                };
-                                if let Some(status) = child.try_wait()? {
-                                    // Take what it sent before dying.
-                                    for message in link.results.drain().unwrap_or_default() {
-                                        run.accept(k, slot, message)?;
-                                    }
-                                    return Ok(Outcome::Died(k, status));
-                                }
-                            }
-                        }
-                    }
-                })??
-            };
-            match outcome {
-                Outcome::Done => break,
-                Outcome::Died(k, status) => {
-                    if let Err(e) = self.replace(k, status, &mut run.pending, &stage_msg) {
-                        self.kill_all();
-                        return Err(e);
-                    }
-                }
+        if let Err(e) = self.drive(&mut run) {
+            // After a stop request `shutdown` stops the workers gently.
+            if e.downcast_ref::<crate::interrupt::Interrupted>().is_none() {
+                self.kill_all();
             }
+            return Err(e);
         }
-        Ok(run.outputs)
+        if run.failures.is_empty() {
+            return Ok(());
+        }
+        run.failures.sort_by_key(|f| f.unit);
+        self.failures.extend(run.failures.iter().cloned());
+        Err(UnitsFailed {
+            stage: run.key,
+            failures: run.failures,
+        }
+        .into())
     }
 
     fn workers(&self) -> Vec<WorkerRecord> {
@@ -529,34 +788,4 @@ fn exited(slot: &mut Slot) -> bool {
     slot.child
         .as_mut()
         .is_none_or(|c| matches!(c.try_wait(), Ok(Some(_))))
-}
-
-/// `$GAITFARM_WORKER`, else `gaitfarm-worker` next to this executable or one
-/// directory up (where cargo puts binaries beside `deps/` of test binaries).
-fn worker_exe() -> anyhow::Result<PathBuf> {
-    if let Some(path) = std::env::var_os(WORKER_ENV) {
-        let path = PathBuf::from(path);
-        if !path.is_file() {
-            bail!("{WORKER_ENV}={} is not a file", path.display());
-        }
-        return Ok(path);
-    }
-    let exe = std::env::current_exe().context("finding the running executable")?;
-    let name = format!("gaitfarm-worker{}", std::env::consts::EXE_SUFFIX);
-    let candidates: Vec<PathBuf> = exe
-        .ancestors()
-        .skip(1)
-        .take(2)
-        .map(|dir| dir.join(&name))
-        .collect();
-    candidates
-        .iter()
-        .find(|p| p.is_file())
-        .cloned()
-        .ok_or_else(|| {
-            anyhow!(
-                "cannot find the worker binary: none of {candidates:?} exists; build it \
-             (cargo build -p worker) or set {WORKER_ENV}"
-            )
-        })
 }

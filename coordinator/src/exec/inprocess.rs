@@ -1,13 +1,20 @@
 //! `--workers 0`: the same units on rayon in this process. The reference for
 //! correctness and the performance baseline.
 
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::mpsc;
+use std::time::Duration;
 
 use anyhow::Context;
 use experiments::pipeline::{Prepared, Stage};
 use rayon::prelude::*;
 
 use super::{Executor, WorkerRecord};
+use crate::interrupt;
+
+/// Outputs waiting for the caller; bounds memory when the caller is slow.
+const QUEUE: usize = 4096;
+/// How often a stop request is looked for while no output arrives.
+const POLL: Duration = Duration::from_millis(50);
 
 #[derive(Debug, Default)]
 pub struct InProcess {
@@ -29,28 +36,72 @@ impl Executor for InProcess {
         seed: u64,
         progress: &mut dyn FnMut(u64),
     ) -> anyhow::Result<Vec<Vec<u8>>> {
+        let all: Vec<u64> = (0..prepared.units).collect();
+        let mut outputs = vec![Vec::new(); all.len()];
+        let mut done = 0;
+        self.run_units(stage, prepared, seed, &all, &mut |unit, output| {
+            outputs[unit as usize] = output;
+            done += 1;
+            progress(done);
+        })?;
+        Ok(outputs)
+    }
+
+    /// Units run on rayon's pool; each output is handed to `on_output` on
+    /// this thread as soon as it is computed. On a stop request no further
+    /// unit starts; those running finish first.
+    fn run_units(
+        &mut self,
+        stage: &'static dyn Stage,
+        prepared: &Prepared,
+        seed: u64,
+        units: &[u64],
+        on_output: &mut dyn FnMut(u64, Vec<u8>),
+    ) -> anyhow::Result<()> {
+        if units.is_empty() {
+            return Ok(());
+        }
         let runner = stage
             .load(&prepared.context, seed)
             .context("loading stage context")?;
-        let done = AtomicU64::new(0);
-        // Chunks keep progress reports cheap; results stay in unit order.
-        let chunk = (prepared.units / 64).max(1);
-        let mut outputs = Vec::with_capacity(prepared.units as usize);
-        let mut start = 0;
-        while start < prepared.units {
-            let end = (start + chunk * 8).min(prepared.units);
-            let part: Vec<Vec<u8>> = (start..end)
-                .into_par_iter()
-                .map(|u| runner.run(u))
-                .collect();
-            outputs.extend(part);
-            done.fetch_add(end - start, Ordering::Relaxed);
-            progress(done.load(Ordering::Relaxed));
-            start = end;
-        }
-        self.units_done += prepared.units;
+        let (tx, rx) = mpsc::sync_channel::<(u64, Vec<u8>)>(QUEUE);
+        let mut delivered = 0u64;
+        std::thread::scope(|scope| {
+            scope.spawn(|| {
+                units.par_iter().for_each_with(tx, |tx, &unit| {
+                    if interrupt::requested() {
+                        return;
+                    }
+                    // The receiver outlives the senders.
+                    let _ = tx.send((unit, runner.run(unit)));
+                });
+            });
+            loop {
+                match rx.recv_timeout(POLL) {
+                    Ok((unit, output)) => {
+                        on_output(unit, output);
+                        delivered += 1;
+                    }
+                    Err(mpsc::RecvTimeoutError::Timeout) => {}
+                    Err(mpsc::RecvTimeoutError::Disconnected) => break,
+                }
+                if interrupt::requested() {
+                    // Units already running finish; no new one starts.
+                    interrupt::acknowledge();
+                }
+            }
+        });
+        self.units_done += delivered;
         self.batches_done += 1;
-        Ok(outputs)
+        if delivered < units.len() as u64 {
+            interrupt::check()?;
+            anyhow::bail!(
+                "{} of {} units were not computed",
+                units.len() as u64 - delivered,
+                units.len()
+            );
+        }
+        Ok(())
     }
 
     fn workers(&self) -> Vec<WorkerRecord> {

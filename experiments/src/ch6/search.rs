@@ -21,6 +21,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::manifest::Checker;
+use crate::model::kinematics::Kinematics;
 use crate::model::{Command, Failure, Model, Terrain, Walker};
 
 /// Which search.
@@ -192,6 +193,11 @@ const OMEGA_PITCH: f64 = 6.115_553_940_568_498; // √37.4
 impl Evaluation {
     /// E(s): weighted squared errors over the inner state space.
     pub fn eval(&self, model: &Model, terrain: &Terrain, w: &Walker) -> f64 {
+        self.eval_of(model, terrain, w, &w.kinematics(model))
+    }
+
+    /// [`Evaluation::eval`] given the walker's kinematics.
+    pub fn eval_of(&self, model: &Model, terrain: &Terrain, w: &Walker, kin: &Kinematics) -> f64 {
         let l = model.params().leg_length_m;
         let q = w.state.q;
         let v = w.state.v;
@@ -203,8 +209,9 @@ impl Evaluation {
         }
         e[2] += k * v[0] / OMEGA_ROLL;
         e[4] += k * v[3] / OMEGA_PITCH;
-        e[5] = (w.clearance(model, terrain) - g[5]) / l;
-        e[6] = (w.hip_height(model) - g[6]) / l;
+        let foot = w.free_foot_of(kin);
+        e[5] = (foot[2] - terrain.surface(foot[0]).height - g[5]) / l;
+        e[6] = (kin.hip_height - g[6]) / l;
         let rates: f64 = v
             .iter()
             .zip(&self.rate_weights)
@@ -326,14 +333,28 @@ impl<'a> Searcher<'a> {
     fn successors(&self, w: &Walker) -> (Vec<Successor>, Option<Failure>) {
         let mut out = Vec::with_capacity(27);
         let mut last_failure = None;
-        for (i, &u) in self.commands.iter().enumerate() {
-            match w.advance(self.model, self.terrain, u) {
-                Ok(n) => out.push((self.e(&n), i as u8, n)),
-                Err(f) => last_failure = Some(f),
-            }
-        }
+        self.each_successor(w, |i, r| match r {
+            Ok((n, e)) => out.push((e, i, n)),
+            Err(f) => last_failure = Some(f),
+        });
         out.sort_by(|a, b| a.0.total_cmp(&b.0));
         (out, last_failure)
+    }
+
+    /// Calls `f` with each command index and its successor of `w` (with E)
+    /// or the failure it leads to. The parent's free foot and each
+    /// successor's kinematics are computed once.
+    fn each_successor(&self, w: &Walker, mut f: impl FnMut(u8, Result<(Walker, f64), Failure>)) {
+        let from = w.free_foot(self.model);
+        for (i, &u) in self.commands.iter().enumerate() {
+            let next = Walker {
+                state: self.model.step(&w.state, u),
+                ..*w
+            };
+            let r = Walker::checked_from(self.model, self.terrain, from, next)
+                .map(|(n, k)| (n, self.eval.eval_of(self.model, self.terrain, &n, &k)));
+            f(i as u8, r);
+        }
     }
 
     /// One step from the walker *before* its exchange.
@@ -418,13 +439,13 @@ impl<'a> Searcher<'a> {
         for depth in 1..=self.params.max_slices {
             let mut children = Vec::with_capacity(beam.len() * 27);
             for (_, path, w) in &beam {
-                for (i, &u) in self.commands.iter().enumerate() {
-                    if let Ok(n) = w.advance(self.model, self.terrain, u) {
+                self.each_successor(w, |i, r| {
+                    if let Ok((n, e)) = r {
                         let mut p = path.clone();
-                        p.push(i as u8);
-                        children.push((self.e(&n), p, n));
+                        p.push(i);
+                        children.push((e, p, n));
                     }
-                }
+                });
             }
             if children.is_empty() {
                 break;

@@ -414,10 +414,42 @@ impl TypedStage for Walks {
                 series,
             });
         }
-        artifacts.walks = Some(WalkLibrary {
+        let lib = WalkLibrary {
             searches: c.searches.iter().map(|(n, _)| n.clone()).collect(),
             walks,
-        });
+        };
+        // Figure 6.2: the most regular walker of the best search, 3 steps.
+        if let Some(best) = lib.best_search() {
+            let regularity = |w: &WalkRecord| {
+                w.evaluations.iter().sum::<f64>() / w.evaluations.len().max(1) as f64
+            };
+            let walker = lib.of(best).filter(|w| w.steps > 0).max_by(|a, b| {
+                a.steps
+                    .cmp(&b.steps)
+                    .then(regularity(b).total_cmp(&regularity(a)))
+            });
+            let search = c.searches.iter().find(|(n, _)| n == best);
+            let start = walker.and_then(|w| c.starts.iter().find(|s| s.0 == w.cell));
+            if let (Some(w), Some((_, params)), Some((_, q))) = (walker, search, start) {
+                let model = Model::new(c.model);
+                let mut torques = c.model.torques;
+                if let Some(n) = params.neutral_nm {
+                    torques.neutral_nm = n;
+                }
+                let commands = crate::model::Command::all(&torques);
+                let f = frames(
+                    &model,
+                    &commands,
+                    Walker::at_origin(BipedState::at_rest(*q)),
+                    w,
+                    3,
+                );
+                let caption = format!("the first 3 steps of `{best}` from cell {}", w.cell);
+                out.figures
+                    .extend(stick_figures(&model, &f, "step-search-walk", &caption));
+            }
+        }
+        artifacts.walks = Some(lib);
     }
 }
 
@@ -450,3 +482,76 @@ pub const EXPERIMENT: Experiment = Experiment {
              cells, infeasible ones counting as failures; forward displacement is the support foot's \
              x, separate from the feet's lateral alternation.",
 };
+
+/// Every slice of the first `steps` steps of a recorded walk (exchanges
+/// included), for stick figures.
+pub fn frames(
+    model: &Model,
+    commands: &[crate::model::Command; 27],
+    start: Walker,
+    walk: &WalkRecord,
+    steps: usize,
+) -> Vec<Walker> {
+    let mut w = start;
+    let mut out = vec![w];
+    for step in walk.commands.iter().take(steps) {
+        w = w.exchange(model);
+        out.push(w);
+        for &c in step {
+            w = Walker {
+                state: model.step(&w.state, commands[c as usize]),
+                ..w
+            };
+            out.push(w);
+        }
+    }
+    out
+}
+
+/// Figure 6.2: a stick-figure strip of a walk in pitch (side) and roll
+/// (front) view, one frame per 0.04 s slice, frames side by side.
+pub fn stick_figures(model: &Model, frames: &[Walker], name: &str, caption: &str) -> [Figure; 2] {
+    let r2 = 2.0 * model.params().hip_half_width_m;
+    let mm = |v: f64| 1000.0 * v;
+    let spacing = 80.0;
+    let (mut pitch, mut roll) = (Vec::new(), Vec::new());
+    for (i, w) in frames.iter().enumerate() {
+        let off = spacing * i as f64;
+        let (foot, hip, free) = (w.foot, w.hip(model), w.free_foot(model));
+        let psi = w.state.q[1];
+        let free_hip = [
+            hip[0],
+            hip[1] + w.side * r2 * psi.cos(),
+            hip[2] + r2 * psi.sin(),
+        ];
+        let x0 = foot[0];
+        let y0 = foot[1];
+        pitch.push(Series {
+            label: String::new(),
+            style: SeriesStyle::Line,
+            points: [foot, hip, free]
+                .iter()
+                .map(|p| (off + mm(p[0] - x0), mm(p[2])))
+                .collect(),
+        });
+        roll.push(Series {
+            label: String::new(),
+            style: SeriesStyle::Line,
+            points: [foot, hip, free_hip, free]
+                .iter()
+                .map(|p| (off + mm(p[1] - y0), mm(p[2])))
+                .collect(),
+        });
+    }
+    let fig = |view: &str, series: Vec<Series>, across: &str| Figure {
+        name: format!("{name}-{view}"),
+        title: format!("Figure 6.2 ({view} view): {caption}"),
+        x_label: format!("{across} (mm; frames 0.04 s apart, drawn 80 mm apart)"),
+        y_label: "height (mm)".into(),
+        series,
+    };
+    [
+        fig("pitch", pitch, "forward"),
+        fig("roll", roll, "sideways"),
+    ]
+}

@@ -29,15 +29,15 @@ impl Kinematics {
     pub fn of(p: &ModelParams, s: &BipedState) -> Kinematics {
         let l = p.leg_length_m;
         let r2 = 2.0 * p.hip_half_width_m;
-        let [theta, psi, phi, eta, zeta] = s.q;
-        let hip_height = l * theta.cos() * eta.cos();
+        let [theta, psi, phi, eta, zeta] = s.q.map(f64::sin_cos);
+        let hip_height = l * theta.1 * eta.1;
         Kinematics {
             hip_height,
-            hip_x: l * eta.sin(),
-            hip_y: l * theta.sin(),
-            foot_x: l * (eta.sin() - zeta.sin()),
-            foot_y: l * theta.sin() + r2 * psi.cos() - l * phi.sin(),
-            foot_z: hip_height + r2 * psi.sin() - l * phi.cos() * zeta.cos(),
+            hip_x: l * eta.0,
+            hip_y: l * theta.0,
+            foot_x: l * (eta.0 - zeta.0),
+            foot_y: l * theta.0 + r2 * psi.1 - l * phi.0,
+            foot_z: hip_height + r2 * psi.0 - l * phi.1 * zeta.1,
         }
     }
 }

@@ -72,7 +72,11 @@ impl Walker {
 
     /// World position of the free foot, m.
     pub fn free_foot(&self, model: &Model) -> [f64; 3] {
-        let k = self.kinematics(model);
+        self.free_foot_of(&self.kinematics(model))
+    }
+
+    /// World position of the free foot given this walker's kinematics.
+    pub fn free_foot_of(&self, k: &Kinematics) -> [f64; 3] {
         [
             self.foot[0] + k.foot_x,
             self.foot[1] + self.side * k.foot_y,
@@ -104,6 +108,16 @@ impl Walker {
     /// The failure this posture is in, ignoring motion (checked after
     /// every slice and every exchange).
     pub fn posture_failure(&self, model: &Model, terrain: &Terrain) -> Option<Failure> {
+        self.posture_failure_of(model, terrain, &self.kinematics(model))
+    }
+
+    /// [`Walker::posture_failure`] given this walker's kinematics.
+    pub fn posture_failure_of(
+        &self,
+        model: &Model,
+        terrain: &Terrain,
+        k: &Kinematics,
+    ) -> Option<Failure> {
         let p = model.params();
         let [theta, _psi, phi, eta, zeta] = self.state.q;
         if theta.abs() > p.failure.fall_rad || eta.abs() > p.failure.fall_rad {
@@ -115,7 +129,7 @@ impl Walker {
         if (theta - phi).abs() > p.failure.roll_spread_rad {
             return Some(Failure::LegsSpread);
         }
-        let f = self.free_foot(model);
+        let f = self.free_foot_of(k);
         let s = terrain.surface(f[0]);
         if s.solid && f[2] - s.height < -p.contact.max_sink_m {
             return Some(Failure::IntoGround);
@@ -140,13 +154,26 @@ impl Walker {
         terrain: &Terrain,
         next: Walker,
     ) -> Result<Walker, Failure> {
-        let (a, b) = (self.free_foot(model), next.free_foot(model));
-        if let Some(kind) = terrain.blocking_face((a[0], a[2]), (b[0], b[2])) {
+        Self::checked_from(model, terrain, self.free_foot(model), next).map(|(w, _)| w)
+    }
+
+    /// [`Walker::checked`] for a predecessor whose free foot was at
+    /// `from`; returns the kinematics of `next` too, so that callers that
+    /// try many successors of one state compute each only once.
+    pub fn checked_from(
+        model: &Model,
+        terrain: &Terrain,
+        from: [f64; 3],
+        next: Walker,
+    ) -> Result<(Walker, Kinematics), Failure> {
+        let k = next.kinematics(model);
+        let b = next.free_foot_of(&k);
+        if let Some(kind) = terrain.blocking_face((from[0], from[2]), (b[0], b[2])) {
             return Err(Failure::HitObstacle(kind));
         }
-        match next.posture_failure(model, terrain) {
+        match next.posture_failure_of(model, terrain, &k) {
             Some(f) => Err(f),
-            None => Ok(next),
+            None => Ok((next, k)),
         }
     }
 

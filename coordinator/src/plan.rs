@@ -1,0 +1,141 @@
+//! From what the user typed to what a run needs: the manifest, the
+//! selected experiments and stages, where results go and how they are
+//! computed. Everything here is checked before anything is written.
+
+use std::path::PathBuf;
+
+use experiments::pipeline::{self, Stage};
+
+use crate::exec::WorkerNotFound;
+use crate::manifest_file::{LoadedManifest, ManifestError};
+use crate::output::OutDirError;
+use crate::shard::{BadShard, Shard};
+use crate::state::StateError;
+
+/// The most worker processes a run may start.
+pub const MAX_WORKERS: usize = 1024;
+
+/// Bad input, found before anything runs (exit code 2).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum BadInput {
+    #[error(transparent)]
+    Manifest(#[from] ManifestError),
+    #[error(transparent)]
+    OutDir(#[from] OutDirError),
+    #[error(transparent)]
+    State(#[from] StateError),
+    #[error(transparent)]
+    Worker(#[from] WorkerNotFound),
+    #[error(transparent)]
+    Shard(#[from] BadShard),
+    #[error("{origin}: unknown experiment `{name}` (known: {known})")]
+    UnknownExperiment {
+        origin: String,
+        name: String,
+        known: String,
+    },
+    #[error("{origin}: selects no experiment")]
+    NoExperiment { origin: String },
+    #[error("--stage {stage}: not a stage of this run (its stages: {known})")]
+    UnknownStage { stage: String, known: String },
+    #[error("--submit: `sbatch` is not on PATH (is this a Slurm login node?)")]
+    NoSbatch,
+    #[error("--workers {workers}: at most {MAX_WORKERS}")]
+    TooManyWorkers { workers: usize },
+}
+
+/// Which part of the run this invocation does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Target {
+    /// Every stage, then the run directory's files.
+    Whole,
+    /// One shard of one stage (the plan's stage `stage`), after checking
+    /// that every earlier stage was gathered.
+    Shard { stage: usize, shard: Shard },
+    /// Check and gather stage `stage`; after the last stage, write the run
+    /// directory's files.
+    Gather { stage: usize },
+}
+
+/// What the user asked for, validated.
+#[derive(Debug)]
+pub struct RunPlan {
+    pub manifest: LoadedManifest,
+    /// `--only` as given (kept in the run state for `--resume`).
+    pub only: Vec<String>,
+    pub experiments: Vec<&'static experiments::Experiment>,
+    pub out: PathBuf,
+    /// 0: in-process on rayon.
+    pub workers: usize,
+    pub force: bool,
+    pub quiet: bool,
+    pub target: Target,
+}
+
+impl RunPlan {
+    /// Resolves `--only` (or the manifest's `experiments`) against the
+    /// catalogue; prerequisites are added.
+    pub fn new(
+        manifest: LoadedManifest,
+        only: &[String],
+        out: PathBuf,
+        workers: usize,
+    ) -> Result<RunPlan, BadInput> {
+        let (names, origin) = if only.is_empty() {
+            (
+                manifest.manifest.experiments.clone(),
+                format!("{}: field `experiments`", manifest.origin),
+            )
+        } else {
+            (only.to_vec(), "--only".to_owned())
+        };
+        let experiments = pipeline::select(&names).map_err(|name| {
+            let known: Vec<&str> = pipeline::catalog().iter().map(|e| e.name).collect();
+            BadInput::UnknownExperiment {
+                origin: origin.clone(),
+                name,
+                known: known.join(", "),
+            }
+        })?;
+        if experiments.is_empty() {
+            return Err(BadInput::NoExperiment { origin });
+        }
+        if workers > MAX_WORKERS {
+            return Err(BadInput::TooManyWorkers { workers });
+        }
+        Ok(RunPlan {
+            manifest,
+            only: only.to_vec(),
+            experiments,
+            out,
+            workers,
+            force: false,
+            quiet: false,
+            target: Target::Whole,
+        })
+    }
+
+    /// Every stage of the run, in order, with its experiment.
+    pub fn stages(&self) -> Vec<(&'static experiments::Experiment, &'static dyn Stage)> {
+        self.experiments
+            .iter()
+            .flat_map(|&e| e.stages.iter().map(move |&s| (e, s)))
+            .collect()
+    }
+
+    /// The index of the stage named `name` (`experiment/stage`).
+    pub fn stage_index(&self, name: &str) -> Result<usize, BadInput> {
+        let stages = self.stages();
+        stages
+            .iter()
+            .position(|(_, s)| s.key().to_string() == name)
+            .ok_or_else(|| {
+                let known: Vec<String> = stages.iter().map(|(_, s)| s.key().to_string()).collect();
+                BadInput::UnknownStage {
+                    stage: name.to_owned(),
+                    known: known.join(", "),
+                }
+            })
+    }
+}

@@ -1,0 +1,304 @@
+//! `gaitfarm slurm`: a run as a chain of Slurm jobs over a run directory on
+//! a shared file system. Each stage is one array job of N shard tasks
+//! (`gaitfarm run --resume DIR --stage S --shard K/N`), followed by a
+//! gather job (`gaitfarm gather`) that depends on it (`afterok`); the next
+//! stage's array depends on that gather. Everything goes in `DIR/slurm/`:
+//!
+//! ```text
+//! DIR/slurm/
+//!   NN-<experiment>__<stage>.array.sbatch   step NN: the stage's shards
+//!   NN-<experiment>__<stage>.gather.sbatch  step NN: its gather
+//!   submit.sh       submits the steps from FIRST (default 0), each after
+//!                   the previous, the first after job AFTER if given
+//!   logs/           one log per task and per gather
+//!   failed.log      one line per failed task, with the command to rerun it
+//!   jobs.txt        `step script job-id` per submitted job (--submit)
+//! ```
+//!
+//! A shard task computes only its shard's units that are not journaled yet,
+//! so rerunning a task, or the whole chain, repeats no finished work.
+
+use std::fmt::Write as _;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use anyhow::{Context, bail};
+
+use crate::plan::RunPlan;
+use crate::shell::{join, quote};
+
+/// What to write (and submit).
+#[derive(Debug)]
+pub struct SlurmPlan {
+    /// Absolute paths: tasks run elsewhere, in other directories.
+    pub gaitfarm: PathBuf,
+    pub dir: PathBuf,
+    pub shards: u64,
+    /// Workers per task; `None`: `$SLURM_CPUS_PER_TASK` (else 1).
+    pub workers: Option<usize>,
+    /// Passed to every `sbatch`.
+    pub sbatch_options: Vec<String>,
+}
+
+/// One job script of the chain.
+#[derive(Debug)]
+struct Step {
+    file: String,
+    text: String,
+}
+
+/// Writes the chain's scripts for `plan`'s stages into `DIR/slurm/`;
+/// returns the path of `submit.sh`.
+pub fn write(run: &RunPlan, slurm: &SlurmPlan) -> anyhow::Result<PathBuf> {
+    let here = slurm.dir.join("slurm");
+    let logs = here.join("logs");
+    fs::create_dir_all(&logs).with_context(|| format!("creating {}", logs.display()))?;
+    let stages = run.stages();
+    let width = (stages.len() * 2).to_string().len().max(2);
+    let mut steps = Vec::new();
+    for (_, stage) in &stages {
+        let key = stage.key();
+        let name = format!("{}__{}", key.experiment, key.stage);
+        let n = steps.len();
+        let array = format!("{n:0width$}-{name}.array.sbatch");
+        let gather = format!("{:0width$}-{name}.gather.sbatch", n + 1);
+        steps.push(Step {
+            text: array_script(slurm, &here, &key.to_string(), &array, n + 1),
+            file: array,
+        });
+        steps.push(Step {
+            text: gather_script(slurm, &here, &key.to_string(), &gather),
+            file: gather,
+        });
+    }
+    for step in &steps {
+        let path = here.join(&step.file);
+        fs::write(&path, &step.text).with_context(|| format!("writing {}", path.display()))?;
+    }
+    let submit = here.join("submit.sh");
+    fs::write(&submit, submit_script(slurm, &steps))
+        .with_context(|| format!("writing {}", submit.display()))?;
+    Ok(submit)
+}
+
+/// What a failed task or gather appends to `failed.log` and its log.
+fn report_failure(here: &Path, what: &str, log: &str, rerun: &str) -> String {
+    let failed = quote(&here.join("failed.log").to_string_lossy());
+    format!(
+        "if [ \"$status\" -ne 0 ]; then\n  \
+         line=\"gaitfarm: {what} failed (exit $status) on $(hostname); log: {log}; {rerun}\"\n  \
+         echo \"$line\" >&2\n  \
+         echo \"$line\" >> {failed}\n\
+         fi\nexit \"$status\"\n"
+    )
+}
+
+fn array_script(
+    slurm: &SlurmPlan,
+    here: &Path,
+    stage: &str,
+    file: &str,
+    next_step: usize,
+) -> String {
+    let n = slurm.shards;
+    let stem = file.trim_end_matches(".sbatch");
+    let log = here.join("logs").join(format!("{stem}.shard-%a.log"));
+    let task_log = here
+        .join("logs")
+        .join(format!("{stem}.shard-${{SLURM_ARRAY_TASK_ID}}.log"));
+    let workers = slurm.workers.map_or_else(
+        || "\"${SLURM_CPUS_PER_TASK:-1}\"".to_owned(),
+        |w| w.to_string(),
+    );
+    let dir = slurm.dir.to_string_lossy();
+    let command = format!(
+        "{} run --resume {} --stage {} --shard \"$shard\" --workers {workers} --quiet",
+        quote(&slurm.gaitfarm.to_string_lossy()),
+        quote(&dir),
+        quote(stage)
+    );
+    let script = here.join(file);
+    let submit = here.join("submit.sh");
+    // Escaped for the double-quoted `line=` of report_failure.
+    let rerun = format!(
+        "rerun just this shard, then the gathers and stages after it, with: \
+         rerun=\\$(sbatch --parsable --array=${{SLURM_ARRAY_TASK_ID}} {}) && bash {} {next_step} \\$rerun \
+         (several failed shards: --array=K1,K2,...; without Slurm: {} run --resume {} --stage {} --shard $shard)",
+        quote(&script.to_string_lossy()),
+        quote(&submit.to_string_lossy()),
+        quote(&slurm.gaitfarm.to_string_lossy()),
+        quote(&dir),
+        quote(stage),
+    );
+    let mut s = String::new();
+    let _ = writeln!(s, "#!/bin/bash");
+    let _ = writeln!(s, "#SBATCH --job-name=gaitfarm-{}", stage.replace('/', "-"));
+    let _ = writeln!(s, "#SBATCH --array=0-{}", n - 1);
+    let _ = writeln!(s, "#SBATCH --output={}", log.display());
+    let _ = writeln!(
+        s,
+        "# gaitfarm: stage {stage}, shard $SLURM_ARRAY_TASK_ID of {n}, of the run in {dir}."
+    );
+    let _ = writeln!(s, "set -uo pipefail");
+    let _ = writeln!(s, "shard=\"${{SLURM_ARRAY_TASK_ID}}/{n}\"");
+    let _ = writeln!(s, "{command}");
+    let _ = writeln!(s, "status=$?");
+    s + &report_failure(
+        here,
+        &format!("stage {stage} shard $shard"),
+        &task_log.to_string_lossy(),
+        &rerun,
+    )
+}
+
+fn gather_script(slurm: &SlurmPlan, here: &Path, stage: &str, file: &str) -> String {
+    let stem = file.trim_end_matches(".sbatch");
+    let log = here.join("logs").join(format!("{stem}.log"));
+    let dir = slurm.dir.to_string_lossy();
+    let command = join([
+        slurm.gaitfarm.to_string_lossy().as_ref(),
+        "gather",
+        "--out",
+        &dir,
+        "--stage",
+        stage,
+        "--quiet",
+    ]);
+    let mut s = String::new();
+    let _ = writeln!(s, "#!/bin/bash");
+    let _ = writeln!(
+        s,
+        "#SBATCH --job-name=gaitfarm-gather-{}",
+        stage.replace('/', "-")
+    );
+    let _ = writeln!(s, "#SBATCH --output={}", log.display());
+    let _ = writeln!(
+        s,
+        "# gaitfarm: checks and gathers stage {stage} of the run in {dir}."
+    );
+    let _ = writeln!(s, "set -uo pipefail");
+    let _ = writeln!(s, "{command}");
+    let _ = writeln!(s, "status=$?");
+    let rerun =
+        "its log names the units and shards that are missing; rerun those shards".to_owned();
+    s + &report_failure(
+        here,
+        &format!("the gather of stage {stage}"),
+        &log.to_string_lossy(),
+        &rerun,
+    )
+}
+
+fn submit_script(slurm: &SlurmPlan, steps: &[Step]) -> String {
+    let files: Vec<&str> = steps.iter().map(|s| s.file.as_str()).collect();
+    format!(
+        r#"#!/bin/bash
+# Submits gaitfarm's chain of Slurm jobs for the run in {dir}.
+# Usage: submit.sh [FIRST [AFTER]]: the steps from FIRST (default 0) on,
+# each after the one before (afterok), the first after job AFTER if given.
+# Prints one line per job: STEP SCRIPT JOB-ID.
+set -euo pipefail
+here={here}
+steps=({steps})
+options=({options})
+first=${{1:-0}}
+dep=${{2:-}}
+for ((i = first; i < ${{#steps[@]}}; i++)); do
+  args=(--parsable)
+  if [ -n "$dep" ]; then
+    args+=(--dependency="afterok:$dep" --kill-on-invalid-dep=yes)
+  fi
+  id=$(sbatch "${{args[@]}}" ${{options[@]+"${{options[@]}}"}} "$here/${{steps[i]}}")
+  id=${{id%%;*}}
+  echo "$i ${{steps[i]}} $id"
+  dep=$id
+done
+"#,
+        dir = slurm.dir.display(),
+        here = quote(&slurm.dir.join("slurm").to_string_lossy()),
+        steps = join(files),
+        options = join(&slurm.sbatch_options),
+    )
+}
+
+/// A submitted job.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Job {
+    pub step: usize,
+    pub script: String,
+    pub id: String,
+}
+
+/// Runs `submit.sh` and returns the jobs it submitted (also written to
+/// `DIR/slurm/jobs.txt`).
+pub fn submit(submit: &Path) -> anyhow::Result<Vec<Job>> {
+    let out = Command::new("bash")
+        .arg(submit)
+        .output()
+        .with_context(|| format!("running {}", submit.display()))?;
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    if !out.status.success() {
+        bail!(
+            "{} failed ({}): {}; submitted so far: {}",
+            submit.display(),
+            out.status,
+            String::from_utf8_lossy(&out.stderr).trim(),
+            stdout.trim()
+        );
+    }
+    let jobs = parse_jobs(&stdout)?;
+    let path = submit.with_file_name("jobs.txt");
+    fs::write(&path, stdout.as_bytes()).with_context(|| format!("writing {}", path.display()))?;
+    Ok(jobs)
+}
+
+fn parse_jobs(stdout: &str) -> anyhow::Result<Vec<Job>> {
+    stdout
+        .lines()
+        .map(|line| {
+            let mut words = line.split_whitespace();
+            let (Some(step), Some(script), Some(id), None) =
+                (words.next(), words.next(), words.next(), words.next())
+            else {
+                bail!("unexpected line from submit.sh: {line:?}");
+            };
+            let step = step.parse().with_context(|| format!("step in {line:?}"))?;
+            anyhow::ensure!(
+                id.chars().all(|c| c.is_ascii_digit()),
+                "job id {id:?} is not a number"
+            );
+            Ok(Job {
+                step,
+                script: script.to_owned(),
+                id: id.to_owned(),
+            })
+        })
+        .collect()
+}
+
+/// Whether `sbatch` is on `PATH`.
+pub fn have_sbatch() -> bool {
+    std::env::var_os("PATH")
+        .is_some_and(|paths| std::env::split_paths(&paths).any(|d| d.join("sbatch").is_file()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn submit_output_parses_into_jobs() {
+        let jobs = parse_jobs("0 00-a__b.array.sbatch 17\n1 01-a__b.gather.sbatch 18\n").unwrap();
+        assert_eq!(
+            jobs[1],
+            Job {
+                step: 1,
+                script: "01-a__b.gather.sbatch".into(),
+                id: "18".into()
+            }
+        );
+        assert!(parse_jobs("0 x 17;cluster\n").is_err());
+        assert!(parse_jobs("garbage\n").is_err());
+    }
+}

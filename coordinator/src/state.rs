@@ -1,0 +1,302 @@
+//! A run's working state inside its directory, kept until the run is
+//! complete and after (it is what `gather` and `--resume` read):
+//!
+//! ```text
+//! DIR/.gaitfarm/
+//!   run.toml       the manifest's name, origin and digest; the selection
+//!   manifest.toml  the resolved manifest (what `--resume DIR` runs)
+//!   journal/       every unit output so far (see `journal`)
+//!   gathered/      a marker per stage whose units were checked complete
+//! ```
+//!
+//! A directory holds the state of one manifest: a run of another one is
+//! refused until `--force` discards the state.
+
+use std::fs;
+use std::io;
+use std::path::{Path, PathBuf};
+
+use experiments::StageKey;
+use serde::{Deserialize, Serialize};
+
+use crate::journal;
+use crate::manifest_file::{self, LoadedManifest, ManifestError, resolved_toml};
+
+/// The state directory's name inside a run directory.
+pub const STATE_DIR: &str = ".gaitfarm";
+
+#[derive(Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case", deny_unknown_fields)]
+struct RunInfo {
+    /// The manifest's name and origin, as the first run was given them
+    /// (the report names them).
+    name: String,
+    origin: String,
+    /// [`journal::digest`] of `manifest.toml`.
+    manifest: String,
+    /// `--only` of the latest run (what `--resume` selects).
+    only: Vec<String>,
+}
+
+/// Why a run directory's state does not fit the run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum StateError {
+    #[error(
+        "{}: holds a partial run of another manifest, {theirs}, not {ours}; resume it with \
+         `gaitfarm run --resume {}` or pass --force to discard it",
+        dir.display(), dir.display()
+    )]
+    OtherManifest {
+        dir: PathBuf,
+        theirs: String,
+        ours: String,
+    },
+    #[error("{}: holds no gaitfarm run to resume or gather (no {STATE_DIR}/run.toml)", dir.display())]
+    NothingToResume { dir: PathBuf },
+    #[error(
+        "{}: stage {stage} has not been gathered; run its shards, then `gaitfarm gather --out {} --stage {stage}`",
+        dir.display(), dir.display()
+    )]
+    NotGathered { dir: PathBuf, stage: String },
+    #[error("{}: {error}", path.display())]
+    Io { path: PathBuf, error: io::Error },
+    #[error("{}: {message}", path.display())]
+    Corrupt { path: PathBuf, message: String },
+    #[error(transparent)]
+    Manifest(#[from] ManifestError),
+}
+
+fn io_error(path: &Path) -> impl FnOnce(io::Error) -> StateError + '_ {
+    move |error| StateError::Io {
+        path: path.to_owned(),
+        error,
+    }
+}
+
+/// Whether the state of `dir` was found or made.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Opened {
+    Fresh,
+    /// A partial run of the same manifest was found.
+    Resumed,
+}
+
+/// The state of a run directory that belongs to one manifest.
+#[derive(Debug, Clone)]
+pub struct RunState {
+    dir: PathBuf,
+    state: PathBuf,
+    /// [`journal::digest`] of the resolved manifest.
+    pub digest: String,
+}
+
+/// `` `name` (origin, digest) ``
+fn describe(name: &str, origin: &str, digest: &str) -> String {
+    format!("`{name}` ({origin}, {digest})")
+}
+
+impl RunState {
+    /// The state path of `dir` (whether or not it exists).
+    pub fn path(dir: &Path) -> PathBuf {
+        dir.join(STATE_DIR)
+    }
+
+    /// Checks `dir`'s state against `manifest` without writing anything:
+    /// refuses a partial run of another manifest (unless `force`).
+    pub fn check(dir: &Path, manifest: &LoadedManifest, force: bool) -> Result<Opened, StateError> {
+        if force {
+            return Ok(Opened::Fresh);
+        }
+        let state = Self::path(dir);
+        let Some(info) = read_info(&state)? else {
+            return Ok(Opened::Fresh);
+        };
+        let text = resolved_toml(&manifest.manifest);
+        let stored_path = state.join("manifest.toml");
+        let stored = fs::read_to_string(&stored_path).map_err(io_error(&stored_path))?;
+        if stored != text {
+            return Err(StateError::OtherManifest {
+                dir: dir.to_owned(),
+                theirs: describe(&info.name, &info.origin, &info.manifest),
+                ours: describe(
+                    &manifest.name,
+                    &manifest.origin,
+                    &journal::digest(text.as_bytes()),
+                ),
+            });
+        }
+        Ok(Opened::Resumed)
+    }
+
+    /// [`RunState::check`]s, then makes the state (discarding an old one
+    /// when `force`). `only` becomes the stored selection unless one is
+    /// stored already and `replace_only` is false (a shard task must not
+    /// change the stages its gathers see).
+    pub fn open(
+        dir: &Path,
+        manifest: &LoadedManifest,
+        only: &[String],
+        replace_only: bool,
+        force: bool,
+    ) -> Result<(RunState, Opened), StateError> {
+        let opened = Self::check(dir, manifest, force)?;
+        let state = Self::path(dir);
+        if force {
+            match fs::remove_dir_all(&state) {
+                Err(e) if e.kind() != io::ErrorKind::NotFound => return Err(io_error(&state)(e)),
+                _ => {}
+            }
+        }
+        for sub in ["journal", "gathered"] {
+            let p = state.join(sub);
+            fs::create_dir_all(&p).map_err(io_error(&p))?;
+        }
+        let text = resolved_toml(&manifest.manifest);
+        let digest = journal::digest(text.as_bytes());
+        let info = RunInfo {
+            name: manifest.name.clone(),
+            origin: manifest.origin.clone(),
+            manifest: digest.clone(),
+            only: only.to_vec(),
+        };
+        if opened == Opened::Fresh {
+            write_atomic(&state.join("manifest.toml"), text.as_bytes())?;
+        }
+        let old = read_info(&state)?.filter(|_| opened == Opened::Resumed);
+        let info = match &old {
+            // The report names the manifest as the first run was given it.
+            Some(old) => RunInfo {
+                name: old.name.clone(),
+                origin: old.origin.clone(),
+                only: if replace_only {
+                    info.only
+                } else {
+                    old.only.clone()
+                },
+                ..info
+            },
+            None => info,
+        };
+        // Unchanged (as for every shard task of a chain): not rewritten.
+        if old.as_ref() != Some(&info) {
+            let toml = toml::to_string(&info).map_err(|e| StateError::Corrupt {
+                path: state.join("run.toml"),
+                message: e.to_string(),
+            })?;
+            write_atomic(&state.join("run.toml"), toml.as_bytes())?;
+        }
+        Ok((
+            RunState {
+                dir: dir.to_owned(),
+                state,
+                digest,
+            },
+            opened,
+        ))
+    }
+
+    /// The state of `dir` for `manifest`, read-only: for checking markers
+    /// before anything is written, and for `gather`.
+    pub fn existing(dir: &Path, manifest: &LoadedManifest) -> RunState {
+        let digest = journal::digest(resolved_toml(&manifest.manifest).as_bytes());
+        RunState {
+            dir: dir.to_owned(),
+            state: Self::path(dir),
+            digest,
+        }
+    }
+
+    /// The manifest (with its original name and origin) and selection of
+    /// the run whose state `dir` holds: what `--resume DIR` runs.
+    pub fn stored(dir: &Path) -> Result<(LoadedManifest, Vec<String>), StateError> {
+        let state = Self::path(dir);
+        let info = read_info(&state)?.ok_or_else(|| StateError::NothingToResume {
+            dir: dir.to_owned(),
+        })?;
+        let path = state.join("manifest.toml");
+        let text = fs::read_to_string(&path).map_err(io_error(&path))?;
+        let manifest = manifest_file::parse(&path.display().to_string(), &text)?;
+        let loaded = LoadedManifest {
+            name: info.name,
+            origin: info.origin,
+            text,
+            manifest,
+        };
+        Ok((loaded, info.only))
+    }
+
+    /// The run directory.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Where the journal files are.
+    pub fn journal_dir(&self) -> PathBuf {
+        self.state.join("journal")
+    }
+
+    fn marker(&self, stage: &StageKey) -> PathBuf {
+        self.state
+            .join("gathered")
+            .join(format!("{}__{}", stage.experiment, stage.stage))
+    }
+
+    /// Whether `stage` was gathered for this manifest.
+    pub fn is_gathered(&self, stage: &StageKey) -> bool {
+        fs::read_to_string(self.marker(stage)).is_ok_and(|d| d.trim() == self.digest)
+    }
+
+    /// Refuses unless `stage` was gathered.
+    pub fn require_gathered(&self, stage: &StageKey) -> Result<(), StateError> {
+        if self.is_gathered(stage) {
+            return Ok(());
+        }
+        Err(StateError::NotGathered {
+            dir: self.dir.clone(),
+            stage: stage.to_string(),
+        })
+    }
+
+    /// Records that `stage`'s units were checked complete and gathered.
+    pub fn mark_gathered(&self, stage: &StageKey) -> Result<(), StateError> {
+        if self.is_gathered(stage) {
+            return Ok(());
+        }
+        write_atomic(&self.marker(stage), format!("{}\n", self.digest).as_bytes())
+    }
+}
+
+fn read_info(state: &Path) -> Result<Option<RunInfo>, StateError> {
+    let path = state.join("run.toml");
+    let text = match fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(io_error(&path)(e)),
+    };
+    toml::from_str(&text)
+        .map(Some)
+        .map_err(|e| StateError::Corrupt {
+            path,
+            message: e.message().to_owned(),
+        })
+}
+
+/// Writes `bytes` to a fresh file beside `path`, syncs it and renames it
+/// over `path`: readers see the old or the new file, never a torn one.
+fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StateError> {
+    let name = path
+        .file_name()
+        .map_or_else(Default::default, |n| n.to_string_lossy().into_owned());
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    let write = || -> io::Result<()> {
+        let mut f = fs::File::create(&tmp)?;
+        io::Write::write_all(&mut f, bytes)?;
+        f.sync_all()?;
+        fs::rename(&tmp, path)
+    };
+    write().map_err(|e| {
+        let _ = fs::remove_file(&tmp);
+        io_error(path)(e)
+    })
+}

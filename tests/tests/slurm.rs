@@ -1,0 +1,148 @@
+//! The same manifest through a real Slurm cluster, 3 shards per stage,
+//! gives byte for byte what one machine gives; a failed shard is reported
+//! with the command that reruns it, and that command completes the run.
+//!
+//! Gated: runs only with `GAITFARM_SLURM_TEST=1` and a cluster reachable
+//! through `SLURM_CONF` (`scripts/slurm-local.sh start` makes one; `.ci/run`
+//! does both).
+
+use std::fs;
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+
+use tests::{SMALL_MANIFEST, assert_same_results, run_ok, wait_until, write_file};
+
+/// A whole chain takes about 10 s on a fresh single-node cluster.
+const PATIENCE: Duration = Duration::from_secs(240);
+
+fn enabled() -> bool {
+    if std::env::var_os("GAITFARM_SLURM_TEST").is_some_and(|v| v == "1") {
+        return true;
+    }
+    eprintln!("skipped: set GAITFARM_SLURM_TEST=1 (with a cluster, see scripts/slurm-local.sh)");
+    false
+}
+
+/// `gaitfarm slurm MANIFEST --shards 3 --out OUT --workers 0 ARGS`.
+fn slurm(manifest: &str, out: &Path, args: &[&str]) -> std::process::Output {
+    let mut all = vec![
+        "slurm",
+        manifest,
+        "--shards",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+        "--workers",
+        "0",
+    ];
+    all.extend_from_slice(args);
+    run_ok(&all)
+}
+
+/// Waits until the run in `out` is complete; panics with the failures if
+/// a task fails first.
+fn wait_complete(out: &Path) {
+    wait_until(PATIENCE, "the Slurm chain", || {
+        if let Ok(failed) = fs::read_to_string(out.join("slurm/failed.log")) {
+            panic!("a task failed:\n{failed}");
+        }
+        out.join("run-complete").exists()
+    });
+}
+
+/// The single-machine run of SMALL_MANIFEST, given the same manifest path.
+fn reference(tmp: &Path, manifest: &str) -> std::path::PathBuf {
+    let out = tmp.join("one-machine");
+    run_ok(&[
+        "run",
+        manifest,
+        "--workers",
+        "0",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    out
+}
+
+#[test]
+fn a_sharded_slurm_chain_gives_the_single_machine_bytes() {
+    if !enabled() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let manifest = write_file(tmp.path(), "small.toml", SMALL_MANIFEST);
+    let one = reference(tmp.path(), &manifest);
+    let out = tmp.path().join("cluster");
+    let stages = String::from_utf8_lossy(&run_ok(&["stages", &manifest]).stdout)
+        .lines()
+        .count();
+    let submitted = slurm(&manifest, &out, &["--submit"]);
+    let jobs = String::from_utf8_lossy(&submitted.stdout);
+    assert_eq!(
+        jobs.lines().count(),
+        2 * stages,
+        "per stage an array and a gather: {jobs}"
+    );
+    wait_complete(&out);
+    assert_same_results(&one, &out);
+    let logs = fs::read_dir(out.join("slurm/logs")).unwrap().count();
+    assert_eq!(logs, stages * (3 + 1), "a log per task and per gather");
+}
+
+#[test]
+fn a_failed_shard_is_named_with_the_command_that_reruns_it() {
+    if !enabled() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let manifest = write_file(tmp.path(), "small.toml", SMALL_MANIFEST);
+    let one = reference(tmp.path(), &manifest);
+    let out = tmp.path().join("cluster");
+    slurm(&manifest, &out, &[]);
+    // Shard 1 of the last stage cannot take its journal's lock: it fails.
+    let journal = out.join(".gaitfarm/journal/survival-time__tests.shard-1-of-3.log");
+    fs::write(&journal, b"").unwrap();
+    let mut holder: Child = Command::new("flock")
+        .args([
+            "--nonblock",
+            "--no-fork",
+            journal.to_str().unwrap(),
+            "sleep",
+            "600",
+        ])
+        .spawn()
+        .expect("running flock (util-linux)");
+    std::thread::sleep(Duration::from_millis(200));
+    let submit = Command::new("bash")
+        .arg(out.join("slurm/submit.sh"))
+        .stdout(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(submit.success());
+    let failed = out.join("slurm/failed.log");
+    wait_until(PATIENCE, "the failure report", || failed.exists());
+    holder.kill().unwrap();
+    holder.wait().unwrap();
+    let report = fs::read_to_string(&failed).unwrap();
+    assert_eq!(report.lines().count(), 1, "{report}");
+    assert!(
+        report.contains("stage survival-time/tests shard 1/3 failed"),
+        "{report}"
+    );
+    let rerun = report
+        .split_once("with: ")
+        .and_then(|(_, r)| r.split_once(" (several"))
+        .map(|(command, _)| command)
+        .unwrap_or_else(|| panic!("no rerun command in {report}"));
+    fs::remove_file(&failed).unwrap();
+    let status = Command::new("bash")
+        .args(["-c", rerun])
+        .stdout(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(status.success(), "{rerun}");
+    wait_complete(&out);
+    assert_same_results(&one, &out);
+}
