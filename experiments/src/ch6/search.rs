@@ -434,41 +434,81 @@ impl<'a> Searcher<'a> {
         candidates: usize,
         lookahead: u64,
     ) -> Result<Step, WalkFailure> {
-        let mut beam: Vec<(f64, Vec<u8>, Walker)> = vec![(self.e(&start), Vec::new(), start)];
-        let mut ends: Vec<(f64, Vec<u8>, Walker)> = Vec::new();
-        for depth in 1..=self.params.max_slices {
-            let mut children = Vec::with_capacity(beam.len() * 27);
-            for (_, path, w) in &beam {
-                self.each_successor(w, |i, r| {
-                    if let Ok((n, e)) = r {
-                        let mut p = path.clone();
-                        p.push(i);
-                        children.push((e, p, n));
+        /// A state of the beam: its parent in the previous layer and the
+        /// command that reached it, so paths are rebuilt only for winners.
+        struct Node {
+            e: f64,
+            parent: usize,
+            command: u8,
+            walker: Walker,
+            exchangeable: bool,
+        }
+        let window = self.model.params().contact.exchange_window_m;
+        let root = Node {
+            e: self.e(&start),
+            parent: 0,
+            command: 0,
+            walker: start,
+            exchangeable: false,
+        };
+        let mut layers: Vec<Vec<Node>> = vec![vec![root]];
+        let mut beam: usize = 1; // the first `beam` nodes of the last layer
+        let mut ends: Vec<(f64, usize, usize)> = Vec::new(); // (E, depth, index)
+        for depth in 1..=self.params.max_slices as usize {
+            let prev = &layers[depth - 1];
+            let mut children = Vec::with_capacity(beam * 27);
+            for (b, node) in prev.iter().take(beam).enumerate() {
+                self.each_successor(&node.walker, |command, r| {
+                    if let Ok((walker, e)) = r {
+                        let k = walker.kinematics(self.model);
+                        let foot = walker.free_foot_of(&k);
+                        let s = self.terrain.surface(foot[0]);
+                        let exchangeable = s.solid && foot[2] - s.height <= window;
+                        children.push(Node {
+                            e,
+                            parent: b,
+                            command,
+                            walker,
+                            exchangeable,
+                        });
                     }
                 });
             }
             if children.is_empty() {
                 break;
             }
-            children.sort_by(|a, b| a.0.total_cmp(&b.0));
-            if depth >= self.params.min_slices {
-                for c in &children {
-                    if c.2.can_exchange(self.model, self.terrain).is_ok() {
-                        ends.push(c.clone());
-                    }
-                }
+            // Stable: ties keep beam order, then command order.
+            children.sort_by(|a, b| a.e.total_cmp(&b.e));
+            if depth as u64 >= self.params.min_slices {
+                ends.extend(
+                    children
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, c)| c.exchangeable)
+                        .map(|(i, c)| (c.e, depth, i)),
+                );
             }
-            children.truncate(width);
-            beam = children;
+            beam = children.len().min(width);
+            layers.push(children);
         }
         ends.sort_by(|a, b| a.0.total_cmp(&b.0));
-        for (e, path, w) in ends.into_iter().take(candidates) {
+        for (e, depth, index) in ends.into_iter().take(candidates) {
+            let w = layers[depth][index].walker;
             let next = w.exchange(self.model);
             if next.posture_failure(self.model, self.terrain).is_none()
                 && self.survivable(&next, lookahead)
             {
+                let mut commands = Vec::with_capacity(depth);
+                let (mut d, mut i) = (depth, index);
+                while d > 0 {
+                    let node = &layers[d][i];
+                    commands.push(node.command);
+                    i = node.parent;
+                    d -= 1;
+                }
+                commands.reverse();
                 return Ok(Step {
-                    commands: path,
+                    commands,
                     end: w,
                     evaluation: e,
                 });
