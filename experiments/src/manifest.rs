@@ -194,6 +194,15 @@ mod tests {
         m.validate().unwrap();
     }
 
+    /// The embedded manifest spells out every default, so what
+    /// `gaitfarm manifest show` prints is what an empty manifest runs.
+    #[test]
+    fn the_embedded_manifest_is_the_defaults_spelled_out() {
+        let spelled: Manifest = toml::from_str(THESIS).unwrap();
+        let defaults: Manifest = toml::from_str("seed = 1991").unwrap();
+        assert_eq!(spelled, defaults);
+    }
+
     #[test]
     fn an_out_of_range_value_is_named_by_its_path() {
         let mut m: Manifest = toml::from_str(THESIS).unwrap();

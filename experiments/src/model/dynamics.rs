@@ -24,6 +24,28 @@ impl Disturbance {
     }
 }
 
+/// Faulty perception (7.3): what a controller sees is the true state plus
+/// fixed offsets of the angles (rad) and rates (rad/s).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Perception {
+    pub angle_offsets: [f64; 5],
+    pub rate_offsets: [f64; 5],
+}
+
+impl Perception {
+    /// The state as perceived.
+    pub fn perceive(&self, s: &BipedState) -> BipedState {
+        let mut p = *s;
+        for (q, o) in p.q.iter_mut().zip(&self.angle_offsets) {
+            *q += o;
+        }
+        for (v, o) in p.v.iter_mut().zip(&self.rate_offsets) {
+            *v += o;
+        }
+        p
+    }
+}
+
 /// The Biper3 model: parameters plus the precomputed exact discretisation.
 #[derive(Debug, Clone)]
 pub struct Model {
@@ -234,6 +256,33 @@ mod tests {
         let spread = extremes.iter().cloned().fold(f64::MIN, f64::max)
             - extremes.iter().cloned().fold(f64::MAX, f64::min);
         assert!(spread > 7.0 * a[1].abs());
+    }
+
+    #[test]
+    fn responsiveness_scales_every_rate_and_perception_offsets_only_what_is_seen() {
+        let m = model(Integrator::Exact);
+        let s = BipedState {
+            q: [0.05, 0.1, -0.1, 0.05, -0.07],
+            v: [0.1, -0.2, 0.3, 0.4, 0.0],
+        };
+        let mut rng = crate::rng::unit_rng(1, "dyn", "t", 0);
+        let plain = m.step(&s, m.neutral());
+        let d = Disturbance {
+            responsiveness: 0.1,
+            ..Disturbance::default()
+        };
+        let fast = m.step_disturbed(&s, m.neutral(), &d, &mut rng);
+        for i in 0..5 {
+            assert!((fast.v[i] - 1.1 * plain.v[i]).abs() < 1e-12);
+            assert_eq!(fast.q[i], plain.q[i]);
+        }
+        let p = Perception {
+            angle_offsets: [0.01; 5],
+            rate_offsets: [0.0; 5],
+        };
+        let seen = p.perceive(&s);
+        assert!((seen.q[0] - 0.06).abs() < 1e-12);
+        assert_eq!(seen.v, s.v);
     }
 
     #[test]

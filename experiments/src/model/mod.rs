@@ -27,7 +27,7 @@ pub mod state;
 pub mod terrain;
 pub mod walker;
 
-pub use dynamics::Model;
+pub use dynamics::{Disturbance, Model, Perception};
 pub use params::{
     ContactParams, FailureParams, Integrator, ModelParams, PsiAtExchange, PsiReading, Torques,
 };
