@@ -336,6 +336,17 @@ impl TypedStage for Walks {
                     .entry(w.failure.map_or("none".into(), |f| f.name()))
                     .or_default() += 1;
             }
+            if let Some((f, n)) = hist
+                .iter()
+                .filter(|(f, _)| *f != "none")
+                .max_by_key(|(_, n)| **n)
+            {
+                out.notes.push(format!(
+                    "`{name}`: the most common way a walk ended was `{f}` ({n} of {} walks; all reasons \
+                     in the failures table).",
+                    mine.len()
+                ));
+            }
             for (f, n) in hist {
                 failures.push(vec![name.as_str().into(), f.into(), n.into()]);
             }
