@@ -627,24 +627,6 @@ impl Progress<'_> {
 }
 
 impl Executor for Farm {
-    fn run_stage(
-        &mut self,
-        stage: &'static dyn Stage,
-        prepared: &Prepared,
-        seed: u64,
-        progress: &mut dyn FnMut(u64),
-    ) -> anyhow::Result<Vec<Vec<u8>>> {
-        let mut outputs = vec![Vec::new(); prepared.units as usize];
-        let mut done = 0;
-        let all: Vec<u64> = (0..prepared.units).collect();
-        self.run_units(stage, prepared, seed, &all, &mut |unit, output| {
-            outputs[unit as usize] = output;
-            done += 1;
-            progress(done);
-        })?;
-        Ok(outputs)
-    }
-
     fn run_units(
         &mut self,
         stage: &'static dyn Stage,

@@ -29,24 +29,6 @@ impl InProcess {
 }
 
 impl Executor for InProcess {
-    fn run_stage(
-        &mut self,
-        stage: &'static dyn Stage,
-        prepared: &Prepared,
-        seed: u64,
-        progress: &mut dyn FnMut(u64),
-    ) -> anyhow::Result<Vec<Vec<u8>>> {
-        let all: Vec<u64> = (0..prepared.units).collect();
-        let mut outputs = vec![Vec::new(); all.len()];
-        let mut done = 0;
-        self.run_units(stage, prepared, seed, &all, &mut |unit, output| {
-            outputs[unit as usize] = output;
-            done += 1;
-            progress(done);
-        })?;
-        Ok(outputs)
-    }
-
     /// Units run on rayon's pool; each output is handed to `on_output` on
     /// this thread as soon as it is computed. On a stop request no further
     /// unit starts; those running finish first.

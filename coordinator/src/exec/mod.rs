@@ -23,17 +23,6 @@ pub struct WorkerRecord {
 
 /// Computes units of stages.
 pub trait Executor {
-    /// Computes units `0..prepared.units` of `stage` and returns their
-    /// outputs in unit order. `progress` is called with the number of units
-    /// completed so far, whenever some complete.
-    fn run_stage(
-        &mut self,
-        stage: &'static dyn Stage,
-        prepared: &Prepared,
-        seed: u64,
-        progress: &mut dyn FnMut(u64),
-    ) -> anyhow::Result<Vec<Vec<u8>>>;
-
     /// Computes only the listed units of `stage` (indices below
     /// `prepared.units`), calling `on_output(unit, output)` for each as it
     /// arrives, in no particular order. The run loop journals each output
@@ -43,10 +32,6 @@ pub trait Executor {
     /// stop dispatching, call [`crate::interrupt::acknowledge`] and return
     /// [`crate::interrupt::Interrupted`]; one that does not is ended after
     /// [`crate::interrupt::GRACE`] (the journal stays usable either way).
-    ///
-    /// The default computes the whole stage with [`Executor::run_stage`]
-    /// and then delivers the requested outputs: correct, but it neither
-    /// saves work on resume nor journals before the stage ends.
     fn run_units(
         &mut self,
         stage: &'static dyn Stage,
@@ -54,18 +39,27 @@ pub trait Executor {
         seed: u64,
         units: &[u64],
         on_output: &mut dyn FnMut(u64, Vec<u8>),
-    ) -> anyhow::Result<()> {
-        if units.is_empty() {
-            return Ok(());
-        }
-        let mut outputs = self.run_stage(stage, prepared, seed, &mut |_| {})?;
-        for &unit in units {
-            let output = outputs.get_mut(unit as usize).ok_or_else(|| {
-                anyhow::anyhow!("unit {unit} of stage {} does not exist", stage.key())
-            })?;
-            on_output(unit, std::mem::take(output));
-        }
-        Ok(())
+    ) -> anyhow::Result<()>;
+
+    /// Computes units `0..prepared.units` of `stage` and returns their
+    /// outputs in unit order. `progress` is called with the number of units
+    /// completed so far, whenever some complete.
+    fn run_stage(
+        &mut self,
+        stage: &'static dyn Stage,
+        prepared: &Prepared,
+        seed: u64,
+        progress: &mut dyn FnMut(u64),
+    ) -> anyhow::Result<Vec<Vec<u8>>> {
+        let all: Vec<u64> = (0..prepared.units).collect();
+        let mut outputs = vec![Vec::new(); all.len()];
+        let mut done = 0;
+        self.run_units(stage, prepared, seed, &all, &mut |unit, output| {
+            outputs[unit as usize] = output;
+            done += 1;
+            progress(done);
+        })?;
+        Ok(outputs)
     }
 
     /// Per-worker statistics so far.
