@@ -12,7 +12,8 @@
 //! stage <experiment>/<stage>
 //! shard all | K/N
 //! units <units of the stage>
-//! context fnv1a64:<16 hex>       digest of the stage's encoded context
+//! context fnv1a64:<16 hex>       digest of the stage's encoded context and
+//!                                the science's build fingerprint
 //! <empty line>
 //! record*: len u32 LE | sum u64 LE | unit u64 LE | output (len - 8 bytes)
 //! ```

@@ -188,7 +188,14 @@ fn drive(
             stage: key.to_string(),
             shard: None,
             units: prepared.units,
-            context: journal::digest(&prepared.context),
+            // The science's build is part of what a result depends on.
+            context: journal::digest(
+                &[
+                    prepared.context.as_slice(),
+                    experiments::BUILD_FINGERPRINT.as_bytes(),
+                ]
+                .concat(),
+            ),
         };
         let mut records = journal::read_stage(&state.journal_dir(), &key, &header)?;
         if !plan.quiet {

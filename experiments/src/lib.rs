@@ -16,4 +16,8 @@ pub mod space;
 pub mod thesis;
 
 pub use manifest::Manifest;
+
+/// A fingerprint of this crate's source (computed by `build.rs`): results
+/// are only ever reused (resumed, merged) by the build that computed them.
+pub const BUILD_FINGERPRINT: &str = env!("GAITFARM_SCIENCE_FINGERPRINT");
 pub use pipeline::{Artifacts, Experiment, Stage, StageKey};
