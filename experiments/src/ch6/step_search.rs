@@ -401,7 +401,11 @@ impl TypedStage for Walks {
         // Footstep plots (the thesis's figures 6.3-6.5): per search, the
         // first cells' footsteps, one row each.
         for (si, (name, _)) in c.searches.iter().enumerate() {
-            let mine: Vec<&WalkRecord> = walks.iter().filter(|w| w.search as usize == si).collect();
+            // The longest walkers (then the first cells), as the thesis
+            // shows its successful walks.
+            let mut mine: Vec<&WalkRecord> =
+                walks.iter().filter(|w| w.search as usize == si).collect();
+            mine.sort_by_key(|w| (std::cmp::Reverse(w.steps), w.cell));
             let series = mine
                 .iter()
                 .take(c.params.footstep_plots as usize)
@@ -419,9 +423,9 @@ impl TypedStage for Walks {
                 .collect();
             out.figures.push(Figure {
                 name: format!("step-search-footsteps-{name}"),
-                title: format!("Footsteps of `{name}` (first 40 steps; a row per start cell; the dots stop at failure)"),
+                title: format!("Footsteps of `{name}`: its longest walks, first 40 steps"),
                 x_label: "forward position of the support foot (mm)".into(),
-                y_label: "start cell".into(),
+                y_label: "walk (the dots stop at failure)".into(),
                 series,
             });
         }

@@ -334,7 +334,7 @@ impl TypedStage for Walks {
             out.figures.push(Figure {
                 name: format!("weightings-{}", kind.name()),
                 title: format!(
-                    "Figure {fig}: footsteps with {} weightings (first 40 steps, a row each)",
+                    "Figure {fig}: footsteps, {} weightings (first 40 steps)",
                     kind.name()
                 ),
                 x_label: "forward position of the support foot (mm)".into(),
