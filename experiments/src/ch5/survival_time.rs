@@ -544,7 +544,12 @@ pub const EXPERIMENT: Experiment = Experiment {
              parameter's weight is the mean |change of survival time| over the tests so far; the \
              figures count the parameters above each threshold after n tests, min/avg/max over the \
              test series. Foot and hip height are derived from the angles and not perturbed, as in \
-             the thesis.",
+             the thesis. \
+             Why more parameters pass the higher thresholds than in the thesis: here the rates \
+             matter too (ψ' and η' above 1.5). Random commands change ψ' by up to 8 rad/s in one \
+             slice, so a rate's typical range, and with it its perturbation, is large; the thesis's \
+             \"velocities were not high enough to bring the robot into immediate danger\" is not \
+             reproduced by any reading tried (MODEL_NOTES, round 3).",
 };
 
 #[cfg(test)]

@@ -495,7 +495,13 @@ pub const EXPERIMENT: Experiment = Experiment {
              foot-placement term, the exchange posture of a symmetric 12 mm cycle as the goal, a beam \
              of 20 over the commands and a check that the next step can start. Rates are over all \
              cells, infeasible ones counting as failures; forward displacement is the support foot's \
-             x, separate from the feet's lateral alternation.",
+             x, separate from the feet's lateral alternation. \
+             Why the thesis's search does not walk here: after the exchange the goal asks ψ to \
+             move by twice its start value, ψ carries a large weight, and the first greedy move drops \
+             the hip, pressing the free foot toward the ground; a one-slice horizon cannot see that \
+             the next slice then has no safe command, and a local minimum often comes with the free \
+             foot still in the air. The thesis's simulator must have differed in details it does \
+             not print; the ablation in model-sweep shows which of ours decide the outcome.",
 };
 
 /// Every slice of the first `steps` steps of a recorded walk (exchanges

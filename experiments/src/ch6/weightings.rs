@@ -371,5 +371,9 @@ pub const EXPERIMENT: Experiment = Experiment {
              on the five angles and their rates. The study uses the search that walks (the thesis's \
              own search walks from no start position on this model, which would make the study \
              vacuous); \"comparable\" — the thesis does not define it — is read as walking as many \
-             steps as the survival weighting with a forward displacement within 50% of its.",
+             steps as the survival weighting with a forward displacement within 50% of its. \
+             Why far more random weightings succeed than in the thesis: the beam search and its \
+             continuation check make the walk robust to the evaluation's weights as long as the \
+             foot-placement terms (φ, ζ) keep some weight; the thesis's greedy search depended on \
+             them much more. Weightings that include the rates fail here as in the thesis.",
 };
