@@ -287,6 +287,17 @@ pub struct Step {
 /// A successor: its evaluation, the command index that reached it, the state.
 type Successor = (f64, u8, Walker);
 
+/// A state of the beam: its parent in the previous layer and the command
+/// that reached it, so paths are rebuilt only for the winners.
+#[derive(Debug, Clone)]
+struct Node {
+    e: f64,
+    parent: usize,
+    command: u8,
+    walker: Walker,
+    exchangeable: bool,
+}
+
 /// A prepared search: model, commands, evaluation.
 #[derive(Debug, Clone)]
 pub struct Searcher<'a> {
@@ -295,6 +306,9 @@ pub struct Searcher<'a> {
     pub params: &'a SearchParams,
     pub commands: [Command; 27],
     pub eval: Evaluation,
+    /// The beam's layers, kept between steps so that a walk allocates them
+    /// once (allocating them per step cost a tenth of the run in page faults).
+    layers: std::cell::RefCell<Vec<Vec<Node>>>,
 }
 
 impl<'a> Searcher<'a> {
@@ -315,6 +329,7 @@ impl<'a> Searcher<'a> {
             terrain,
             params,
             commands: Command::all(&torques),
+            layers: std::cell::RefCell::new(Vec::new()),
             eval: Evaluation {
                 weights,
                 rate_weights: [0.0; 5],
@@ -434,15 +449,6 @@ impl<'a> Searcher<'a> {
         candidates: usize,
         lookahead: u64,
     ) -> Result<Step, WalkFailure> {
-        /// A state of the beam: its parent in the previous layer and the
-        /// command that reached it, so paths are rebuilt only for winners.
-        struct Node {
-            e: f64,
-            parent: usize,
-            command: u8,
-            walker: Walker,
-            exchangeable: bool,
-        }
         let window = self.model.params().contact.exchange_window_m;
         let root = Node {
             e: self.e(&start),
@@ -451,12 +457,22 @@ impl<'a> Searcher<'a> {
             walker: start,
             exchangeable: false,
         };
-        let mut layers: Vec<Vec<Node>> = vec![vec![root]];
+        let mut layers = std::mem::take(&mut *self.layers.borrow_mut());
+        for l in &mut layers {
+            l.clear();
+        }
+        if layers.is_empty() {
+            layers.push(Vec::new());
+        }
+        layers[0].push(root);
         let mut beam: usize = 1; // the first `beam` nodes of the last layer
         let mut ends: Vec<(f64, usize, usize)> = Vec::new(); // (E, depth, index)
         for depth in 1..=self.params.max_slices as usize {
-            let prev = &layers[depth - 1];
-            let mut children = Vec::with_capacity(beam * 27);
+            if layers.len() <= depth {
+                layers.push(Vec::with_capacity(width * 27));
+            }
+            let (done, rest) = layers.split_at_mut(depth);
+            let (prev, children) = (&done[depth - 1], &mut rest[0]);
             for (b, node) in prev.iter().take(beam).enumerate() {
                 self.each_successor(&node.walker, |command, r| {
                     if let Ok((walker, e)) = r {
@@ -489,7 +505,6 @@ impl<'a> Searcher<'a> {
                 );
             }
             beam = children.len().min(width);
-            layers.push(children);
         }
         ends.sort_by(|a, b| a.0.total_cmp(&b.0));
         for (e, depth, index) in ends.into_iter().take(candidates) {
@@ -507,6 +522,7 @@ impl<'a> Searcher<'a> {
                     d -= 1;
                 }
                 commands.reverse();
+                *self.layers.borrow_mut() = layers;
                 return Ok(Step {
                     commands,
                     end: w,
@@ -514,6 +530,7 @@ impl<'a> Searcher<'a> {
                 });
             }
         }
+        *self.layers.borrow_mut() = layers;
         Err(WalkFailure::NoStepEnd)
     }
 }
