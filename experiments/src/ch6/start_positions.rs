@@ -307,10 +307,12 @@ mod tests {
         let model = Model::new(ModelParams::default());
         let params = StartPositionsParams::default();
         assert_eq!(params.cells(), 392);
+        let mut feasible = 0;
         for i in (0..392).step_by(7) {
             let iv = params.cell(i);
             let (posture, _) = find_posture(&model, &iv, params.grid);
             if let Some(q) = posture {
+                feasible += 1;
                 let w = Walker::at_origin(BipedState::at_rest(q));
                 assert!(w.can_exchange(&model, &Terrain::flat()).is_ok(), "cell {i}");
                 assert!(w.clearance(&model, &Terrain::flat()).abs() <= 0.005 + 1e-12);
@@ -319,5 +321,7 @@ mod tests {
                 }
             }
         }
+        // Not vacuous: the model of record's 5 mm window admits every cell.
+        assert_eq!(feasible, 56);
     }
 }
