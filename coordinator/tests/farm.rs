@@ -44,28 +44,6 @@ fn in_process(prepared: &Prepared) -> Vec<Vec<u8>> {
         .unwrap()
 }
 
-/// Files of the run left in shared memory or under iceoryx2's root.
-fn leftovers(farm_prefix: &str) -> Vec<PathBuf> {
-    fn walk(dir: &Path, prefix: &str, found: &mut Vec<PathBuf>) {
-        let Ok(entries) = std::fs::read_dir(dir) else {
-            return;
-        };
-        for entry in entries.flatten() {
-            let path = entry.path();
-            if entry.file_name().to_string_lossy().starts_with(prefix) {
-                found.push(path.clone());
-            }
-            if path.is_dir() {
-                walk(&path, prefix, found);
-            }
-        }
-    }
-    let mut found = Vec::new();
-    walk(Path::new("/dev/shm"), farm_prefix, &mut found);
-    walk(Path::new("/tmp/iceoryx2"), farm_prefix, &mut found);
-    found
-}
-
 #[test]
 fn two_workers_return_the_bytes_of_in_process_and_leave_no_files() {
     ensure_worker_built();
@@ -91,7 +69,10 @@ fn two_workers_return_the_bytes_of_in_process_and_leave_no_files() {
     );
     assert_eq!(workers.iter().map(|w| w.units_done).sum::<u64>(), 20_000);
     farm.shutdown().unwrap();
-    assert_eq!(leftovers(&prefix), Vec::<PathBuf>::new());
+    assert_eq!(
+        protocol::run::leftover_files(&prefix),
+        Vec::<PathBuf>::new()
+    );
 }
 
 #[test]
@@ -151,7 +132,10 @@ fn a_worker_killed_mid_stage_is_replaced_and_the_bytes_are_the_same() {
     let again = echo_context(500, 3);
     assert!(farm.run_stage(ECHO, &again, SEED, &mut |_| {}).unwrap() == in_process(&again));
     farm.shutdown().unwrap();
-    assert_eq!(leftovers(&prefix), Vec::<PathBuf>::new());
+    assert_eq!(
+        protocol::run::leftover_files(&prefix),
+        Vec::<PathBuf>::new()
+    );
 }
 
 #[test]
@@ -247,7 +231,10 @@ fn check_poisoned(fault: Fault, params: FarmParams) {
     let again = echo_context(50, 3);
     assert!(farm.run_stage(ECHO, &again, SEED, &mut |_| {}).unwrap() == in_process(&again));
     farm.shutdown().unwrap();
-    assert_eq!(leftovers(&prefix), Vec::<PathBuf>::new());
+    assert_eq!(
+        protocol::run::leftover_files(&prefix),
+        Vec::<PathBuf>::new()
+    );
 }
 
 #[test]

@@ -201,6 +201,31 @@ fn files_with_prefix(prefix: &str) -> Vec<std::path::PathBuf> {
         .collect()
 }
 
+/// Every file or directory named `prefix*` anywhere below the places
+/// iceoryx2 writes to (shared memory, its node and service directories),
+/// searched recursively: what tests use to check that a run left nothing.
+pub fn leftover_files(prefix: &str) -> Vec<std::path::PathBuf> {
+    fn walk(dir: &std::path::Path, prefix: &str, found: &mut Vec<std::path::PathBuf>) {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            if entry.file_name().to_string_lossy().starts_with(prefix) {
+                found.push(path.clone());
+            }
+            if path.is_dir() {
+                walk(&path, prefix, found);
+            }
+        }
+    }
+    let mut found = Vec::new();
+    for dir in run_dirs() {
+        walk(std::path::Path::new(&dir), prefix, &mut found);
+    }
+    found
+}
+
 fn files_older_than(prefix: &str, age: Duration) -> bool {
     files_with_prefix(prefix).iter().all(|path| {
         std::fs::metadata(path)

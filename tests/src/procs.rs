@@ -2,7 +2,7 @@
 //! coordinator's workers through `/proc`, killing them, and listing what a
 //! run left under `/dev/shm` and iceoryx2's root.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 /// The parent pid and state letter of `pid` (from `/proc/<pid>/stat`).
@@ -89,25 +89,8 @@ pub fn workers_of(pid: u32, n: usize, timeout: Duration) -> Option<Vec<u32>> {
     })
 }
 
-/// Files whose names start with `prefix` under `/dev/shm` and
-/// `/tmp/iceoryx2` (a run's are `gf_<run-id>_*`).
+/// Files whose names start with `prefix` wherever iceoryx2 writes (a run's
+/// are `gf_<run-id>_*`).
 pub fn files_with_prefix(prefix: &str) -> Vec<PathBuf> {
-    fn walk(dir: &Path, prefix: &str, found: &mut Vec<PathBuf>) {
-        let Ok(entries) = std::fs::read_dir(dir) else {
-            return;
-        };
-        for entry in entries.flatten() {
-            let path = entry.path();
-            if entry.file_name().to_string_lossy().starts_with(prefix) {
-                found.push(path.clone());
-            }
-            if path.is_dir() {
-                walk(&path, prefix, found);
-            }
-        }
-    }
-    let mut found = Vec::new();
-    walk(Path::new("/dev/shm"), prefix, &mut found);
-    walk(Path::new("/tmp/iceoryx2"), prefix, &mut found);
-    found
+    protocol::run::leftover_files(prefix)
 }

@@ -8,12 +8,12 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::Manifest;
 use crate::manifest::Checker;
 use crate::model::{Command, Model};
 use crate::pipeline::{Artifacts, Experiment, StageKey, StageOutput, Table, TypedStage, erase};
 use crate::rng::UnitRng;
 use crate::space::{self, NAMES, ROBOT};
-use crate::{Manifest, thesis};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
@@ -226,7 +226,6 @@ impl TypedStage for Trials {
             100.0 * worst,
             outputs.len()
         ));
-        let _ = thesis::METRICS; // The thesis reports no number for 5.3.2.
         artifacts.lookup = Some(lut);
     }
 }

@@ -501,7 +501,10 @@ pub const EXPERIMENT: Experiment = Experiment {
              the hip, pressing the free foot toward the ground; a one-slice horizon cannot see that \
              the next slice then has no safe command, and a local minimum often comes with the free \
              foot still in the air. The thesis's simulator must have differed in details it does \
-             not print; the ablation in model-sweep shows which of ours decide the outcome.",
+             not print; the ablation in model-sweep shows which of ours decide the outcome. \
+             Calibration, declared: the 12 mm step of gaitfarm's goal is the thesis's described \
+             step length (\"about 1.2 cm\"), so a mean step length near 12 mm follows from the goal \
+             by construction and is not a finding; the step duration is not targeted.",
 };
 
 /// Every slice of the first `steps` steps of a recorded walk (exchanges

@@ -18,12 +18,6 @@ pub struct Disturbance {
     pub responsiveness: f64,
 }
 
-impl Disturbance {
-    pub fn is_none(&self) -> bool {
-        *self == Disturbance::default()
-    }
-}
-
 /// Faulty perception (7.3): what a controller sees is the true state plus
 /// fixed offsets of the angles (rad) and rates (rad/s).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
