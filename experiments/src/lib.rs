@@ -8,6 +8,7 @@
 
 pub mod ch5;
 pub mod ch6;
+pub mod ch7;
 pub mod manifest;
 pub mod model;
 pub mod pipeline;

@@ -185,7 +185,14 @@ impl std::fmt::Debug for Experiment {
 /// Every experiment, in pipeline order (prerequisites first).
 pub fn catalog() -> &'static [Experiment] {
     static CATALOG: std::sync::OnceLock<Vec<Experiment>> = std::sync::OnceLock::new();
-    CATALOG.get_or_init(|| [crate::ch5::EXPERIMENTS, crate::ch6::EXPERIMENTS].concat())
+    CATALOG.get_or_init(|| {
+        [
+            crate::ch5::EXPERIMENTS,
+            crate::ch6::EXPERIMENTS,
+            crate::ch7::EXPERIMENTS,
+        ]
+        .concat()
+    })
 }
 
 /// Looks up an experiment by name.
@@ -352,6 +359,17 @@ pub struct StageOutput {
     pub figures: Vec<Figure>,
     /// Paragraphs for report.md about what this run found.
     pub notes: Vec<String>,
+    /// Whole files for the run directory (the gait library); a later
+    /// stage's document replaces an earlier one of the same name.
+    pub documents: Vec<Document>,
+}
+
+/// A file of the run directory that is neither a table nor a figure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Document {
+    /// A plain file name, e.g. `gaits.toml`.
+    pub name: String,
+    pub text: String,
 }
 
 /// Stages that are not science: for testing and benchmarking the farm.

@@ -7,6 +7,7 @@
 //!   <table>.csv        one per results table
 //!   workers.csv        slot,pid,units_done,batches_done,restarts
 //!   figures/<name>.svg one per figure
+//!   gaits.toml         the gait library (when gait-discovery ran)
 //!   report.md          the thesis beside this run, with method and notes
 //!   run-complete       marker, written last; lists the run's files
 //! ```
@@ -96,6 +97,18 @@ pub fn render(run: &RunRecord) -> anyhow::Result<Vec<RenderedFile>> {
                 figures::svg(figure)?.into_bytes(),
             )?;
         }
+    }
+    // Documents: the last of each name wins (a later stage refines it).
+    let mut documents: Vec<&experiments::pipeline::Document> = Vec::new();
+    for d in run.results.iter().flat_map(|r| &r.output.documents) {
+        documents.retain(|o| o.name != d.name);
+        documents.push(d);
+    }
+    documents.sort_by(|a, b| a.name.cmp(&b.name));
+    for d in documents {
+        let stem = d.name.split('.').next().unwrap_or_default();
+        check_stem(stem)?;
+        add(d.name.clone(), d.text.clone().into_bytes())?;
     }
     add("workers.csv".into(), tables::workers_csv(&run.workers)?)?;
     add("report.md".into(), report::markdown(run).into_bytes())?;

@@ -97,6 +97,7 @@ fn record(pid: u32) -> RunRecord {
         metrics,
         figures: vec![figure],
         notes: vec!["Found what was expected.".into()],
+        documents: vec![],
     };
     RunRecord {
         manifest: manifest_file::load(None).unwrap(),

@@ -18,4 +18,9 @@ pub struct Artifacts {
     pub start_positions: Option<crate::ch6::start_positions::StartPositions>,
     /// Every walk of the step search (6.2.4).
     pub walks: Option<crate::ch6::step_search::WalkLibrary>,
+    /// The named gaits (6.3), linearised once `linearise` ran; chapter 7
+    /// controls them.
+    pub gaits: Option<crate::ch6::gaits::GaitLibrary>,
+    /// The most linear steps of all long walks, for 6.3.1's statistics.
+    pub gait_candidates: Option<Vec<crate::ch6::gaits::Gait>>,
 }

@@ -6,6 +6,7 @@
 //! * [`weightings`] (figures 6.3-6.5): the weighting study.
 //! * [`model_sweep`]: readings of the unprinted details, and the ablation.
 
+pub mod gaits;
 pub mod model_sweep;
 pub mod search;
 pub mod start_positions;

@@ -176,6 +176,22 @@ impl SearchParams {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Goal(pub [f64; 7]);
 
+impl Goal {
+    /// The posture of `w` as a goal (the thesis's start-posture goal).
+    pub fn posture_of(model: &Model, terrain: &Terrain, w: &Walker) -> Goal {
+        let q = w.state.q;
+        Goal([
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            w.clearance(model, terrain),
+            w.hip_height(model),
+        ])
+    }
+}
+
 /// The evaluation of 6.2.4 with its options.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Evaluation {
@@ -228,10 +244,9 @@ impl Evaluation {
 /// Builds the goal of a search from the start walker.
 pub fn goal(p: &SearchParams, model: &Model, terrain: &Terrain, start: &Walker) -> Goal {
     let q0 = start.state.q;
-    let fh0 = start.clearance(model, terrain);
     let hh0 = start.hip_height(model);
     match p.goal {
-        GoalKind::StartPosture => Goal([q0[0], q0[1], q0[2], q0[3], q0[4], fh0, hh0]),
+        GoalKind::StartPosture => Goal::posture_of(model, terrain, start),
         GoalKind::SymmetricCycle => {
             let (l, k, step_m) = (model.params().leg_length_m, p.foot_placement, p.goal_step_m);
             // Half a slice-quantised step of 0.2 s: the fall over 0.1 s.
@@ -319,11 +334,28 @@ impl<'a> Searcher<'a> {
         weights: [f64; 7],
         start: &Walker,
     ) -> Self {
+        Self::with_goal(
+            model,
+            terrain,
+            params,
+            weights,
+            goal(params, model, terrain, start),
+        )
+    }
+
+    /// A search toward an explicit goal (another gait's start posture, for
+    /// turning, switching and reaching a gait before control).
+    pub fn with_goal(
+        model: &'a Model,
+        terrain: &'a Terrain,
+        params: &'a SearchParams,
+        weights: [f64; 7],
+        goal: Goal,
+    ) -> Self {
         let mut torques = model.params().torques;
         if let Some(n) = params.neutral_nm {
             torques.neutral_nm = n;
         }
-        let goal = goal(params, model, terrain, start);
         Searcher {
             model,
             terrain,

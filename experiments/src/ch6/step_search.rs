@@ -35,6 +35,7 @@ impl Default for StepSearchParams {
                 "thesis".into(),
                 "thesis-backtrack".into(),
                 "gaitfarm".into(),
+                "gaitfarm-backward".into(),
             ],
             max_steps: 200,
             short_steps: 20,
@@ -64,12 +65,20 @@ impl StepSearchParams {
 }
 
 /// The searches of a manifest: the thesis's plain and backtracking searches
-/// and gaitfarm's beam search.
+/// and gaitfarm's beam search, forward and backward (the backward walks
+/// give gait discovery its backward gaits).
 pub fn default_searches() -> BTreeMap<String, SearchParams> {
     BTreeMap::from([
         ("thesis".to_owned(), SearchParams::thesis(false)),
         ("thesis-backtrack".to_owned(), SearchParams::thesis(true)),
         ("gaitfarm".to_owned(), SearchParams::gaitfarm()),
+        (
+            "gaitfarm-backward".to_owned(),
+            SearchParams {
+                goal_step_m: -0.012,
+                ..SearchParams::gaitfarm()
+            },
+        ),
     ])
 }
 
