@@ -4,6 +4,7 @@
 
 pub mod diagnostics;
 pub mod exec;
+pub mod gaits_file;
 pub mod interrupt;
 pub mod journal;
 pub mod manifest_file;

@@ -42,6 +42,11 @@ enum Command {
         #[command(subcommand)]
         command: ManifestCommand,
     },
+    /// Work with a run's gait library (`DIR/gaits.toml`).
+    Gaits {
+        #[command(subcommand)]
+        command: GaitsCommand,
+    },
     /// Print the stages a manifest runs, in order, one per line.
     Stages {
         /// A manifest file; the embedded `thesis` manifest when omitted.
@@ -62,6 +67,16 @@ enum ManifestCommand {
         /// Name of an embedded manifest.
         #[arg(default_value = "thesis")]
         name: String,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum GaitsCommand {
+    /// List a run's gaits: name, direction, step length, duration, how
+    /// often they repeat and how they were selected.
+    Show {
+        /// A run directory (the `--out` of `gaitfarm run`).
+        dir: PathBuf,
     },
 }
 
@@ -248,6 +263,11 @@ fn main() -> ExitCode {
             command: ManifestCommand::Show { name },
         } => manifest_file::embedded(&name)
             .map(|m| print!("{}", m.text))
+            .map_err(|e| RunError::Bad(e.into())),
+        Command::Gaits {
+            command: GaitsCommand::Show { dir },
+        } => coordinator::gaits_file::load(&dir)
+            .map(|lib| print!("{}", coordinator::gaits_file::show(&lib)))
             .map_err(|e| RunError::Bad(e.into())),
         Command::Stages { manifest, only } => stages(manifest, only),
         Command::Diagnostics(args) => {

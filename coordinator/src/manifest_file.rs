@@ -162,7 +162,7 @@ pub fn resolved_toml(m: &Manifest) -> String {
     format!("# The resolved manifest of this run: every parameter, defaults filled in.\n{body}")
 }
 
-fn one_line(message: &str) -> String {
+pub(crate) fn one_line(message: &str) -> String {
     message
         .lines()
         .map(str::trim)
@@ -172,7 +172,7 @@ fn one_line(message: &str) -> String {
 }
 
 /// 1-based line and column (in characters) of byte `offset`.
-fn position(text: &str, offset: usize) -> Position {
+pub(crate) fn position(text: &str, offset: usize) -> Position {
     let offset = offset.min(text.len());
     let before = text.get(..offset).unwrap_or(text);
     let line = before.matches('\n').count() + 1;

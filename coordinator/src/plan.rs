@@ -29,6 +29,8 @@ pub enum BadInput {
     Worker(#[from] WorkerNotFound),
     #[error(transparent)]
     Shard(#[from] BadShard),
+    #[error(transparent)]
+    Gaits(#[from] crate::gaits_file::GaitsError),
     #[error("{origin}: unknown experiment `{name}` (known: {known})")]
     UnknownExperiment {
         origin: String,

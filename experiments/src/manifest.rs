@@ -57,6 +57,10 @@ pub struct Manifest {
     pub weightings: crate::ch6::weightings::WeightingsParams,
     #[serde(default)]
     pub model_sweep: crate::ch6::model_sweep::ModelSweepParams,
+    #[serde(default)]
+    pub gait_discovery: crate::ch6::gait_discovery::GaitDiscoveryParams,
+    #[serde(default)]
+    pub linearise: crate::ch6::linearise::LineariseParams,
 }
 
 /// How work is spread over workers. None of it changes any result.
@@ -177,6 +181,10 @@ impl Manifest {
         c.section("step-search", |c| self.step_search.check(c, &self.searches));
         c.section("weightings", |c| self.weightings.check(c, &self.searches));
         c.section("model-sweep", |c| self.model_sweep.check(c, &self.searches));
+        c.section("gait-discovery", |c| {
+            self.gait_discovery.check(c, &self.step_search.searches)
+        });
+        c.section("linearise", |c| self.linearise.check(c));
         match c.errors.into_iter().next() {
             Some(e) => Err(e),
             None => Ok(()),

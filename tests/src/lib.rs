@@ -87,6 +87,15 @@ random-dynamic = 2
 [model-sweep]
 steps = 2
 cell-stride = 2
+
+[gait-discovery]
+candidates = 6
+figure-steps = 1
+
+[linearise]
+max-rounds = 3
+max-repeats = 20
+strip-steps = 4
 "#;
 
 /// Writes `text` as `name` in `dir` and returns its path as a string.
@@ -118,6 +127,7 @@ pub fn deterministic_files(dir: &Path) -> Vec<PathBuf> {
             (name.ends_with(".csv") && name != "workers.csv")
                 || name == "report.md"
                 || name == "manifest.toml"
+                || name == "gaits.toml"
         })
         .collect();
     files.sort();

@@ -110,6 +110,8 @@ impl Gait {
 pub struct GaitLibrary {
     /// The file format's version.
     pub format: u32,
+    /// The time slice each command is held, s (the model's `dt-s`).
+    pub slice_s: f64,
     #[serde(default, rename = "gait")]
     pub gaits: Vec<Gait>,
 }
@@ -121,9 +123,10 @@ pub const LIBRARY_FORMAT: u32 = 1;
 pub const LIBRARY_FILE: &str = "gaits.toml";
 
 impl GaitLibrary {
-    pub fn new(gaits: Vec<Gait>) -> Self {
+    pub fn new(slice_s: f64, gaits: Vec<Gait>) -> Self {
         GaitLibrary {
             format: LIBRARY_FORMAT,
+            slice_s,
             gaits,
         }
     }
@@ -140,16 +143,35 @@ impl GaitLibrary {
              # `gaitfarm gaits show DIR`.\n{body}"
         )
     }
-    /// Parses `gaits.toml`; the error names the line and field.
-    pub fn from_toml(text: &str) -> Result<Self, String> {
-        let lib: GaitLibrary = toml::from_str(text).map_err(|e| e.to_string())?;
+    /// Parses `gaits.toml`.
+    pub fn from_toml(text: &str) -> Result<Self, LibraryError> {
+        let lib: GaitLibrary = toml::from_str(text).map_err(|e| LibraryError {
+            span: e.span(),
+            message: e.message().to_owned(),
+        })?;
         if lib.format != LIBRARY_FORMAT {
-            return Err(format!(
-                "format {} is not the format {LIBRARY_FORMAT} this build reads",
-                lib.format
-            ));
+            return Err(LibraryError {
+                span: text.find("format").map(|i| i..i + 6),
+                message: format!(
+                    "format {} is not the format {LIBRARY_FORMAT} this build reads",
+                    lib.format
+                ),
+            });
         }
         Ok(lib)
+    }
+}
+
+/// Why `gaits.toml` did not load: where (a byte range of the text) and what.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LibraryError {
+    pub span: Option<std::ops::Range<usize>>,
+    pub message: String,
+}
+
+impl std::fmt::Display for LibraryError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
     }
 }
 
@@ -464,20 +486,21 @@ pub(crate) mod tests {
         let mut g = gait_from_walk(189, 3);
         g.start.v[2] = 0.1 + 0.2; // a float without a short decimal form
         g.commands[0][1] = 1.0 / 3.0;
-        let lib = GaitLibrary::new(vec![
-            g.clone(),
-            Gait {
-                name: "b".into(),
-                ..g
-            },
-        ]);
+        let lib = GaitLibrary::new(
+            0.04,
+            vec![
+                g.clone(),
+                Gait {
+                    name: "b".into(),
+                    ..g
+                },
+            ],
+        );
         let text = lib.to_toml();
         assert_eq!(GaitLibrary::from_toml(&text).unwrap(), lib);
         let wrong = text.replace("format = 1", "format = 99");
-        assert!(
-            GaitLibrary::from_toml(&wrong)
-                .unwrap_err()
-                .contains("format 99")
-        );
+        let e = GaitLibrary::from_toml(&wrong).unwrap_err();
+        assert!(e.message.contains("format 99"), "{e}");
+        assert!(e.span.is_some());
     }
 }

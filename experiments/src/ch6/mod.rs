@@ -5,8 +5,13 @@
 //! * [`step_search`] (6.2.4): walking from every start position.
 //! * [`weightings`] (figures 6.3-6.5): the weighting study.
 //! * [`model_sweep`]: readings of the unprinted details, and the ablation.
+//! * [`gaits`] (6.3): gaits, their execution, linearisation and library.
+//! * [`gait_discovery`] (6.3): the named gaits from the long walks.
+//! * [`linearise`] (6.3.1): linearised gaits and how often they repeat.
 
+pub mod gait_discovery;
 pub mod gaits;
+pub mod linearise;
 pub mod model_sweep;
 pub mod search;
 pub mod start_positions;
@@ -21,4 +26,6 @@ pub const EXPERIMENTS: &[Experiment] = &[
     step_search::EXPERIMENT,
     weightings::EXPERIMENT,
     model_sweep::EXPERIMENT,
+    gait_discovery::EXPERIMENT,
+    linearise::EXPERIMENT,
 ];

@@ -544,6 +544,19 @@ pub fn frames(
 /// Figure 6.2: a stick-figure strip of a walk in pitch (side) and roll
 /// (front) view, one frame per 0.04 s slice, frames side by side.
 pub fn stick_figures(model: &Model, frames: &[Walker], name: &str, caption: &str) -> [Figure; 2] {
+    stick_strip(model, frames, name, "Figure 6.2", caption, "0.04 s apart")
+}
+
+/// A stick-figure strip (pitch and roll view) of any frames, frames side by
+/// side; `figure` names the thesis figure, `apart` the time between frames.
+pub fn stick_strip(
+    model: &Model,
+    frames: &[Walker],
+    name: &str,
+    figure: &str,
+    caption: &str,
+    apart: &str,
+) -> [Figure; 2] {
     let r2 = 2.0 * model.params().hip_half_width_m;
     let mm = |v: f64| 1000.0 * v;
     let spacing = 80.0;
@@ -578,8 +591,8 @@ pub fn stick_figures(model: &Model, frames: &[Walker], name: &str, caption: &str
     }
     let fig = |view: &str, series: Vec<Series>, across: &str| Figure {
         name: format!("{name}-{view}"),
-        title: format!("Figure 6.2 ({view} view): {caption}"),
-        x_label: format!("{across} (mm; frames 0.04 s apart, drawn 80 mm apart)"),
+        title: format!("{figure} ({view} view): {caption}"),
+        x_label: format!("{across} (mm; frames {apart}, drawn 80 mm apart)"),
         y_label: "height (mm)".into(),
         series,
     };
