@@ -539,3 +539,80 @@ pub const EXPERIMENT: Experiment = Experiment {
              goal never walks backward. The most linear steps of all walks form the candidate pool \
              over which `linearise` reports its statistics.",
 };
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn stats(search: u32, cell: u64, e: f64, fwd: f64) -> WalkStats {
+        WalkStats {
+            search,
+            cell,
+            steps: 4,
+            mean_end_evaluation: e,
+            forward_per_step_m: fwd,
+            mean_step_distance: 0.01,
+            best: vec![StepCandidate {
+                step: 1,
+                start: BipedState::at_rest([0.0, 0.1, -0.05, 0.02, -0.02]),
+                commands: vec![[0.0, 0.657, 0.0]; 4],
+                distance: e,
+                dx: fwd,
+            }],
+        }
+    }
+
+    fn context() -> Context {
+        Context {
+            params: GaitDiscoveryParams {
+                figure_steps: 0,
+                ..GaitDiscoveryParams::default()
+            },
+            model: ModelParams::default(),
+            searches: vec![("f".into(), vec![]), ("b".into(), vec![])],
+            walks: vec![],
+            long_steps: 4,
+        }
+    }
+
+    fn gather(walks: Vec<WalkStats>) -> (GaitLibrary, StageOutput) {
+        let mut a = Artifacts::default();
+        let mut out = StageOutput::default();
+        Rank::gather(&context(), walks, &mut a, &mut out);
+        (a.gaits.unwrap(), out)
+    }
+
+    #[test]
+    fn the_named_gaits_come_from_the_walks_the_ranking_names() {
+        let (lib, _) = gather(vec![
+            stats(0, 1, 0.05, 0.010),  // regular, slow forward
+            stats(0, 2, 0.50, 0.030),  // fast forward, irregular
+            stats(0, 3, 0.10, 0.020),  // second on both
+            stats(1, 4, 0.01, -0.011), // the most regular of all, backward
+            stats(1, 5, 0.40, -0.025),
+        ]);
+        let cell = |n: &str| lib.get(n).map(|g| g.cell);
+        assert_eq!(cell("most-regular"), Some(4));
+        assert_eq!(cell("fast-forward"), Some(2));
+        assert_eq!(cell("fast-backward"), Some(5));
+        // Rank sums 0+2, 2+0, 1+1 tie; regularity breaks the tie.
+        assert_eq!(cell("regular-forward"), Some(1));
+        assert_eq!(cell("regular-backward"), Some(4));
+        assert_eq!(lib.get("fast-backward").unwrap().search, "b");
+        assert_eq!(
+            lib.get("fast-backward").unwrap().direction,
+            Direction::Backward
+        );
+    }
+
+    #[test]
+    fn a_direction_no_walk_took_has_no_gaits_and_says_so() {
+        let (lib, out) = gather(vec![stats(0, 1, 0.05, 0.010)]);
+        assert!(lib.get("regular-backward").is_none());
+        assert!(lib.get("fast-backward").is_none());
+        assert_eq!(lib.gaits.len(), 3);
+        assert!(out.notes.iter().any(|n| n.contains("backward")));
+        let (empty, _) = gather(vec![]);
+        assert!(empty.gaits.is_empty());
+    }
+}
