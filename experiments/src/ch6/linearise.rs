@@ -76,10 +76,42 @@ pub struct Outcome {
     pub failure: Option<GaitFailure>,
     /// Result minus start in the inner state space after linearisation.
     pub residual: [f64; 7],
+    /// How much the distance from the start grows per execution of the
+    /// linearised gait (geometric mean; NaN with fewer than two executions).
+    pub growth: f64,
+    /// The distance from the start after the last execution before failure.
+    pub last_distance: f64,
+}
+
+/// The geometric mean of `d[k+1] / d[k]`: how fast a gait's deviation from
+/// its start grows from one execution to the next.
+pub fn growth_per_repeat(d: &[f64]) -> f64 {
+    let ratios: Vec<f64> = d
+        .windows(2)
+        .filter(|w| w[0] > 0.0 && w[1] > 0.0)
+        .map(|w| (w[1] / w[0]).ln())
+        .collect();
+    if ratios.is_empty() {
+        return f64::NAN;
+    }
+    (ratios.iter().sum::<f64>() / ratios.len() as f64).exp()
 }
 
 #[derive(Debug)]
 pub struct Linearise;
+
+#[cfg(test)]
+mod tests {
+    use super::growth_per_repeat;
+
+    #[test]
+    fn growth_is_the_geometric_mean_ratio_of_successive_distances() {
+        let g = growth_per_repeat(&[0.001, 0.002, 0.008]);
+        assert!((g - 8f64.sqrt()).abs() < 1e-12, "{g}");
+        assert!(growth_per_repeat(&[0.1]).is_nan());
+        assert!(growth_per_repeat(&[]).is_nan());
+    }
+}
 
 /// The inner-state dimensions, for column names.
 const INNER: [&str; 7] = [
@@ -145,7 +177,14 @@ impl TypedStage for Linearise {
         for i in 0..7 {
             residual[i] = r[i] - s[i];
         }
+        let d: Vec<f64> = lin
+            .ends
+            .iter()
+            .map(|e| gaits::distance(&s, &inner(&model, &terrain, e)))
+            .collect();
         Outcome {
+            growth: growth_per_repeat(&d),
+            last_distance: d.last().copied().unwrap_or(f64::NAN),
             linearised: l,
             recorded_repeats: raw.repeats,
             recorded_failure: raw.failure,
@@ -173,6 +212,7 @@ impl TypedStage for Linearise {
             "recorded_failure",
             "repeats",
             "failure",
+            "growth_per_repeat",
         ];
         let residual_cols: Vec<String> = INNER.iter().map(|n| format!("residual_{n}")).collect();
         columns.extend(residual_cols.iter().map(String::as_str));
@@ -191,6 +231,7 @@ impl TypedStage for Linearise {
                 failure_name(o.recorded_failure).into(),
                 o.repeats.into(),
                 failure_name(o.failure).into(),
+                o.growth.into(),
             ];
             row.extend(o.residual.iter().map(|&r| r.into()));
             table.push(row);
@@ -254,6 +295,45 @@ impl TypedStage for Linearise {
                     .collect::<Vec<_>>()
                     .join(", ")
             ));
+            let mut growth: Vec<f64> = outcomes
+                .iter()
+                .map(|o| o.growth)
+                .filter(|g| g.is_finite())
+                .collect();
+            growth.sort_by(f64::total_cmp);
+            let mut last: Vec<f64> = outcomes
+                .iter()
+                .filter(|o| o.failure.is_some())
+                .map(|o| o.last_distance)
+                .filter(|d| d.is_finite())
+                .collect();
+            last.sort_by(f64::total_cmp);
+            if let (Some(&median), Some(&limit)) =
+                (growth.get(growth.len() / 2), last.get(last.len() / 2))
+            {
+                let after = mean(&|o| o.linearised.distance_after);
+                out.notes.push(format!(
+                    "Why the gaits do not repeat longer: executed again and again, a linearised \
+                     gait's distance from its start grows by a median factor of {median:.2} per \
+                     execution ({} gaits with two or more executions). The open-loop step is \
+                     unstable, as the unactuated support leg is an inverted pendulum: a residual \
+                     of {after:.4} reaches the distance at which the gaits failed (median \
+                     {limit:.2}) in roughly {:.0} executions, and 30 executions would need a \
+                     residual near {:.0e}. Only feedback can hold such a gait, which is what \
+                     chapter 7's controllers add.",
+                    growth.len(),
+                    if median > 1.0 {
+                        (limit / after).ln() / median.ln()
+                    } else {
+                        f64::INFINITY
+                    },
+                    if median > 1.0 {
+                        limit / median.powi(30)
+                    } else {
+                        0.0
+                    },
+                ));
+            }
             if let Some((f, (_, k))) = failures
                 .iter()
                 .filter(|(f, _)| *f != "none")
