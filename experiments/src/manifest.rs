@@ -57,6 +57,12 @@ pub struct Manifest {
     pub weightings: crate::ch6::weightings::WeightingsParams,
     #[serde(default)]
     pub model_sweep: crate::ch6::model_sweep::ModelSweepParams,
+    #[serde(default)]
+    pub interleave: crate::ch6::interleave::InterleaveParams,
+    #[serde(default)]
+    pub turning: crate::ch6::turning::TurningParams,
+    #[serde(default)]
+    pub gait_switching: crate::ch6::gait_switching::GaitSwitchingParams,
 }
 
 /// How work is spread over workers. None of it changes any result.
@@ -177,6 +183,11 @@ impl Manifest {
         c.section("step-search", |c| self.step_search.check(c, &self.searches));
         c.section("weightings", |c| self.weightings.check(c, &self.searches));
         c.section("model-sweep", |c| self.model_sweep.check(c, &self.searches));
+        c.section("interleave", |c| self.interleave.check(c, &self.searches));
+        c.section("turning", |c| self.turning.check(c, &self.searches));
+        c.section("gait-switching", |c| {
+            self.gait_switching.check(c, &self.searches)
+        });
         match c.errors.into_iter().next() {
             Some(e) => Err(e),
             None => Ok(()),

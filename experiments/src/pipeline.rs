@@ -329,11 +329,15 @@ pub struct Metric {
 pub enum SeriesStyle {
     Line,
     Dashed,
+    /// Filled circles.
     Points,
+    /// Filled squares (figure 6.15's boxes).
+    Squares,
 }
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
+    /// The legend's entry; an empty label has none.
     pub label: String,
     pub style: SeriesStyle,
     pub points: Vec<(f64, f64)>,

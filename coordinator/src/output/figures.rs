@@ -67,13 +67,23 @@ fn draw(figure: &Figure, out: &mut String) -> Result<(), Box<dyn std::error::Err
             SeriesStyle::Points => {
                 chart.draw_series(data.map(|p| Circle::new(p, 3, colour.filled())))?
             }
+            SeriesStyle::Squares => chart.draw_series(data.map(|p| {
+                EmptyElement::at(p) + Rectangle::new([(-3, -3), (3, 3)], colour.filled())
+            }))?,
         };
+        if series.label.is_empty() {
+            continue; // no legend entry
+        }
         let style = series.style;
         annotation
             .label(&series.label)
             .legend(move |(x, y)| -> DynElement<'static, _, _> {
                 match style {
                     SeriesStyle::Points => Circle::new((x + 10, y), 3, colour.filled()).into_dyn(),
+                    SeriesStyle::Squares => {
+                        Rectangle::new([(x + 7, y - 3), (x + 13, y + 3)], colour.filled())
+                            .into_dyn()
+                    }
                     SeriesStyle::Line | SeriesStyle::Dashed => {
                         PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
                             .into_dyn()

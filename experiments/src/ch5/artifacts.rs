@@ -23,4 +23,6 @@ pub struct Artifacts {
     pub gaits: Option<crate::ch6::gaits::GaitLibrary>,
     /// The most linear steps of all long walks, for 6.3.1's statistics.
     pub gait_candidates: Option<Vec<crate::ch6::gaits::Gait>>,
+    /// Which direct switches between the named gaits succeed (11.3.2).
+    pub gait_graph: Option<crate::ch6::gait_switching::GaitGraph>,
 }

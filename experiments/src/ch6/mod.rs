@@ -5,12 +5,18 @@
 //! * [`step_search`] (6.2.4): walking from every start position.
 //! * [`weightings`] (figures 6.3-6.5): the weighting study.
 //! * [`model_sweep`]: readings of the unprinted details, and the ablation.
+//! * [`interleave`] (6.3.2, figure 6.15): gait execution interleaved with search.
+//! * [`turning`] (figures 6.9-6.12): turning by searching toward another gait.
+//! * [`gait_switching`] (11.3.2): switching between gaits, directly and in chains.
 
+pub mod gait_switching;
 pub mod gaits;
+pub mod interleave;
 pub mod model_sweep;
 pub mod search;
 pub mod start_positions;
 pub mod step_search;
+pub mod turning;
 pub mod weightings;
 
 use crate::pipeline::Experiment;
@@ -21,4 +27,7 @@ pub const EXPERIMENTS: &[Experiment] = &[
     step_search::EXPERIMENT,
     weightings::EXPERIMENT,
     model_sweep::EXPERIMENT,
+    interleave::EXPERIMENT,
+    turning::EXPERIMENT,
+    gait_switching::EXPERIMENT,
 ];

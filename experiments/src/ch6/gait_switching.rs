@@ -1,0 +1,914 @@
+//! 11.3.2: switching between gaits, directly and through intermediate gaits.
+//!
+//! The nodes are the library's gaits. A switch from gait A to gait B starts
+//! in A (A executed `lead-in` times from its start), searches toward B's
+//! start posture until within `tolerance` of it (at most `approach-steps`
+//! steps), then executes B `confirm` times; it succeeds when all of that
+//! completes without failure. The successful direct switches are the edges
+//! of a graph; for every pair whose direct switch failed, the shortest path
+//! in the graph is executed end to end (each switch from the state the
+//! previous one really left) to see whether the chain works.
+
+use std::collections::VecDeque;
+
+use serde::{Deserialize, Serialize};
+
+use super::gaits::{self, Gait};
+use super::interleave::{default_gaits, named_gaits, toward};
+use super::search::{SearchParams, Searcher};
+use super::step_search::weights_for;
+use crate::Manifest;
+use crate::manifest::Checker;
+use crate::model::{Model, Terrain, Walker};
+use crate::pipeline::{
+    Artifacts, Experiment, Figure, Series, SeriesStyle, StageKey, StageOutput, Table, TypedStage,
+    erase,
+};
+use crate::rng::UnitRng;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
+pub struct GaitSwitchingParams {
+    /// The graph's nodes, by library name.
+    pub gaits: Vec<String>,
+    /// The search toward a gait's start posture (a name in `[searches]`;
+    /// its goal is replaced).
+    pub search: String,
+    /// Executions of the first gait before the first switch.
+    pub lead_in: u64,
+    /// Search steps a switch may take to get within `tolerance`.
+    pub approach_steps: u64,
+    /// Distance to the target gait's start (inner state space) below which
+    /// the target gait takes over.
+    pub tolerance: f64,
+    /// Executions of the target gait that make a switch successful.
+    pub confirm: u64,
+    /// The thesis's chain (11.3.2), executed whatever the graph says.
+    pub thesis_chain: Vec<String>,
+}
+
+impl Default for GaitSwitchingParams {
+    fn default() -> Self {
+        GaitSwitchingParams {
+            gaits: default_gaits(),
+            search: "gaitfarm".into(),
+            lead_in: 1,
+            approach_steps: 8,
+            tolerance: 0.05,
+            confirm: 2,
+            thesis_chain: [
+                "fast-forward",
+                "regular-forward",
+                "regular-backward",
+                "fast-backward",
+            ]
+            .map(String::from)
+            .to_vec(),
+        }
+    }
+}
+
+impl GaitSwitchingParams {
+    pub(crate) fn check(
+        &self,
+        c: &mut Checker,
+        searches: &std::collections::BTreeMap<String, SearchParams>,
+    ) {
+        c.count("gaits", self.gaits.len() as u64, 0, 100);
+        c.custom(
+            "search",
+            searches.contains_key(&self.search),
+            &format!("no search `{}` in [searches]", self.search),
+        );
+        c.count("lead-in", self.lead_in, 0, 1000);
+        c.count("approach-steps", self.approach_steps, 0, 1000);
+        c.real("tolerance", self.tolerance, 0.0, 100.0);
+        c.count("confirm", self.confirm, 1, 1000);
+        c.count("thesis-chain", self.thesis_chain.len() as u64, 0, 100);
+        for (i, g) in self.thesis_chain.iter().enumerate() {
+            c.custom(
+                &format!("thesis-chain[{i}]"),
+                self.gaits.contains(g),
+                &format!("`{g}` is not one of `gaits`"),
+            );
+        }
+    }
+}
+
+/// One switch into a gait.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Leg {
+    /// The target gait (index into the context's gaits).
+    pub to: u32,
+    /// The walker the switch started from.
+    pub start: Walker,
+    /// The torques of each approach step, one triple per slice.
+    pub approach: Vec<Vec<[f64; 3]>>,
+    /// The distance to the target's start after 0, 1, ... approach steps.
+    pub distances: Vec<f64>,
+    pub reached: bool,
+    /// Executions of the target gait completed.
+    pub confirmed: u64,
+    /// `approach:<why>` or `gait:<why>`.
+    pub failure: Option<String>,
+    /// Where the switch ended (after the confirming executions).
+    pub end: Walker,
+}
+
+impl Leg {
+    pub fn succeeded(&self, confirm: u64) -> bool {
+        self.reached && self.confirmed == confirm && self.failure.is_none()
+    }
+    pub fn outcome(&self, confirm: u64) -> String {
+        match &self.failure {
+            Some(f) => format!("failed-{f}"),
+            None if !self.reached => "not-reached".into(),
+            None if self.confirmed == confirm => "switched".into(),
+            None => "unconfirmed".into(),
+        }
+    }
+}
+
+/// Executions of the first gait before the first switch.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LeadIn {
+    pub executions: u64,
+    pub failure: Option<String>,
+}
+
+/// A chain of gaits executed end to end.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ChainRecord {
+    /// The gaits, first to last (indices into the context's gaits).
+    pub gaits: Vec<u32>,
+    pub lead_in: LeadIn,
+    /// One per switch attempted; the chain stops at the first that fails.
+    pub legs: Vec<Leg>,
+}
+
+impl ChainRecord {
+    pub fn succeeded(&self, confirm: u64) -> bool {
+        self.lead_in.failure.is_none()
+            && self.legs.len() + 1 == self.gaits.len()
+            && self.legs.iter().all(|l| l.succeeded(confirm))
+    }
+    pub fn outcome(&self, confirm: u64, names: &[String]) -> String {
+        if let Some(f) = &self.lead_in.failure {
+            return format!("lead-in-failed:{f}");
+        }
+        match self.legs.iter().find(|l| !l.succeeded(confirm)) {
+            None if self.succeeded(confirm) => "switched".into(),
+            None => "incomplete".into(),
+            Some(l) => format!(
+                "switch into `{}`: {}",
+                names[l.to as usize],
+                l.outcome(confirm)
+            ),
+        }
+    }
+}
+
+/// Switches from `from` into `gait` with `searcher` (toward `gait`'s start).
+pub fn switch(
+    model: &Model,
+    terrain: &Terrain,
+    searcher: &Searcher<'_>,
+    to: u32,
+    gait: &Gait,
+    from: Walker,
+    p: &GaitSwitchingParams,
+) -> Leg {
+    let target = gaits::inner(model, terrain, &gait.walker());
+    let dist = |w: &Walker| gaits::distance(&target, &gaits::inner(model, terrain, w));
+    let mut leg = Leg {
+        to,
+        start: from,
+        approach: Vec::new(),
+        distances: Vec::new(),
+        reached: false,
+        confirmed: 0,
+        failure: None,
+        end: from,
+    };
+    let mut w = from;
+    for i in 0..=p.approach_steps {
+        let d = dist(&w);
+        leg.distances.push(d);
+        if d < p.tolerance {
+            leg.reached = true;
+            break;
+        }
+        if i == p.approach_steps {
+            break;
+        }
+        match searcher.step(&w) {
+            Ok(s) => {
+                leg.approach.push(
+                    s.commands
+                        .iter()
+                        .map(|&c| searcher.commands[c as usize].u)
+                        .collect(),
+                );
+                w = s.end;
+            }
+            Err(f) => {
+                leg.failure = Some(format!("approach:{}", f.name()));
+                leg.end = w;
+                return leg;
+            }
+        }
+    }
+    if leg.reached {
+        let commands = gait.commands();
+        for _ in 0..p.confirm {
+            match gaits::execute(model, terrain, &w, &commands) {
+                Ok(n) => {
+                    w = n;
+                    leg.confirmed += 1;
+                }
+                Err(f) => {
+                    leg.failure = Some(format!("gait:{}", f.name()));
+                    break;
+                }
+            }
+        }
+    }
+    leg.end = w;
+    leg
+}
+
+/// Executes `chain` (indices into `gaits`; `searchers[i]` searches toward
+/// `gaits[i]`'s start) from the first gait's start: its lead-in, then each
+/// switch from the state the previous one ended in.
+pub fn execute_chain(
+    model: &Model,
+    terrain: &Terrain,
+    gaits: &[Gait],
+    searchers: &[Searcher<'_>],
+    chain: &[u32],
+    p: &GaitSwitchingParams,
+) -> ChainRecord {
+    let first = &gaits[chain[0] as usize];
+    let mut w = first.walker();
+    let mut rec = ChainRecord {
+        gaits: chain.to_vec(),
+        lead_in: LeadIn {
+            executions: 0,
+            failure: None,
+        },
+        legs: Vec::new(),
+    };
+    let commands = first.commands();
+    for _ in 0..p.lead_in {
+        match gaits::execute(model, terrain, &w, &commands) {
+            Ok(n) => {
+                w = n;
+                rec.lead_in.executions += 1;
+            }
+            Err(f) => {
+                rec.lead_in.failure = Some(f.name());
+                return rec;
+            }
+        }
+    }
+    for &to in &chain[1..] {
+        let leg = switch(
+            model,
+            terrain,
+            &searchers[to as usize],
+            to,
+            &gaits[to as usize],
+            w,
+            p,
+        );
+        let ok = leg.succeeded(p.confirm);
+        w = leg.end;
+        rec.legs.push(leg);
+        if !ok {
+            break;
+        }
+    }
+    rec
+}
+
+/// The successful direct switches between the library's gaits.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct GaitGraph {
+    pub gaits: Vec<String>,
+    /// Every ordered pair tried: (from, to, switched), indices into `gaits`.
+    pub edges: Vec<(u32, u32, bool)>,
+}
+
+impl GaitGraph {
+    /// The shortest chain of successful switches from `from` to `to`
+    /// (breadth first, neighbours in library order), both included.
+    pub fn path(&self, from: u32, to: u32) -> Option<Vec<u32>> {
+        let n = self.gaits.len();
+        let mut prev: Vec<Option<u32>> = vec![None; n];
+        let mut seen = vec![false; n];
+        let mut queue = VecDeque::from([from]);
+        seen[from as usize] = true;
+        while let Some(a) = queue.pop_front() {
+            if a == to {
+                let mut path = vec![to];
+                let mut x = to;
+                while let Some(p) = prev[x as usize] {
+                    path.push(p);
+                    x = p;
+                }
+                path.reverse();
+                return Some(path);
+            }
+            let mut next: Vec<u32> = self
+                .edges
+                .iter()
+                .filter(|e| e.0 == a && e.2 && !seen[e.1 as usize])
+                .map(|e| e.1)
+                .collect();
+            next.sort_unstable();
+            for b in next {
+                seen[b as usize] = true;
+                prev[b as usize] = Some(a);
+                queue.push_back(b);
+            }
+        }
+        None
+    }
+    pub fn direct(&self, from: u32, to: u32) -> Option<bool> {
+        self.edges
+            .iter()
+            .find(|e| e.0 == from && e.1 == to)
+            .map(|e| e.2)
+    }
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Context {
+    params: GaitSwitchingParams,
+    search: SearchParams,
+    weights: [f64; 7],
+    model: crate::model::ModelParams,
+    gaits: Vec<Gait>,
+    missing: Vec<String>,
+    /// The chains to execute: two gaits for the edges stage.
+    chains: Vec<Vec<u32>>,
+    /// Why each chain is run (chains stage).
+    kinds: Vec<String>,
+    graph: GaitGraph,
+}
+
+impl Context {
+    fn names(&self) -> Vec<String> {
+        self.gaits.iter().map(|g| g.name.clone()).collect()
+    }
+    fn run(&self, chain: &[u32]) -> ChainRecord {
+        let model = Model::new(self.model);
+        let terrain = Terrain::flat();
+        let searchers: Vec<Searcher<'_>> = self
+            .gaits
+            .iter()
+            .map(|g| toward(&model, &terrain, &self.search, self.weights, g))
+            .collect();
+        execute_chain(
+            &model,
+            &terrain,
+            &self.gaits,
+            &searchers,
+            chain,
+            &self.params,
+        )
+    }
+    fn chain_name(&self, chain: &[u32]) -> String {
+        chain
+            .iter()
+            .map(|&i| self.gaits[i as usize].name.as_str())
+            .collect::<Vec<_>>()
+            .join(" -> ")
+    }
+}
+
+fn context(m: &Manifest, a: &Artifacts) -> Context {
+    let p = m.gait_switching.clone();
+    let search = m.searches[&p.search].clone();
+    let survival = a.weights.as_ref().map_or([1.0; 7], |w| w.inner7());
+    let (gaits, missing) = named_gaits(a, &p.gaits);
+    Context {
+        weights: weights_for(&search.weights, survival),
+        search,
+        params: p,
+        model: m.model,
+        graph: GaitGraph {
+            gaits: gaits.iter().map(|g| g.name.clone()).collect(),
+            edges: Vec::new(),
+        },
+        gaits,
+        missing,
+        chains: Vec::new(),
+        kinds: Vec::new(),
+    }
+}
+
+/// Stage 1: every direct switch.
+#[derive(Debug)]
+pub struct Edges;
+
+impl TypedStage for Edges {
+    type Context = Context;
+    type Output = ChainRecord;
+    const KEY: StageKey = StageKey {
+        experiment: "gait-switching",
+        stage: "edges",
+    };
+
+    fn prepare(m: &Manifest, a: &Artifacts) -> Context {
+        let mut c = context(m, a);
+        let n = c.gaits.len() as u32;
+        c.chains = (0..n)
+            .flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| vec![i, j]))
+            .collect();
+        c
+    }
+    fn units(c: &Context) -> u64 {
+        c.chains.len() as u64
+    }
+    fn run_unit(c: &Context, unit: u64, _: &mut UnitRng) -> ChainRecord {
+        c.run(&c.chains[unit as usize])
+    }
+    fn gather(c: &Context, edges: Vec<ChainRecord>, a: &mut Artifacts, out: &mut StageOutput) {
+        let p = &c.params;
+        let names = c.names();
+        let mut nodes = Table::new(
+            "gait-switching-gaits",
+            &["gait", "direction", "step_length_mm", "repeats", "cell"],
+        );
+        for g in &c.gaits {
+            nodes.push(vec![
+                g.name.as_str().into(),
+                g.direction.name().into(),
+                (1000.0 * g.step_length_m).into(),
+                g.repeats.into(),
+                g.cell.into(),
+            ]);
+        }
+        let mut table = Table::new(
+            "gait-switching-edges",
+            &[
+                "from",
+                "to",
+                "outcome",
+                "lead_in_executions",
+                "approach_steps",
+                "start_distance",
+                "closest_distance",
+                "confirmed",
+            ],
+        );
+        let mut graph = c.graph.clone();
+        for e in &edges {
+            let (from, to) = (e.gaits[0], e.gaits[1]);
+            let ok = e.succeeded(p.confirm);
+            graph.edges.push((from, to, ok));
+            let leg = e.legs.first();
+            let dists = leg.map_or(&[][..], |l| &l.distances[..]);
+            table.push(vec![
+                names[from as usize].as_str().into(),
+                names[to as usize].as_str().into(),
+                e.outcome(p.confirm, &names).into(),
+                e.lead_in.executions.into(),
+                leg.map_or(0, |l| l.approach.len()).into(),
+                dists.first().copied().unwrap_or(f64::NAN).into(),
+                dists
+                    .iter()
+                    .copied()
+                    .reduce(f64::min)
+                    .unwrap_or(f64::NAN)
+                    .into(),
+                leg.map_or(0, |l| l.confirmed).into(),
+            ]);
+        }
+        if !c.missing.is_empty() {
+            out.notes.push(format!(
+                "The gait library has no {}: the graph is over the other gaits.",
+                c.missing
+                    .iter()
+                    .map(|m| format!("`{m}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+        let ok = graph.edges.iter().filter(|e| e.2).count();
+        out.notes.push(format!(
+            "{ok} of the {} direct switches between {} gaits succeed (within {} search steps to \
+             within {} of the target's start, then {} executions of the target gait).",
+            graph.edges.len(),
+            c.gaits.len(),
+            p.approach_steps,
+            p.tolerance,
+            p.confirm
+        ));
+        if !c.gaits.is_empty() {
+            out.figures.push(graph_figure(&c.gaits, &graph));
+        }
+        out.tables.push(nodes);
+        out.tables.push(table);
+        a.gait_graph = Some(graph);
+    }
+}
+
+/// Stage 2: the chains through the graph, executed end to end.
+#[derive(Debug)]
+pub struct Chains;
+
+impl TypedStage for Chains {
+    type Context = Context;
+    type Output = ChainRecord;
+    const KEY: StageKey = StageKey {
+        experiment: "gait-switching",
+        stage: "chains",
+    };
+
+    fn prepare(m: &Manifest, a: &Artifacts) -> Context {
+        let mut c = context(m, a);
+        let graph = a.gait_graph.clone().unwrap_or_default();
+        // The graph's gaits are this context's (same manifest, same library).
+        debug_assert_eq!(graph.gaits, c.graph.gaits);
+        for &(from, to, ok) in &graph.edges {
+            if ok {
+                continue;
+            }
+            if let Some(path) = graph.path(from, to) {
+                c.chains.push(path);
+                c.kinds.push("graph".into());
+            }
+        }
+        let index = |n: &String| c.gaits.iter().position(|g| &g.name == n).map(|i| i as u32);
+        let thesis: Option<Vec<u32>> = c.params.thesis_chain.iter().map(index).collect();
+        if let Some(t) = thesis.filter(|t| t.len() >= 2) {
+            match c.chains.iter().position(|x| *x == t) {
+                Some(i) => c.kinds[i] = "graph, thesis".into(),
+                None => {
+                    c.chains.push(t);
+                    c.kinds.push("thesis".into());
+                }
+            }
+        }
+        c.graph = graph;
+        c
+    }
+    fn units(c: &Context) -> u64 {
+        c.chains.len() as u64
+    }
+    fn run_unit(c: &Context, unit: u64, _: &mut UnitRng) -> ChainRecord {
+        c.run(&c.chains[unit as usize])
+    }
+    fn gather(c: &Context, chains: Vec<ChainRecord>, _: &mut Artifacts, out: &mut StageOutput) {
+        let p = &c.params;
+        let names = c.names();
+        let mut legs = Table::new(
+            "gait-switching-chain-legs",
+            &[
+                "chain",
+                "leg",
+                "from",
+                "to",
+                "outcome",
+                "approach_steps",
+                "start_distance",
+                "closest_distance",
+                "confirmed",
+            ],
+        );
+        let mut table = Table::new(
+            "gait-switching-chains",
+            &["chain", "why", "outcome", "forward_mm"],
+        );
+        for (i, r) in chains.iter().enumerate() {
+            let name = c.chain_name(&c.chains[i]);
+            for (k, l) in r.legs.iter().enumerate() {
+                legs.push(vec![
+                    name.as_str().into(),
+                    (k + 1).into(),
+                    names[r.gaits[k] as usize].as_str().into(),
+                    names[l.to as usize].as_str().into(),
+                    l.outcome(p.confirm).into(),
+                    l.approach.len().into(),
+                    l.distances.first().copied().unwrap_or(f64::NAN).into(),
+                    l.distances
+                        .iter()
+                        .copied()
+                        .reduce(f64::min)
+                        .unwrap_or(f64::NAN)
+                        .into(),
+                    l.confirmed.into(),
+                ]);
+            }
+            let end = r.legs.last().map_or(0.0, |l| l.end.foot[0]);
+            table.push(vec![
+                name.as_str().into(),
+                c.kinds[i].as_str().into(),
+                r.outcome(p.confirm, &names).into(),
+                (1000.0 * end).into(),
+            ]);
+        }
+        // Direct vs chained, per ordered pair.
+        let mut pairs = Table::new(
+            "gait-switching-pairs",
+            &["from", "to", "direct", "graph_path", "chain"],
+        );
+        let chain_of = |path: &[u32]| c.chains.iter().position(|x| x == path).map(|i| &chains[i]);
+        let (mut failed_direct, mut rescued) = (0, 0);
+        for &(from, to, ok) in &c.graph.edges {
+            let path = if ok { None } else { c.graph.path(from, to) };
+            let chained = path.as_deref().and_then(chain_of);
+            if !ok {
+                failed_direct += 1;
+                rescued += usize::from(chained.is_some_and(|r| r.succeeded(p.confirm)));
+            }
+            pairs.push(vec![
+                names[from as usize].as_str().into(),
+                names[to as usize].as_str().into(),
+                if ok { "switched" } else { "failed" }.into(),
+                if ok {
+                    "direct".to_owned()
+                } else {
+                    path.as_deref()
+                        .map_or("none".to_owned(), |x| c.chain_name(x))
+                }
+                .into(),
+                match (ok, chained) {
+                    (true, _) => "-".to_owned(),
+                    (false, None) => "no path".to_owned(),
+                    (false, Some(r)) => r.outcome(p.confirm, &names),
+                }
+                .into(),
+            ]);
+        }
+        if !c.graph.edges.is_empty() {
+            out.notes.push(format!(
+                "Of the {failed_direct} ordered pairs whose direct switch failed, the graph has a \
+                 path for {} and {rescued} of those chains work when executed end to end.",
+                c.chains
+                    .iter()
+                    .zip(&c.kinds)
+                    .filter(|(_, k)| k.starts_with("graph"))
+                    .count()
+            ));
+        }
+        out.notes.extend(thesis_note(c, &chains));
+        out.tables.push(pairs);
+        out.tables.push(table);
+        out.tables.push(legs);
+    }
+}
+
+/// What became of the thesis's example (11.3.2).
+fn thesis_note(c: &Context, chains: &[ChainRecord]) -> Option<String> {
+    let p = &c.params;
+    let names = c.names();
+    let index = |n: &String| c.gaits.iter().position(|g| &g.name == n).map(|i| i as u32);
+    let (Some(first), Some(last)) = (
+        p.thesis_chain.first().and_then(index),
+        p.thesis_chain.last().and_then(index),
+    ) else {
+        return Some(format!(
+            "The thesis's example chain ({}) cannot be tried: the library lacks some of its gaits.",
+            p.thesis_chain.join(" -> ")
+        ));
+    };
+    let direct = c.graph.direct(first, last);
+    let i = c.kinds.iter().position(|k| k.contains("thesis"))?;
+    let r = &chains[i];
+    Some(format!(
+        "The thesis's example: the direct switch `{}` -> `{}` failed there; here it {}. The chain \
+         {} (which succeeded in the thesis) here: {}.",
+        names[first as usize],
+        names[last as usize],
+        match direct {
+            Some(true) => "succeeds",
+            Some(false) => "fails too",
+            None => "was not tried",
+        },
+        c.chain_name(&c.chains[i]),
+        r.outcome(p.confirm, &names)
+    ))
+}
+
+/// The graph: nodes at their step length (x) in a layer per direction (y),
+/// each successful switch a line from its source toward its target, drawn
+/// a little to the side so that both directions of a pair show, with an
+/// arrowhead at the target.
+fn graph_figure(gaits: &[Gait], graph: &GaitGraph) -> Figure {
+    let pos: Vec<(f64, f64)> = gaits
+        .iter()
+        .map(|g| {
+            let layer = match g.direction {
+                gaits::Direction::Forward => 1.0,
+                gaits::Direction::Backward => 0.0,
+            };
+            (1000.0 * g.step_length_m, layer)
+        })
+        .collect();
+    let (lo, hi) = pos.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| {
+        (a.0.min(p.0), a.1.max(p.0))
+    });
+    let sx = (hi - lo).max(1.0);
+    // Work in units where both axes span about 1.
+    let to_unit = |p: (f64, f64)| (p.0 / sx, p.1);
+    let from_unit = |u: (f64, f64)| (u.0 * sx, u.1);
+    let mut series = Vec::new();
+    for &(a, b, ok) in &graph.edges {
+        if !ok {
+            continue;
+        }
+        let (pa, pb) = (to_unit(pos[a as usize]), to_unit(pos[b as usize]));
+        let (dx, dy) = (pb.0 - pa.0, pb.1 - pa.1);
+        let len = (dx * dx + dy * dy).sqrt().max(1e-9);
+        let (ux, uy) = (dx / len, dy / len);
+        let (nx, ny) = (-uy * 0.02, ux * 0.02); // to the left of a -> b
+        let start = (pa.0 + nx + ux * 0.03, pa.1 + ny + uy * 0.03);
+        let tip = (pb.0 + nx - ux * 0.03, pb.1 + ny - uy * 0.03);
+        let head = |s: f64| {
+            (
+                tip.0 - ux * 0.04 + s * uy * 0.025,
+                tip.1 - uy * 0.04 - s * ux * 0.025,
+            )
+        };
+        series.push(Series {
+            label: String::new(),
+            style: SeriesStyle::Line,
+            points: [start, tip, head(1.0), tip, head(-1.0)]
+                .into_iter()
+                .map(from_unit)
+                .collect(),
+        });
+    }
+    for (g, p) in gaits.iter().zip(&pos) {
+        series.push(Series {
+            label: format!("{} ({:+.1} mm)", g.name, p.0),
+            style: SeriesStyle::Squares,
+            points: vec![*p],
+        });
+    }
+    Figure {
+        name: "gait-switching-graph".into(),
+        title: "11.3.2: the direct switches that succeed (arrows) between gaits".into(),
+        x_label: "step length of the gait (mm per execution)".into(),
+        y_label: "layer: 1 forward gaits, 0 backward gaits".into(),
+        series,
+    }
+}
+
+pub const EXPERIMENT: Experiment = Experiment {
+    name: "gait-switching",
+    section: "11.3.2",
+    requires: &["step-search"],
+    stages: &[erase::<Edges>(), erase::<Chains>()],
+    method: "The nodes are the library's gaits (the thesis's \"slow\" gaits are the regular \
+             ones). A switch from A to B: from A's start, A is executed `lead-in` times; then \
+             gaitfarm's beam search, its goal replaced by B's start posture, steps until the \
+             inner-state distance to B's start is below `tolerance` (at most `approach-steps` \
+             steps; zero steps when already close); then B is executed `confirm` times. The \
+             switch succeeds when nothing failed and B's executions completed. Every ordered pair \
+             is tried directly; the successes are the graph's edges. For each pair whose direct \
+             switch failed, the shortest path in the graph (breadth first) is executed end to \
+             end: the first gait's lead-in, then each switch from the state the previous switch \
+             really ended in (after its confirming executions), so a chain can fail where each of \
+             its edges succeeded on its own. The thesis's chain fast-forward -> regular-forward -> \
+             regular-backward -> fast-backward is executed whatever the graph says. Departures: \
+             the thesis builds a spanning tree of behaviours and gives no criteria for a switch; \
+             these (tolerance, confirmation, lead-in) are this project's.",
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ch6::gaits::tests::gait_from_walk;
+    use crate::ch6::step_search::default_searches;
+    use crate::ch6::turning::tests::backward_gait;
+    use crate::model::ModelParams;
+
+    fn library(model: &Model, terrain: &Terrain) -> Vec<Gait> {
+        let s = default_searches();
+        let mut gs = vec![
+            gait_from_walk(189, 10),
+            gait_from_walk(280, 6),
+            backward_gait(model, terrain, &s["gaitfarm-backward"], 189, 10),
+            backward_gait(model, terrain, &s["gaitfarm-backward"], 280, 10),
+        ];
+        for (i, g) in gs.iter_mut().enumerate() {
+            g.name = format!("g{i}");
+        }
+        gs
+    }
+
+    /// Replays a chain's record with nothing but gait executions: the
+    /// lead-in, then per leg the recorded approach steps and the target
+    /// gait's confirming executions, each from where the last ended.
+    fn replay(model: &Model, terrain: &Terrain, gaits: &[Gait], r: &ChainRecord) -> Vec<Walker> {
+        let cmds = |c: &[[f64; 3]]| {
+            c.iter()
+                .map(|&u| crate::model::Command { u })
+                .collect::<Vec<_>>()
+        };
+        let first = &gaits[r.gaits[0] as usize];
+        let mut w = first.walker();
+        for _ in 0..r.lead_in.executions {
+            w = gaits::execute(model, terrain, &w, &first.commands()).unwrap();
+        }
+        let mut ends = Vec::new();
+        for l in &r.legs {
+            assert_eq!(l.start, w, "a switch starts where the last one ended");
+            for step in &l.approach {
+                w = gaits::execute(model, terrain, &w, &cmds(step)).unwrap();
+            }
+            for _ in 0..l.confirmed {
+                w = gaits::execute(model, terrain, &w, &gaits[l.to as usize].commands()).unwrap();
+            }
+            ends.push(w);
+        }
+        ends
+    }
+
+    /// A path found in the graph is executed in the simulator from the
+    /// first gait's start, each switch from the state the previous one
+    /// really left; its record replays exactly, its first switch is the
+    /// direct edge's, and its outcome is what the replay shows.
+    #[test]
+    fn a_switching_path_found_in_the_graph_is_executable_in_the_simulator() {
+        let model = Model::new(ModelParams::default());
+        let terrain = Terrain::flat();
+        let gs = library(&model, &terrain);
+        let search = SearchParams::gaitfarm();
+        let searchers: Vec<Searcher<'_>> = gs
+            .iter()
+            .map(|g| toward(&model, &terrain, &search, [1.0; 7], g))
+            .collect();
+        let p = GaitSwitchingParams::default();
+        let n = gs.len() as u32;
+        let mut graph = GaitGraph {
+            gaits: gs.iter().map(|g| g.name.clone()).collect(),
+            edges: Vec::new(),
+        };
+        let mut direct = std::collections::BTreeMap::new();
+        for a in 0..n {
+            for b in (0..n).filter(|&b| b != a) {
+                let r = execute_chain(&model, &terrain, &gs, &searchers, &[a, b], &p);
+                graph.edges.push((a, b, r.succeeded(p.confirm)));
+                direct.insert((a, b), r);
+            }
+        }
+        let ok = graph.edges.iter().filter(|e| e.2).count();
+        assert!(ok > 0, "some direct switch succeeds: {graph:?}");
+        let mut chained = 0;
+        for &(a, b, _) in &graph.edges {
+            let Some(path) = graph.path(a, b) else {
+                continue;
+            };
+            assert_eq!((path[0], *path.last().unwrap()), (a, b));
+            for e in path.windows(2) {
+                assert_eq!(graph.direct(e[0], e[1]), Some(true), "{path:?}");
+            }
+            let r = execute_chain(&model, &terrain, &gs, &searchers, &path, &p);
+            // The first switch starts from the same state as the direct
+            // edge's, so it is that edge's switch exactly.
+            assert_eq!(r.legs[0], direct[&(path[0], path[1])].legs[0]);
+            let ends = replay(&model, &terrain, &gs, &r);
+            let recorded: Vec<Walker> = r.legs.iter().map(|l| l.end).collect();
+            assert_eq!(ends, recorded);
+            // Success means every switch reached its target and executed
+            // it `confirm` times; a failed chain names the failing leg.
+            if r.succeeded(p.confirm) {
+                assert_eq!(r.legs.len(), path.len() - 1);
+                assert!(r.legs.iter().all(
+                    |l| l.confirmed == p.confirm && *l.distances.last().unwrap() < p.tolerance
+                ));
+                chained += usize::from(path.len() > 2);
+            } else {
+                assert!(!r.legs.last().unwrap().succeeded(p.confirm));
+            }
+        }
+        let _ = chained;
+    }
+
+    #[test]
+    fn the_graph_finds_the_shortest_path_over_successful_switches_only() {
+        let g = GaitGraph {
+            gaits: (0..5).map(|i| format!("g{i}")).collect(),
+            edges: vec![
+                (0, 4, false),
+                (0, 1, true),
+                (1, 2, true),
+                (2, 4, true),
+                (1, 3, false),
+                (0, 3, true),
+                (3, 4, true),
+            ],
+        };
+        assert_eq!(g.path(0, 4), Some(vec![0, 3, 4]));
+        assert_eq!(g.path(1, 4), Some(vec![1, 2, 4]));
+        assert_eq!(g.path(4, 0), None);
+        assert_eq!(g.path(2, 2), Some(vec![2]));
+        assert_eq!(g.direct(0, 4), Some(false));
+        assert_eq!(g.direct(4, 0), None);
+    }
+}
