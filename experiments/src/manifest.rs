@@ -58,6 +58,10 @@ pub struct Manifest {
     #[serde(default)]
     pub model_sweep: crate::ch6::model_sweep::ModelSweepParams,
     #[serde(default)]
+    pub gait_discovery: crate::ch6::gait_discovery::GaitDiscoveryParams,
+    #[serde(default)]
+    pub linearise: crate::ch6::linearise::LineariseParams,
+    #[serde(default)]
     pub interleave: crate::ch6::interleave::InterleaveParams,
     #[serde(default)]
     pub turning: crate::ch6::turning::TurningParams,
@@ -183,6 +187,10 @@ impl Manifest {
         c.section("step-search", |c| self.step_search.check(c, &self.searches));
         c.section("weightings", |c| self.weightings.check(c, &self.searches));
         c.section("model-sweep", |c| self.model_sweep.check(c, &self.searches));
+        c.section("gait-discovery", |c| {
+            self.gait_discovery.check(c, &self.step_search.searches)
+        });
+        c.section("linearise", |c| self.linearise.check(c));
         c.section("interleave", |c| self.interleave.check(c, &self.searches));
         c.section("turning", |c| self.turning.check(c, &self.searches));
         c.section("gait-switching", |c| {

@@ -761,7 +761,7 @@ fn graph_figure(gaits: &[Gait], graph: &GaitGraph) -> Figure {
 pub const EXPERIMENT: Experiment = Experiment {
     name: "gait-switching",
     section: "11.3.2",
-    requires: &["step-search"],
+    requires: &["linearise"],
     stages: &[erase::<Edges>(), erase::<Chains>()],
     method: "The nodes are the library's gaits (the thesis's \"slow\" gaits are the regular \
              ones). A switch from A to B: from A's start, A is executed `lead-in` times; then \

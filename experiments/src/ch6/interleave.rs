@@ -504,7 +504,7 @@ fn findings(c: &Context, trials: &[Trial], max: usize) -> Vec<String> {
 pub const EXPERIMENT: Experiment = Experiment {
     name: "interleave",
     section: "6.3.2",
-    requires: &["step-search"],
+    requires: &["linearise"],
     stages: &[erase::<Trials>()],
     method: "Each trial starts at a library gait's start posture (before its exchange). Before \
              every action the distance between the current state and the gait's start in the 7-D \

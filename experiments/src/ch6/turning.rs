@@ -551,7 +551,7 @@ fn extra_cells(a: &Artifacts, g: &Gait, steps: u64, n: u64) -> Vec<u64> {
 pub const EXPERIMENT: Experiment = Experiment {
     name: "turning",
     section: "6.3 (figures 6.9-6.12)",
-    requires: &["step-search"],
+    requires: &["linearise"],
     stages: &[erase::<Walks>()],
     method: "A turn from gait A to gait B (walking the other way) starts at a start position at \
              rest, support foot at the world origin: A's own start cell, then a few cells whose \
