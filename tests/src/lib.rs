@@ -96,6 +96,19 @@ figure-steps = 1
 max-rounds = 3
 max-repeats = 20
 strip-steps = 4
+
+[interleave]
+thetas = [0.0, 0.05]
+max-steps = 4
+
+[turning]
+extra-starts = 1
+walk-steps = 2
+approach-steps = 2
+after-steps = 2
+
+[gait-switching]
+approach-steps = 2
 "#;
 
 /// Writes `text` as `name` in `dir` and returns its path as a string.

@@ -55,7 +55,7 @@ impl Default for GaitSwitchingParams {
             lead_in: 1,
             approach_steps: 8,
             tolerance: 0.05,
-            confirm: 2,
+            confirm: 1,
             thesis_chain: [
                 "fast-forward",
                 "regular-forward",
@@ -529,9 +529,13 @@ impl TypedStage for Chains {
 
     fn prepare(m: &Manifest, a: &Artifacts) -> Context {
         let mut c = context(m, a);
-        let graph = a.gait_graph.clone().unwrap_or_default();
-        // The graph's gaits are this context's (same manifest, same library).
-        debug_assert_eq!(graph.gaits, c.graph.gaits);
+        // The edges stage's graph, over this context's gaits (same
+        // manifest, same library); without it, no chains.
+        let graph = a
+            .gait_graph
+            .clone()
+            .filter(|g| g.gaits == c.graph.gaits)
+            .unwrap_or_else(|| c.graph.clone());
         for &(from, to, ok) in &graph.edges {
             if ok {
                 continue;
@@ -693,67 +697,80 @@ fn thesis_note(c: &Context, chains: &[ChainRecord]) -> Option<String> {
     ))
 }
 
-/// The graph: nodes at their step length (x) in a layer per direction (y),
-/// each successful switch a line from its source toward its target, drawn
-/// a little to the side so that both directions of a pair show, with an
-/// arrowhead at the target.
+/// The graph as an arc diagram: the gaits on a line in the order of their
+/// step length, each successful switch an arc from its source to its
+/// target with an arrowhead there, above the line when the target has the
+/// longer step, below when it has the shorter, so both directions of a
+/// pair show.
 fn graph_figure(gaits: &[Gait], graph: &GaitGraph) -> Figure {
-    let pos: Vec<(f64, f64)> = gaits
-        .iter()
-        .map(|g| {
-            let layer = match g.direction {
-                gaits::Direction::Forward => 1.0,
-                gaits::Direction::Backward => 0.0,
-            };
-            (1000.0 * g.step_length_m, layer)
-        })
-        .collect();
-    let (lo, hi) = pos.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, p| {
-        (a.0.min(p.0), a.1.max(p.0))
-    });
-    let sx = (hi - lo).max(1.0);
-    // Work in units where both axes span about 1.
-    let to_unit = |p: (f64, f64)| (p.0 / sx, p.1);
-    let from_unit = |u: (f64, f64)| (u.0 * sx, u.1);
+    let mut order: Vec<usize> = (0..gaits.len()).collect();
+    order.sort_by(|&a, &b| gaits[a].step_length_m.total_cmp(&gaits[b].step_length_m));
+    let mut rank = vec![0.0; gaits.len()];
+    for (r, &g) in order.iter().enumerate() {
+        rank[g] = r as f64;
+    }
     let mut series = Vec::new();
     for &(a, b, ok) in &graph.edges {
         if !ok {
             continue;
         }
-        let (pa, pb) = (to_unit(pos[a as usize]), to_unit(pos[b as usize]));
-        let (dx, dy) = (pb.0 - pa.0, pb.1 - pa.1);
-        let len = (dx * dx + dy * dy).sqrt().max(1e-9);
+        let (xa, xb) = (rank[a as usize], rank[b as usize]);
+        let (c, r) = ((xa + xb) / 2.0, (xb - xa) / 2.0);
+        let up = if xb > xa { 1.0 } else { -1.0 };
+        // Half an ellipse from a (t = π) to b (t = 0), stopping short of b.
+        let at = |t: f64| (c - r * t.cos(), up * 0.7 * r.abs() * t.sin());
+        let steps = 24;
+        let end = 0.12;
+        let mut points: Vec<(f64, f64)> = (0..=steps)
+            .map(|i| {
+                let t =
+                    std::f64::consts::PI - (std::f64::consts::PI - end) * i as f64 / steps as f64;
+                at(t)
+            })
+            .collect();
+        let tip = at(end);
+        let prev = at(end + 0.05);
+        let (dx, dy) = (tip.0 - prev.0, tip.1 - prev.1);
+        let len = (dx * dx + dy * dy).sqrt().max(1e-12);
         let (ux, uy) = (dx / len, dy / len);
-        let (nx, ny) = (-uy * 0.02, ux * 0.02); // to the left of a -> b
-        let start = (pa.0 + nx + ux * 0.03, pa.1 + ny + uy * 0.03);
-        let tip = (pb.0 + nx - ux * 0.03, pb.1 + ny - uy * 0.03);
         let head = |s: f64| {
             (
-                tip.0 - ux * 0.04 + s * uy * 0.025,
-                tip.1 - uy * 0.04 - s * ux * 0.025,
+                tip.0 - 0.12 * ux + s * 0.06 * uy,
+                tip.1 - 0.12 * uy - s * 0.06 * ux,
             )
         };
+        points.extend([head(1.0), tip, head(-1.0)]);
         series.push(Series {
             label: String::new(),
             style: SeriesStyle::Line,
-            points: [start, tip, head(1.0), tip, head(-1.0)]
-                .into_iter()
-                .map(from_unit)
-                .collect(),
+            points,
         });
     }
-    for (g, p) in gaits.iter().zip(&pos) {
+    // An invisible point above the arcs keeps the legend (upper right)
+    // clear of them.
+    let rmax = (gaits.len().max(2) - 1) as f64 / 2.0;
+    series.push(Series {
+        label: String::new(),
+        style: SeriesStyle::Line,
+        points: vec![(0.0, 1.4 * rmax)],
+    });
+    for &g in &order {
         series.push(Series {
-            label: format!("{} ({:+.1} mm)", g.name, p.0),
+            label: format!(
+                "{} {} ({:+.1} mm)",
+                rank[g],
+                gaits[g].name,
+                1000.0 * gaits[g].step_length_m
+            ),
             style: SeriesStyle::Squares,
-            points: vec![*p],
+            points: vec![(rank[g], 0.0)],
         });
     }
     Figure {
         name: "gait-switching-graph".into(),
-        title: "11.3.2: the direct switches that succeed (arrows) between gaits".into(),
-        x_label: "step length of the gait (mm per execution)".into(),
-        y_label: "layer: 1 forward gaits, 0 backward gaits".into(),
+        title: "11.3.2: the direct switches that succeed".into(),
+        x_label: "gait, in the order of its step length (see the legend)".into(),
+        y_label: "arcs above: to a longer step; below: to a shorter".into(),
         series,
     }
 }
@@ -774,9 +791,13 @@ pub const EXPERIMENT: Experiment = Experiment {
              end: the first gait's lead-in, then each switch from the state the previous switch \
              really ended in (after its confirming executions), so a chain can fail where each of \
              its edges succeeded on its own. The thesis's chain fast-forward -> regular-forward -> \
-             regular-backward -> fast-backward is executed whatever the graph says. Departures: \
-             the thesis builds a spanning tree of behaviours and gives no criteria for a switch; \
-             these (tolerance, confirmation, lead-in) are this project's.",
+             regular-backward -> fast-backward is executed whatever the graph says. Lead-in and \
+             confirmation are both one execution: a chain then leaves each gait one execution after \
+             arriving in it, as the edge test leaves its first gait one execution after its start, \
+             and a gait that fails on its second execution even from its own start (the fastest \
+             gaits can) stays reachable. Departures: the thesis builds a spanning tree of behaviours \
+             and gives no criteria for a switch; these (tolerance, confirmation, lead-in) are this \
+             project's.",
 };
 
 #[cfg(test)]
@@ -859,35 +880,47 @@ mod tests {
         }
         let ok = graph.edges.iter().filter(|e| e.2).count();
         assert!(ok > 0, "some direct switch succeeds: {graph:?}");
-        let mut chained = 0;
+        // Each pair as if its direct switch had failed: the path the graph
+        // then offers goes through another gait.
+        let mut legs_run = 0;
         for &(a, b, _) in &graph.edges {
-            let Some(path) = graph.path(a, b) else {
+            let mut without = graph.clone();
+            without.edges.retain(|e| (e.0, e.1) != (a, b));
+            let Some(path) = without.path(a, b) else {
                 continue;
             };
             assert_eq!((path[0], *path.last().unwrap()), (a, b));
+            assert!(path.len() > 2);
             for e in path.windows(2) {
                 assert_eq!(graph.direct(e[0], e[1]), Some(true), "{path:?}");
             }
             let r = execute_chain(&model, &terrain, &gs, &searchers, &path, &p);
             // The first switch starts from the same state as the direct
-            // edge's, so it is that edge's switch exactly.
+            // edge's, so it is that edge's switch exactly; the later ones
+            // start where the chain really is.
             assert_eq!(r.legs[0], direct[&(path[0], path[1])].legs[0]);
             let ends = replay(&model, &terrain, &gs, &r);
             let recorded: Vec<Walker> = r.legs.iter().map(|l| l.end).collect();
             assert_eq!(ends, recorded);
+            legs_run += r.legs.len();
             // Success means every switch reached its target and executed
-            // it `confirm` times; a failed chain names the failing leg.
+            // it `confirm` times; a failed chain stops at the failing leg.
             if r.succeeded(p.confirm) {
                 assert_eq!(r.legs.len(), path.len() - 1);
                 assert!(r.legs.iter().all(
                     |l| l.confirmed == p.confirm && *l.distances.last().unwrap() < p.tolerance
                 ));
-                chained += usize::from(path.len() > 2);
+                assert_eq!(r.outcome(p.confirm, &graph.gaits), "switched");
             } else {
                 assert!(!r.legs.last().unwrap().succeeded(p.confirm));
+                assert!(
+                    r.legs[..r.legs.len() - 1]
+                        .iter()
+                        .all(|l| l.succeeded(p.confirm))
+                );
             }
         }
-        let _ = chained;
+        assert!(legs_run > graph.edges.len(), "chains of two switches ran");
     }
 
     #[test]

@@ -461,14 +461,17 @@ fn findings(c: &Context, trials: &[Trial], max: usize) -> Vec<String> {
             })
             .max();
         notes.push(format!(
-            "`{}`: executed alone it completes {} executions{}; the trial survives {max} actions at \
-             {} of the {n_theta} tolerances{}.",
+            "`{}`: executed alone it {}; the trial survives {max} actions at {} of the {n_theta} \
+             tolerances{}.",
             gait.name,
-            alone.actions.len(),
-            alone
-                .failure
-                .as_ref()
-                .map_or(String::new(), |f| format!(" and fails with `{}`", f.1)),
+            match &alone.failure {
+                Some(f) => format!(
+                    "completes {} executions and fails with `{}`",
+                    alone.actions.len(),
+                    f.1
+                ),
+                None => format!("completes all {max} executions"),
+            },
             survived.len(),
             match (survived.iter().copied().reduce(f64::max), best_share) {
                 (Some(t), Some(k)) => format!(
@@ -513,7 +516,7 @@ pub const EXPERIMENT: Experiment = Experiment {
              (exchange, then one command per slice); otherwise one step of search: gaitfarm's beam \
              search with its goal replaced by the gait's start posture. Both actions start and end \
              before a support exchange, so they compose. A trial ends at the first failure or after \
-             40 actions. Θ = 0 is search alone; each gait also gets a trial of the gait alone. \
+             `max-steps` actions (40, the thesis's). Θ = 0 is search alone; each gait also gets a trial of the gait alone. \
              Departures: the thesis applies Θ to the evaluation function in its figure and to the \
              inner-state distance in its text; this uses the distance. The searching step is \
              gaitfarm's beam search, not the thesis's greedy search (which does not walk in this \

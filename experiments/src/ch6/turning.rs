@@ -481,9 +481,9 @@ impl TypedStage for Walks {
                         "cell {}: {}",
                         first.cell,
                         match ph {
-                            Phase::Walk => format!("walking (`{fname}`'s search)"),
-                            Phase::Approach => format!("searching toward `{tname}`'s start"),
-                            Phase::After => format!("walking (`{tname}`'s search)"),
+                            Phase::Walk => "walking",
+                            Phase::Approach => "approaching",
+                            Phase::After => "walking back",
                         }
                     ),
                     style: SeriesStyle::Points,
@@ -498,22 +498,23 @@ impl TypedStage for Walks {
                 .collect();
             for (u, r) in others {
                 series.push(Series {
-                    label: format!("cell {} ({} steps)", u.cell, r.steps.len()),
+                    label: format!("cell {}", u.cell),
                     style: SeriesStyle::Line,
-                    points: std::iter::once((0.0, 0.0))
-                        .chain(
-                            r.steps
-                                .iter()
-                                .enumerate()
-                                .map(|(i, s)| ((i + 1) as f64, 1000.0 * s.foot[0])),
-                        )
+                    points: r
+                        .steps
+                        .iter()
+                        .enumerate()
+                        .map(|(i, s)| ((i + 1) as f64, 1000.0 * s.foot[0]))
                         .collect(),
                 });
             }
             out.figures.push(Figure {
                 name: format!("turning-footsteps-{fname}-to-{tname}"),
                 title: format!("Figures 6.9-6.12: turning from `{fname}` to `{tname}`"),
-                x_label: "step".into(),
+                x_label: format!(
+                    "step ({} walking, up to {} approaching `{tname}`'s start, {} walking back)",
+                    p.walk_steps, p.approach_steps, p.after_steps
+                ),
                 y_label: "forward position of the support foot (mm)".into(),
                 series,
             });
@@ -534,18 +535,25 @@ pub fn turned(r: &TurnRecord, from: &Gait, to: &Gait, p: &TurningParams) -> bool
 }
 
 /// Up to `n` start cells besides `g`'s own whose walk with `g`'s search
-/// lasted `steps` steps, spread evenly over the qualifying cells.
+/// lasted `steps` steps and went `g`'s way, spread evenly over the
+/// qualifying cells.
 fn extra_cells(a: &Artifacts, g: &Gait, steps: u64, n: u64) -> Vec<u64> {
     let Some(lib) = a.walks.as_ref() else {
         return Vec::new();
     };
     let ok: Vec<u64> = lib
         .of(&g.search)
-        .filter(|w| w.cell != g.cell && w.steps >= steps)
+        .filter(|w| {
+            w.cell != g.cell
+                && w.steps >= steps
+                && w.forward(steps as usize) * g.direction.sign() > 0.0
+        })
         .map(|w| w.cell)
         .collect();
     let n = (n as usize).min(ok.len());
-    (0..n).map(|i| ok[i * ok.len() / n]).collect()
+    (0..n)
+        .map(|i| ok[(2 * i + 1) * ok.len() / (2 * n)])
+        .collect()
 }
 
 pub const EXPERIMENT: Experiment = Experiment {
@@ -588,15 +596,16 @@ pub(crate) mod tests {
             walk_steps: 6,
             approach_steps: 8,
             after_steps: 6,
+            tolerance: 0.03,
             ..TurningParams::default()
         }
     }
 
-    /// A turn from walking forward (gaitfarm from cell 189) to a backward
-    /// gait cut from gaitfarm-backward's walk from cell 175: the footsteps
-    /// are world positions that continue from phase to phase, the phases
-    /// come in order, and reaching the target is judged by the distance
-    /// recorded at the step where the approach stopped.
+    /// Figures 6.9-6.12: a turn from walking forward (gaitfarm from cell
+    /// 189) to a backward gait cut from gaitfarm-backward's walk from cell
+    /// 175. The footsteps are world positions that continue from phase to
+    /// phase, the phases come in order, the walk phase is step-search's
+    /// walk, and reaching the target is judged by the recorded distance.
     #[test]
     fn a_turn_walks_its_phases_in_order_in_the_world_frame() {
         let model = Model::new(ModelParams::default());
@@ -634,33 +643,25 @@ pub(crate) mod tests {
         }
         let walked = r.displacement(Phase::Walk, 0.0);
         assert!(walked > 0.0, "gaitfarm walks forward: {walked}");
-        match r.reached_after {
-            Some(k) => {
-                let d = if k == 0 {
-                    r.steps[r.count(Phase::Walk) - 1].distance
-                } else {
-                    r.steps[r.count(Phase::Walk) + k as usize - 1].distance
-                };
-                assert!(d < p.tolerance);
-                assert_eq!(r.count(Phase::Approach) as u64, k);
-            }
-            None => {
-                let approach: Vec<f64> = r
-                    .steps
-                    .iter()
-                    .filter(|s| s.phase == Phase::Approach)
-                    .map(|s| s.distance)
-                    .collect();
-                assert!(approach.iter().all(|d| *d >= p.tolerance));
-            }
-        }
-        assert_eq!(
-            turned(&r, &fake(Direction::Forward), &back, &p),
-            r.failure.is_none()
-                && r.reached_after.is_some()
-                && r.count(Phase::After) as u64 == p.after_steps
-                && r.displacement(Phase::After, 0.0) < 0.0
+        // This start turns: it walks forward, searches its way to the
+        // backward gait's start (stopping at the first step end within the
+        // tolerance) and walks backward from there.
+        let k = r.reached_after.expect("the approach reaches the target");
+        let approach: Vec<f64> = r
+            .steps
+            .iter()
+            .filter(|s| s.phase == Phase::Approach)
+            .map(|s| s.distance)
+            .collect();
+        assert!(k > 0 && approach.len() as u64 == k, "{r:?}");
+        assert!(approach[approach.len() - 1] < p.tolerance);
+        assert!(
+            approach[..approach.len() - 1]
+                .iter()
+                .all(|d| *d >= p.tolerance)
         );
+        assert!(r.steps[r.count(Phase::Walk) - 1].distance >= p.tolerance);
+        assert!(turned(&r, &fake(Direction::Forward), &back, &p), "{r:?}");
     }
 
     #[test]
