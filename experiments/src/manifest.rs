@@ -61,6 +61,12 @@ pub struct Manifest {
     pub gait_discovery: crate::ch6::gait_discovery::GaitDiscoveryParams,
     #[serde(default)]
     pub linearise: crate::ch6::linearise::LineariseParams,
+    #[serde(default)]
+    pub interleave: crate::ch6::interleave::InterleaveParams,
+    #[serde(default)]
+    pub turning: crate::ch6::turning::TurningParams,
+    #[serde(default)]
+    pub gait_switching: crate::ch6::gait_switching::GaitSwitchingParams,
 }
 
 /// How work is spread over workers. None of it changes any result.
@@ -185,6 +191,11 @@ impl Manifest {
             self.gait_discovery.check(c, &self.step_search.searches)
         });
         c.section("linearise", |c| self.linearise.check(c));
+        c.section("interleave", |c| self.interleave.check(c, &self.searches));
+        c.section("turning", |c| self.turning.check(c, &self.searches));
+        c.section("gait-switching", |c| {
+            self.gait_switching.check(c, &self.searches)
+        });
         match c.errors.into_iter().next() {
             Some(e) => Err(e),
             None => Ok(()),
