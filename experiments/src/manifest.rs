@@ -57,6 +57,14 @@ pub struct Manifest {
     pub weightings: crate::ch6::weightings::WeightingsParams,
     #[serde(default)]
     pub model_sweep: crate::ch6::model_sweep::ModelSweepParams,
+    #[serde(default)]
+    pub control: crate::ch7::study::ControlParams,
+    #[serde(default)]
+    pub inertial_control: crate::ch7::inertial_control::InertialControlParams,
+    #[serde(default)]
+    pub positional_control: crate::ch7::positional_control::PositionalControlParams,
+    #[serde(default)]
+    pub robustness: crate::ch7::robustness::RobustnessParams,
 }
 
 /// How work is spread over workers. None of it changes any result.
@@ -177,6 +185,10 @@ impl Manifest {
         c.section("step-search", |c| self.step_search.check(c, &self.searches));
         c.section("weightings", |c| self.weightings.check(c, &self.searches));
         c.section("model-sweep", |c| self.model_sweep.check(c, &self.searches));
+        c.section("control", |c| self.control.check(c, &self.searches));
+        c.section("inertial-control", |c| self.inertial_control.check(c));
+        c.section("positional-control", |c| self.positional_control.check(c));
+        c.section("robustness", |c| self.robustness.check(c));
         match c.errors.into_iter().next() {
             Some(e) => Err(e),
             None => Ok(()),

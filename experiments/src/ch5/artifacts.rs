@@ -23,4 +23,6 @@ pub struct Artifacts {
     pub gaits: Option<crate::ch6::gaits::GaitLibrary>,
     /// The most linear steps of all long walks, for 6.3.1's statistics.
     pub gait_candidates: Option<Vec<crate::ch6::gaits::Gait>>,
+    /// look_up(position, ±) of 7.2's positional controller.
+    pub positional_lookup: Option<crate::ch7::positional_control::PositionalTable>,
 }
