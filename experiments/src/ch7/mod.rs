@@ -17,7 +17,7 @@ pub mod walk;
 use crate::pipeline::Experiment;
 
 /// The experiment whose artifacts hold the gaits chapter 7 controls.
-pub(crate) const GAITS_FROM: &str = "step-search";
+pub(crate) const GAITS_FROM: &str = "linearise";
 
 /// Chapter 7's experiments, in pipeline order.
 pub const EXPERIMENTS: &[Experiment] = &[
