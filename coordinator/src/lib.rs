@@ -15,3 +15,4 @@ pub mod shard;
 pub mod shell;
 pub mod slurm;
 pub mod state;
+pub mod walk;

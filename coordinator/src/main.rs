@@ -47,6 +47,9 @@ enum Command {
         #[command(subcommand)]
         command: GaitsCommand,
     },
+    /// Walk by a run's controlled gait with search switched off (thesis
+    /// 7.4) and report steps per second of wall time.
+    Walk(coordinator::walk::WalkArgs),
     /// Print the stages a manifest runs, in order, one per line.
     Stages {
         /// A manifest file; the embedded `thesis` manifest when omitted.
@@ -268,6 +271,9 @@ fn main() -> ExitCode {
             command: GaitsCommand::Show { dir },
         } => coordinator::gaits_file::load(&dir)
             .map(|lib| print!("{}", coordinator::gaits_file::show(&lib)))
+            .map_err(|e| RunError::Bad(e.into())),
+        Command::Walk(args) => coordinator::walk::run(&args)
+            .map(|report| print!("{report}"))
             .map_err(|e| RunError::Bad(e.into())),
         Command::Stages { manifest, only } => stages(manifest, only),
         Command::Diagnostics(args) => {

@@ -31,6 +31,8 @@ pub enum BadInput {
     Shard(#[from] BadShard),
     #[error(transparent)]
     Gaits(#[from] crate::gaits_file::GaitsError),
+    #[error(transparent)]
+    Walk(#[from] crate::walk::WalkError),
     #[error("{origin}: unknown experiment `{name}` (known: {known})")]
     UnknownExperiment {
         origin: String,

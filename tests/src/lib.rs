@@ -96,6 +96,19 @@ figure-steps = 1
 max-rounds = 3
 max-repeats = 20
 strip-steps = 4
+
+[control]
+repetitions = 10
+search-steps = 2
+procedure-steps = 1
+direction-steps = 2
+
+[positional-control]
+lookup-states = 40
+
+[robustness]
+responsiveness = { from = -0.2, to = 0.2, points = 5 }
+perception-offset-rad = { from = -0.02, to = 0.02, points = 3 }
 "#;
 
 /// Writes `text` as `name` in `dir` and returns its path as a string.

@@ -328,3 +328,25 @@ pub const EXPERIMENT: Experiment = Experiment {
              inertial controller) is labelled 7.6p. The whole procedure is run as well, without a \
              thesis number to compare.",
 };
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn foot_x_is_raised_by_less_free_leg_torque_and_hip_y_has_no_motor() {
+        let m: Manifest = toml::from_str(crate::manifest::THESIS).unwrap();
+        let ctx = Lookup::prepare(&m, &Artifacts::default());
+        let outputs: Vec<PositionEffects> = (0..50)
+            .map(|u| Lookup::run_unit(&ctx, u, &mut crate::rng::unit_rng(3, "p", "l", u)))
+            .collect();
+        let t = build_table(&m.positional_control, &m.model.torques, &outputs);
+        let e = |q, up| t.look_up(q, up).map(|e| (e.motor, e.level));
+        // foot x = L (sin η - sin ζ), and u1 drives ζ up.
+        assert_eq!(e(Quantity::FootX, true), Some((0, -1)));
+        assert_eq!(e(Quantity::FootX, false), Some((0, 1)));
+        assert!(e(Quantity::FootHeight, true).is_some());
+        assert_eq!(e(Quantity::HipY, true), None);
+        assert_eq!(e(Quantity::HipY, false), None);
+    }
+}

@@ -321,8 +321,9 @@ impl TypedStage for Sweeps {
             .map(|(name, base, tv, tp)| {
                 format!(
                     "the {name} controller survived {base} executions undisturbed and kept that \
-                     up to a responsiveness error of ±{:.0}% and a perception offset of ±{tp} rad",
-                    100.0 * tv
+                     up to a responsiveness error of ±{:.0}% and a perception offset of ±{:.3} rad",
+                    100.0 * tv,
+                    tp
                 )
             })
             .collect();

@@ -12,7 +12,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::control::{ControlledRun, Controller, Plant, Quantity, Track, run_controlled};
-use crate::ch6::gaits::{Direction, Gait, inner};
+use crate::ch6::gaits::{Direction, Gait, GaitLibrary, inner};
 use crate::ch6::search::{Goal, SearchParams, Searcher, walk};
 use crate::manifest::Checker;
 use crate::model::{BipedState, Model, ModelParams, Terrain, Walker};
@@ -96,16 +96,22 @@ pub const GAIT_PREFERENCE: [&str; 5] = [
     "fast-backward",
 ];
 
-/// The gait to control: the named one, else the first present of
+/// The gait `name` of a library, else the first present of
+/// [`GAIT_PREFERENCE`].
+pub fn pick<'a>(name: &str, lib: &'a GaitLibrary) -> Option<&'a Gait> {
+    std::iter::once(name)
+        .chain(GAIT_PREFERENCE)
+        .find_map(|n| lib.get(n))
+}
+
+/// The gait to control: `[control] gait`, else the first present of
 /// [`GAIT_PREFERENCE`].
 pub fn choose_gait(p: &ControlParams, a: &Artifacts) -> Result<Gait, String> {
     let lib = a
         .gaits
         .as_ref()
         .ok_or("the run has no gait library (no gait was found)")?;
-    std::iter::once(p.gait.as_str())
-        .chain(GAIT_PREFERENCE)
-        .find_map(|n| lib.get(n))
+    pick(&p.gait, lib)
         .cloned()
         .ok_or_else(|| format!("the gait library has no gait `{}` nor any fallback", p.gait))
 }
@@ -235,6 +241,15 @@ fn control(c: &StudyContext, s: &Setup, start: Walker, record: bool) -> Controll
 
 fn failure_name(r: &ControlledRun) -> String {
     r.failure.map_or("none".into(), |f| f.name())
+}
+
+/// `word` or `words` for a count.
+pub(crate) fn plural(n: u64, word: &str) -> String {
+    if n == 1 {
+        word.to_owned()
+    } else {
+        format!("{word}s")
+    }
 }
 
 /// A figure's name stem from a thesis figure number: `7.1` -> `fig7-1`.
@@ -485,10 +500,16 @@ fn band_figure<K: Kind>(o: &TrajectoryOutput, q: Quantity, dt: f64, slices: usiz
     Figure {
         name: format!("{}-{}-{}", K::EXPERIMENT, fig(K::FIGURES[0]), q.name()),
         title: format!(
-            "Fig. {}: {} from the gait's start, {} executions",
+            "Fig. {}: {} from the gait's start, {} {}{}",
             K::FIGURES[0],
             q.name(),
-            o.run.deviations.len()
+            o.run.repeats,
+            plural(o.run.repeats, "execution"),
+            if o.run.failure.is_some() {
+                " and a failed one"
+            } else {
+                ""
+            }
         ),
         x_label: "time into the step, s".into(),
         y_label: format!("deviation from the gait, {}", q.unit()),
@@ -517,11 +538,12 @@ fn run_figure<K: Kind>(
     Figure {
         name: format!("{}-{}", K::EXPERIMENT, fig(figure)),
         title: format!(
-            "Fig. {figure}: from cell {} after {} search step{}: {} executions",
+            "Fig. {figure}: from cell {} after {} {}: {} {}",
             o.cell.unwrap_or(0),
             o.searched,
-            if o.searched == 1 { "" } else { "s" },
-            o.run.repeats
+            plural(o.searched, "search step"),
+            o.run.repeats,
+            plural(o.run.repeats, "execution")
         ),
         x_label: "time since control began, s".into(),
         y_label: format!("deviation from the gait, {unit}"),
@@ -574,7 +596,7 @@ fn trajectory_note<K: Kind>(c: &StudyContext, s: &Setup, o: &[TrajectoryOutput])
         K::FIGURES[0],
     );
     if own.run.repeats < reps {
-        let uncontrolled: Vec<&str> = s
+        let unwatched: Vec<&str> = s
             .controller
             .rules
             .iter()
@@ -582,15 +604,18 @@ fn trajectory_note<K: Kind>(c: &StudyContext, s: &Setup, o: &[TrajectoryOutput])
             .map(|r| r.quantity.name())
             .collect();
         text.push_str(&format!(
-            " Why it differs: the quantities no motor moves ({}) are the support leg's falls, \
-             which grow by themselves (θ'' = 34 θ, η'' = 37.4 η) and carry their rates across \
-             every exchange; the bang-bang corrections of the other quantities only act on them \
-             through where the next foot lands, and a fixed ±{} N m correction does not place it \
-             well enough to stop the growth.",
-            if uncontrolled.is_empty() {
-                "none".into()
+            " Why it differs: θ and η, the support leg's roll and pitch, are driven by no motor \
+             and fall by themselves (θ'' = 34 θ, η'' = 37.4 η, eqs. 4.1, 4.4), carrying their \
+             rates across every exchange; the look-up table has no entry for {} and the \
+             corrections of the other quantities reach the falls only through where the next \
+             foot lands. Tracking those quantities within their tolerances with a fixed ±{} N m \
+             does not place the foot so that the falls stop growing, and the deviations of η \
+             grow from execution to execution until the free foot meets the ground early or \
+             late.",
+            if unwatched.is_empty() {
+                "θ or η".to_owned()
             } else {
-                uncontrolled.join(", ")
+                unwatched.join(", ")
             },
             s.controller.correction_nm,
         ));
@@ -601,10 +626,10 @@ fn trajectory_note<K: Kind>(c: &StudyContext, s: &Setup, o: &[TrajectoryOutput])
             .zip(&K::FIGURES[1..4])
             .map(|(t, f)| {
                 format!(
-                    "after {} search step{} {} executions (Fig. {f})",
+                    "after {} {} {} (Fig. {f})",
                     t.searched,
-                    if t.searched == 1 { "" } else { "s" },
-                    t.run.repeats
+                    plural(t.searched, "search step"),
+                    plural(t.run.repeats, "execution")
                 )
             })
             .collect();
@@ -1091,5 +1116,42 @@ impl<K: Kind> TypedStage for Procedure<K> {
             c.control.procedure_steps,
             s.controller.name,
         ));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ch6::gaits::tests::gait_from_walk;
+
+    #[test]
+    fn spearman_is_one_for_a_monotone_relation_and_minus_one_reversed() {
+        let up: Vec<(f64, f64)> = (0..6).map(|i| (i as f64, (i * i) as f64)).collect();
+        assert!((spearman(&up) - 1.0).abs() < 1e-12);
+        let down: Vec<(f64, f64)> = up.iter().map(|&(x, y)| (x, -y)).collect();
+        assert!((spearman(&down) + 1.0).abs() < 1e-12);
+        // Ties get their mean rank; no spread is undefined.
+        assert!(spearman(&[(1.0, 2.0), (1.0, 3.0)]).is_nan());
+    }
+
+    #[test]
+    fn a_start_leans_the_gaits_way_when_its_eta_has_the_directions_sign() {
+        let q = |eta| [0.0, 0.0, 0.0, eta, 0.0];
+        assert!(leans(Direction::Forward, &q(0.02)));
+        assert!(!leans(Direction::Forward, &q(-0.02)));
+        assert!(leans(Direction::Backward, &q(-0.02)));
+        assert!(!leans(Direction::Forward, &q(0.0)));
+    }
+
+    #[test]
+    fn a_missing_gait_falls_back_in_order_of_preference() {
+        let g = |name: &str| Gait {
+            name: name.into(),
+            ..gait_from_walk(189, 3)
+        };
+        let lib = GaitLibrary::new(0.04, vec![g("fast-backward"), g("most-regular")]);
+        assert_eq!(pick("regular-forward", &lib).unwrap().name, "most-regular");
+        assert_eq!(pick("fast-backward", &lib).unwrap().name, "fast-backward");
+        assert!(pick("x", &GaitLibrary::new(0.04, vec![])).is_none());
     }
 }
