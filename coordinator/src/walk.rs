@@ -62,7 +62,9 @@ pub enum WalkError {
         name: String,
         known: String,
     },
-    #[error("{file}: cannot read: {error} (the controller is written by the {experiment} experiment)")]
+    #[error(
+        "{file}: cannot read: {error} (the controller is written by the {experiment} experiment)"
+    )]
     ReadController {
         file: String,
         experiment: &'static str,
@@ -146,7 +148,9 @@ pub fn run(args: &WalkArgs) -> Result<String, WalkError> {
         gait.direction.name(),
         gait.commands.len(),
         manifest.model.dt_s,
-        controller.as_ref().map_or("none (open loop)", |c| c.name.as_str())
+        controller
+            .as_ref()
+            .map_or("none (open loop)", |c| c.name.as_str())
     );
     let _ = writeln!(
         out,

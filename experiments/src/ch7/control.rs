@@ -14,9 +14,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::ch5::lookup_table::LookupTable;
 use crate::ch6::gaits::{GaitFailure, start_step};
+use crate::model::Walker;
 use crate::model::kinematics::Kinematics;
 use crate::model::{BipedState, Command, Disturbance, Model, ModelParams, Perception, Terrain};
-use crate::model::Walker;
 
 /// What a controller watches: an angle of the inner state space (7.1) or a
 /// position of the hip or the free foot (7.2), in the support leg's frame.
@@ -199,6 +199,10 @@ pub struct Plant {
     pub responsiveness: f64,
     /// Added to every angle the controller perceives, rad.
     pub perception_offset_rad: f64,
+    /// A diagnostic no robot could do: after every exchange, θ, η and their
+    /// rates are put back on the reference's, so that only the controlled
+    /// quantities can deviate.
+    pub reset_falls: bool,
 }
 
 impl Plant {
@@ -243,7 +247,11 @@ pub type Deviation = [f64; 8];
 
 fn deviation(p: &ModelParams, s: &BipedState, r: &BipedState) -> Deviation {
     let mut d = [0.0; 8];
-    for (i, q) in Quantity::ANGLES.iter().chain(&Quantity::POSITIONS).enumerate() {
+    for (i, q) in Quantity::ANGLES
+        .iter()
+        .chain(&Quantity::POSITIONS)
+        .enumerate()
+    {
         d[i] = q.of(p, s) - q.of(p, r);
     }
     d
@@ -304,6 +312,14 @@ pub fn run_controlled(
                 break;
             }
         };
+        if plant.reset_falls
+            && let Some(r) = track.states.first()
+        {
+            for i in [0, 3] {
+                cur.state.q[i] = r.q[i];
+                cur.state.v[i] = r.v[i];
+            }
+        }
         for (i, u) in track.commands.iter().enumerate() {
             if record {
                 trace.push(deviation(p, &cur.state, &track.states[i]));

@@ -301,10 +301,7 @@ impl TypedStage for Sweeps {
                     title: format!("Fig. {figure}{part}: {name} control, {kind}"),
                     x_label: x_label.into(),
                     y_label: "gait executions survived".into(),
-                    series: vec![
-                        series(k, SeriesStyle::Line),
-                        series(0, SeriesStyle::Dashed),
-                    ],
+                    series: vec![series(k, SeriesStyle::Line), series(0, SeriesStyle::Dashed)],
                 });
             }
         }
@@ -313,17 +310,44 @@ impl TypedStage for Sweeps {
             .map(|t| t.2)
             .min_by(|a: &f64, b: &f64| a.total_cmp(b))
         {
-            out.metrics
-                .push(thesis::metric("robustness", "tolerated_velocity_error", min));
+            out.metrics.push(thesis::metric(
+                "robustness",
+                "tolerated_velocity_error",
+                min,
+            ));
         }
         let parts: Vec<String> = tolerated
             .iter()
-            .map(|(name, base, tv, tp)| {
+            .zip(1..)
+            .map(|((name, base, tv, tp), k)| {
+                let mine = &outputs[k * n..(k + 1) * n];
+                let mean = |slower: bool| {
+                    let v: Vec<f64> = c
+                        .changes
+                        .iter()
+                        .zip(mine)
+                        .filter(|(ch, _)| {
+                            matches!(ch, Change::Responsiveness(x) if (*x < 0.0) == slower && *x != 0.0)
+                        })
+                        .map(|(_, o)| o.repeats as f64)
+                        .collect();
+                    v.iter().sum::<f64>() / v.len().max(1) as f64
+                };
+                let up_to = |t: f64, what: &str, shown: String| {
+                    if t > 0.0 {
+                        format!("up to a {what} of ±{shown}")
+                    } else {
+                        format!("not even at the smallest swept {what}")
+                    }
+                };
                 format!(
                     "the {name} controller survived {base} executions undisturbed and kept that \
-                     up to a responsiveness error of ±{:.0}% and a perception offset of ±{:.3} rad",
-                    100.0 * tv,
-                    tp
+                     {} and {} (on average {:.1} executions on a slower robot, X < 0, and {:.1} \
+                     on a faster one)",
+                    up_to(*tv, "responsiveness error", format!("{:.0}%", 100.0 * tv)),
+                    up_to(*tp, "perception offset", format!("{tp:.3} rad")),
+                    mean(true),
+                    mean(false)
                 )
             })
             .collect();

@@ -281,6 +281,9 @@ pub struct TrajectoryOutput {
     pub run: ControlledRun,
     /// Executions without the controller from the same start.
     pub open_loop_repeats: u64,
+    /// The controlled run when θ, η and their rates are put back on the
+    /// reference after every exchange (a diagnostic).
+    pub falls_reset: ControlledRun,
 }
 
 #[derive(Debug)]
@@ -330,7 +333,21 @@ impl<K: Kind> TypedStage for Trajectories<K> {
             c.control.repetitions,
             false,
         );
+        let reset = run_controlled(
+            &model,
+            &terrain,
+            &track,
+            Some(&s.controller),
+            &Plant {
+                reset_falls: true,
+                ..Plant::default()
+            },
+            from,
+            c.control.repetitions,
+            true,
+        );
         TrajectoryOutput {
+            falls_reset: reset,
             cell,
             asked,
             searched: w.steps.len() as u64,
@@ -367,6 +384,7 @@ impl<K: Kind> TypedStage for Trajectories<K> {
                 "evaluation",
                 "repeats",
                 "open_loop_repeats",
+                "falls_reset_repeats",
                 "corrected_slices",
                 "failure",
             ],
@@ -395,6 +413,7 @@ impl<K: Kind> TypedStage for Trajectories<K> {
                 o.evaluation.into(),
                 o.run.repeats.into(),
                 o.open_loop_repeats.into(),
+                o.falls_reset.repeats.into(),
                 o.run.corrected_slices.into(),
                 failure_name(&o.run).into(),
             ]);
@@ -438,7 +457,8 @@ impl<K: Kind> TypedStage for Trajectories<K> {
         }
         // Figures 7.2-7.4 / 7.8-7.10: deviations over the whole run.
         for (k, o) in outputs.iter().enumerate().skip(1) {
-            out.figures.push(run_figure::<K>(K::FIGURES[k], o, &watched, dt));
+            out.figures
+                .push(run_figure::<K>(K::FIGURES[k], o, &watched, dt));
         }
         out.notes.push(trajectory_note::<K>(c, s, &outputs));
     }
@@ -604,20 +624,37 @@ fn trajectory_note<K: Kind>(c: &StudyContext, s: &Setup, o: &[TrajectoryOutput])
             .map(|r| r.quantity.name())
             .collect();
         text.push_str(&format!(
-            " Why it differs: θ and η, the support leg's roll and pitch, are driven by no motor \
-             and fall by themselves (θ'' = 34 θ, η'' = 37.4 η, eqs. 4.1, 4.4), carrying their \
-             rates across every exchange; the look-up table has no entry for {} and the \
-             corrections of the other quantities reach the falls only through where the next \
-             foot lands. Tracking those quantities within their tolerances with a fixed ±{} N m \
-             does not place the foot so that the falls stop growing, and the deviations of η \
-             grow from execution to execution until the free foot meets the ground early or \
-             late.",
+            " Why it differs: the look-up table has no entry for {} — θ and η, the support \
+             leg's roll and pitch, are driven by no motor and fall by themselves (θ'' = 34 θ, \
+             η'' = 37.4 η, eqs. 4.1, 4.4) — and the controller compares its quantities, never \
+             their rates, correcting by a fixed ±{} N m.{}",
             if unwatched.is_empty() {
                 "θ or η".to_owned()
             } else {
                 unwatched.join(", ")
             },
             s.controller.correction_nm,
+            largest_deviation(&own.run),
+        ));
+        let r = &own.falls_reset;
+        text.push_str(&format!(
+            " As a diagnostic no robot could do, θ, η and their rates were put back on the \
+             reference after every exchange: the controlled gait then completed {} of {reps} \
+             executions ({}).{}",
+            r.repeats,
+            if r.repeats >= reps {
+                "the unactuated falls are what the controller cannot hold".to_owned()
+            } else {
+                format!(
+                    "then {}; so the quantities the controller does drive drift as well",
+                    failure_name(r)
+                )
+            },
+            if r.repeats >= reps {
+                String::new()
+            } else {
+                largest_deviation(r)
+            },
         ));
     }
     if o.len() > 1 {
@@ -626,9 +663,10 @@ fn trajectory_note<K: Kind>(c: &StudyContext, s: &Setup, o: &[TrajectoryOutput])
             .zip(&K::FIGURES[1..4])
             .map(|(t, f)| {
                 format!(
-                    "after {} {} {} (Fig. {f})",
+                    "after {} {}, {} {} (Fig. {f})",
                     t.searched,
                     plural(t.searched, "search step"),
+                    t.run.repeats,
                     plural(t.run.repeats, "execution")
                 )
             })
@@ -642,6 +680,22 @@ fn trajectory_note<K: Kind>(c: &StudyContext, s: &Setup, o: &[TrajectoryOutput])
         text.push_str(" No start cell leans the gait's way, so there is no other start to try.");
     }
     text
+}
+
+/// Which angle deviated most in the last execution of a run, in words.
+fn largest_deviation(run: &ControlledRun) -> String {
+    let Some(last) = run.deviations.last() else {
+        return String::new();
+    };
+    let max = |q: usize| last.iter().map(|d| d[q].abs()).fold(0.0, f64::max);
+    let (q, m) = (0..5)
+        .map(|q| (q, max(q)))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .expect("five angles");
+    format!(
+        " In the last execution the largest angle deviation was {}'s, {m:.3} rad.",
+        Quantity::ANGLES[q].name()
+    )
 }
 
 // ---------------------------------------------------------------- starts
@@ -781,8 +835,8 @@ impl<K: Kind> TypedStage for Starts<K> {
                 .collect();
             let now = first.iter().filter(|f| **f == Some(n)).count() as u64;
             cumulative += now;
-            let mean = reached.iter().map(|t| t.repeats as f64).sum::<f64>()
-                / reached.len().max(1) as f64;
+            let mean =
+                reached.iter().map(|t| t.repeats as f64).sum::<f64>() / reached.len().max(1) as f64;
             steps.push(vec![
                 n.into(),
                 reached.len().into(),
@@ -844,25 +898,30 @@ impl<K: Kind> TypedStage for Starts<K> {
     }
 }
 
+/// The histogram of log10 E over every try, controlled and failed apart.
 fn histogram<K: Kind>(c: &StudyContext, outputs: &[StartOutcome]) -> Figure {
     let reps = c.control.repetitions;
-    let tries: Vec<&Try> = outputs.iter().flat_map(|o| &o.tries).collect();
+    let tries: Vec<(f64, bool)> = outputs
+        .iter()
+        .flat_map(|o| &o.tries)
+        .filter(|t| t.evaluation > 0.0 && t.evaluation.is_finite())
+        .map(|t| (t.evaluation.log10(), t.repeats >= reps))
+        .collect();
     let (lo, hi) = tries
         .iter()
-        .map(|t| t.evaluation)
-        .filter(|e| e.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), e| {
-            (lo.min(e), hi.max(e))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), t| {
+            (lo.min(t.0), hi.max(t.0))
         });
     let bins = c.control.histogram_bins as usize;
-    let width = if hi > lo { (hi - lo) / bins as f64 } else { 1.0 };
+    let width = if hi > lo {
+        (hi - lo) / bins as f64
+    } else {
+        1.0
+    };
     let mut counts = vec![[0u64; 2]; bins];
-    for t in &tries {
-        if !t.evaluation.is_finite() {
-            continue;
-        }
-        let b = (((t.evaluation - lo) / width) as usize).min(bins - 1);
-        counts[b][usize::from(t.repeats >= reps)] += 1;
+    for &(e, ok) in &tries {
+        let b = (((e - lo) / width) as usize).min(bins - 1);
+        counts[b][usize::from(ok)] += 1;
     }
     let series = |label: &str, k: usize, style| Series {
         label: label.into(),
@@ -879,8 +938,8 @@ fn histogram<K: Kind>(c: &StudyContext, outputs: &[StartOutcome]) -> Figure {
             "Fig. {}: evaluation value where control began",
             K::FIGURES[5]
         ),
-        x_label: "evaluation E toward the gait's start (bin centre)".into(),
-        y_label: "tries".into(),
+        x_label: "log10 E toward the gait's start (bin centre)".into(),
+        y_label: "tries (start cell, n)".into(),
         series: if tries.is_empty() {
             Vec::new()
         } else {
@@ -957,10 +1016,11 @@ fn starts_note<K: Kind>(
         within(c.control.search_steps),
     );
     let rho = spearman(&pairs);
+    let controlled = pairs.iter().filter(|p| p.1 >= reps as f64).count();
     text.push_str(&format!(
-        " Over {} tries, the rank correlation between the evaluation value where control began \
-         and the executions survived is {} (Fig. {}; the thesis found the evaluation value \
-         no indicator of success).",
+        " Over {} tries (start cell and n), the rank correlation between the evaluation value \
+         where control began and the executions survived is {} (Fig. {}). The thesis found the \
+         evaluation value no indicator of success; {}",
         pairs.len(),
         if rho.is_finite() {
             format!("{rho:.2}")
@@ -968,6 +1028,14 @@ fn starts_note<K: Kind>(
             "undefined".into()
         },
         K::FIGURES[5],
+        if controlled == 0 {
+            "here no try was controlled, so the histogram of controlled tries is empty and the \
+             thesis's comparison cannot be made; a negative correlation only says that starts \
+             nearer the gait's start fail later."
+                .to_owned()
+        } else {
+            format!("here {controlled} tries were controlled.")
+        },
     ));
     if within(c.control.search_steps) < n {
         text.push_str(
@@ -1027,7 +1095,8 @@ impl<K: Kind> TypedStage for Procedure<K> {
             failure: None,
         };
         let dir = Searcher::new(&model, &terrain, &s.direction, [1.0; 7], &w);
-        while !leans(s.gait.direction, &w.state.q) && out.direction_steps < c.control.direction_steps
+        while !leans(s.gait.direction, &w.state.q)
+            && out.direction_steps < c.control.direction_steps
         {
             match dir.step(&w) {
                 Ok(st) => w = st.end,

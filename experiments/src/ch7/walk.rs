@@ -23,7 +23,12 @@ pub struct LongWalk {
 
 /// Executes `gait` up to `steps` times from its own start on the flat,
 /// corrected by `controller` (none: open loop).
-pub fn long_walk(model: &Model, gait: &Gait, controller: Option<&Controller>, steps: u64) -> LongWalk {
+pub fn long_walk(
+    model: &Model,
+    gait: &Gait,
+    controller: Option<&Controller>,
+    steps: u64,
+) -> LongWalk {
     let track = Track::of(model, gait);
     let start = gait.walker();
     let r = run_controlled(

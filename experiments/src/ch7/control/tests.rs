@@ -86,7 +86,12 @@ fn corrects_toward_the_reference(c: &Controller) {
                 let du = c.correction(&seen, &reference);
                 let action = if dir > 0.0 { rule.raise } else { rule.lower };
                 let Some(a) = action else {
-                    assert_eq!(du, [0.0; 3], "{}: no entry, no action", rule.quantity.name());
+                    assert_eq!(
+                        du,
+                        [0.0; 3],
+                        "{}: no entry, no action",
+                        rule.quantity.name()
+                    );
                     continue;
                 };
                 assert_eq!(
@@ -145,7 +150,11 @@ fn theta_and_eta_are_left_alone_however_far_they_deviate() {
     for s in random_states(20) {
         let seen = c.observe(&p, &s);
         for name in ["theta", "eta"] {
-            let k = c.rules.iter().position(|r| r.quantity.name() == name).unwrap();
+            let k = c
+                .rules
+                .iter()
+                .position(|r| r.quantity.name() == name)
+                .unwrap();
             for off in [-0.3, 0.3] {
                 let mut reference = seen.clone();
                 reference[k] += off;
@@ -169,7 +178,12 @@ fn a_correction_is_applied_only_beyond_the_tolerance() {
             c.correction(&seen, &reference)
         };
         assert_eq!(with(0.0), [0.0; 3]);
-        assert_eq!(with(0.99 * rule.tolerance), [0.0; 3], "{}", rule.quantity.name());
+        assert_eq!(
+            with(0.99 * rule.tolerance),
+            [0.0; 3],
+            "{}",
+            rule.quantity.name()
+        );
         assert_eq!(with(-0.99 * rule.tolerance), [0.0; 3]);
         assert_ne!(with(1.01 * rule.tolerance)[a.motor], 0.0);
         assert_ne!(with(-1.01 * rule.tolerance)[a.motor], 0.0);
