@@ -117,7 +117,11 @@ pub const EXPERIMENT: Experiment = Experiment {
              then takes 3 steps toward the gait's start and controls; its success rate is over \
              every feasible start cell. The different start of figures 7.2-7.4 is the leaning \
              cell nearest the gait's start in the inner state space (the thesis does not say \
-             which it used). Departures: the thesis's greedy search is replaced by gaitfarm's \
+             which it used); each of these runs is repeated open loop and, as a diagnostic, with θ, η \
+             and their rates put back on the reference after every exchange. Fig. 7.6 bins log10 \
+             of the evaluation E (unit weights, the gait's start posture as goal, gaitfarm's \
+             foot-placement term) of the posture where control began, over every start and n. \
+             Departures: the thesis's greedy search is replaced by gaitfarm's \
              beam search (the greedy one walks from no cell in this model), and the gait is the \
              one gait-discovery and linearise selected from gaitfarm's walks.",
 };
