@@ -67,6 +67,14 @@ pub struct Manifest {
     pub turning: crate::ch6::turning::TurningParams,
     #[serde(default)]
     pub gait_switching: crate::ch6::gait_switching::GaitSwitchingParams,
+    #[serde(default)]
+    pub control: crate::ch7::study::ControlParams,
+    #[serde(default)]
+    pub inertial_control: crate::ch7::inertial_control::InertialControlParams,
+    #[serde(default)]
+    pub positional_control: crate::ch7::positional_control::PositionalControlParams,
+    #[serde(default)]
+    pub robustness: crate::ch7::robustness::RobustnessParams,
 }
 
 /// How work is spread over workers. None of it changes any result.
@@ -196,6 +204,10 @@ impl Manifest {
         c.section("gait-switching", |c| {
             self.gait_switching.check(c, &self.searches)
         });
+        c.section("control", |c| self.control.check(c, &self.searches));
+        c.section("inertial-control", |c| self.inertial_control.check(c));
+        c.section("positional-control", |c| self.positional_control.check(c));
+        c.section("robustness", |c| self.robustness.check(c));
         match c.errors.into_iter().next() {
             Some(e) => Err(e),
             None => Ok(()),
