@@ -100,19 +100,6 @@ pub fn growth_per_repeat(d: &[f64]) -> f64 {
 #[derive(Debug)]
 pub struct Linearise;
 
-#[cfg(test)]
-mod tests {
-    use super::growth_per_repeat;
-
-    #[test]
-    fn growth_is_the_geometric_mean_ratio_of_successive_distances() {
-        let g = growth_per_repeat(&[0.001, 0.002, 0.008]);
-        assert!((g - 8f64.sqrt()).abs() < 1e-12, "{g}");
-        assert!(growth_per_repeat(&[0.1]).is_nan());
-        assert!(growth_per_repeat(&[]).is_nan());
-    }
-}
-
 /// The inner-state dimensions, for column names.
 const INNER: [&str; 7] = [
     "theta",
@@ -436,3 +423,16 @@ pub const EXPERIMENT: Experiment = Experiment {
              commands of u1 and u3, is gaitfarm's choice. Steps longer than \
              `gait-discovery.max-slices` are not linearised (3^n sequences per motor).",
 };
+
+#[cfg(test)]
+mod tests {
+    use super::growth_per_repeat;
+
+    #[test]
+    fn growth_is_the_geometric_mean_ratio_of_successive_distances() {
+        let g = growth_per_repeat(&[0.001, 0.002, 0.008]);
+        assert!((g - 8f64.sqrt()).abs() < 1e-12, "{g}");
+        assert!(growth_per_repeat(&[0.1]).is_nan());
+        assert!(growth_per_repeat(&[]).is_nan());
+    }
+}
