@@ -109,7 +109,9 @@ pub struct Leg {
     pub reached: bool,
     /// Executions of the target gait completed.
     pub confirmed: u64,
-    /// `approach:<why>` or `gait:<why>`.
+    /// `approach:<why>` (the search failed), `gait:<why>` (an execution of
+    /// the target gait failed) or `end:<why>` (the last execution ended
+    /// where no next step can start).
     pub failure: Option<String>,
     /// Where the switch ended (after the confirming executions).
     pub end: Walker,
@@ -231,6 +233,12 @@ pub fn switch(
                     break;
                 }
             }
+        }
+        // The switch leaves the biped able to take its next step.
+        if leg.failure.is_none()
+            && let Err(f) = gaits::start_step(model, terrain, &w)
+        {
+            leg.failure = Some(format!("end:{}", f.name()));
         }
     }
     leg.end = w;
@@ -499,12 +507,15 @@ impl TypedStage for Edges {
         let ok = graph.edges.iter().filter(|e| e.2).count();
         out.notes.push(format!(
             "{ok} of the {} direct switches between {} gaits succeed (within {} search steps to \
-             within {} of the target's start, then {} executions of the target gait).",
+             within {} of the target's start, then {} of the target gait).",
             graph.edges.len(),
             c.gaits.len(),
             p.approach_steps,
             p.tolerance,
-            p.confirm
+            match p.confirm {
+                1 => "one execution".to_owned(),
+                n => format!("{n} executions"),
+            }
         ));
         if !c.gaits.is_empty() {
             out.figures.push(graph_figure(&c.gaits, &graph));
@@ -752,7 +763,7 @@ fn graph_figure(gaits: &[Gait], graph: &GaitGraph) -> Figure {
     series.push(Series {
         label: String::new(),
         style: SeriesStyle::Line,
-        points: vec![(0.0, 1.4 * rmax)],
+        points: vec![(0.0, 1.1 * rmax)],
     });
     for &g in &order {
         series.push(Series {
@@ -785,7 +796,8 @@ pub const EXPERIMENT: Experiment = Experiment {
              gaitfarm's beam search, its goal replaced by B's start posture, steps until the \
              inner-state distance to B's start is below `tolerance` (at most `approach-steps` \
              steps; zero steps when already close); then B is executed `confirm` times. The \
-             switch succeeds when nothing failed and B's executions completed. Every ordered pair \
+             switch succeeds when nothing failed, B's executions completed and the last of them \
+             ended where a next step can start (the free foot in the exchange window). Every ordered pair \
              is tried directly; the successes are the graph's edges. For each pair whose direct \
              switch failed, the shortest path in the graph (breadth first) is executed end to \
              end: the first gait's lead-in, then each switch from the state the previous switch \

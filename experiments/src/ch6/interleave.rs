@@ -90,6 +90,12 @@ pub enum Action {
 }
 
 impl Action {
+    pub fn name(self) -> &'static str {
+        match self {
+            Action::Search => "search",
+            Action::Gait => "gait",
+        }
+    }
     pub fn letter(self) -> char {
         match self {
             Action::Search => 'S',
@@ -108,6 +114,35 @@ pub fn decide(distance: f64, theta: f64) -> Action {
     }
 }
 
+/// How a trial ended early.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Failed {
+    /// The action being attempted.
+    pub attempted: Action,
+    pub reason: String,
+    /// The action the failure is due to: the attempted one when it failed
+    /// during its commands (or its search); the previous one when the step
+    /// end that one left allowed no support exchange, or failed right after
+    /// it; `None` when that was the trial's start.
+    pub due_to: Option<Action>,
+}
+
+/// Whether the state before a step failed at the step's exchange (the
+/// previous step's end is to blame), for either kind of action.
+fn at_exchange(e: &ActionFailure) -> bool {
+    use super::gaits::GaitFailure as G;
+    use super::search::WalkFailure as W;
+    match e {
+        ActionFailure::Gait(f) => matches!(f, G::FootUp | G::NoGround | G::AfterExchange(_)),
+        ActionFailure::Search(f) => matches!(f, W::FootUp | W::NoGround | W::AfterExchange(_)),
+    }
+}
+
+enum ActionFailure {
+    Gait(super::gaits::GaitFailure),
+    Search(super::search::WalkFailure),
+}
+
 /// One trial.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Trial {
@@ -116,8 +151,8 @@ pub struct Trial {
     /// The distance to the gait's start before each action, the failed one
     /// included.
     pub distances: Vec<f64>,
-    /// The action that failed and why; `None` when `max-steps` were done.
-    pub failure: Option<(Action, String)>,
+    /// `None` when `max-steps` actions were done.
+    pub failure: Option<Failed>,
     /// Slices of the completed actions.
     pub slices: u64,
     /// World x of the support foot at the end minus at the start, m.
@@ -151,14 +186,14 @@ pub fn interleave(
         let d = gaits::distance(&target, &gaits::inner(model, terrain, &w));
         t.distances.push(d);
         let action = decide(d, theta);
-        let next: Result<(Walker, usize), String> = match action {
+        let next: Result<(Walker, usize), ActionFailure> = match action {
             Action::Gait => gaits::execute(model, terrain, &w, &commands)
                 .map(|n| (n, commands.len()))
-                .map_err(|f| f.name()),
+                .map_err(ActionFailure::Gait),
             Action::Search => searcher
                 .step(&w)
                 .map(|s| (s.end, s.commands.len()))
-                .map_err(|f| f.name()),
+                .map_err(ActionFailure::Search),
         };
         match next {
             Ok((n, slices)) => {
@@ -166,8 +201,21 @@ pub fn interleave(
                 t.actions.push(action);
                 t.slices += slices as u64;
             }
-            Err(why) => {
-                t.failure = Some((action, why));
+            Err(e) => {
+                let reason = match &e {
+                    ActionFailure::Gait(f) => f.name(),
+                    ActionFailure::Search(f) => f.name(),
+                };
+                let due_to = if at_exchange(&e) {
+                    t.actions.last().copied()
+                } else {
+                    Some(action)
+                };
+                t.failure = Some(Failed {
+                    attempted: action,
+                    reason,
+                    due_to,
+                });
                 break;
             }
         }
@@ -286,7 +334,8 @@ impl TypedStage for Trials {
                 "searches",
                 "survived_s",
                 "outcome",
-                "failed_action",
+                "attempted_action",
+                "failure_due_to",
                 "forward_mm",
                 "sequence",
             ],
@@ -308,14 +357,15 @@ impl TypedStage for Trials {
                     (t.slices as f64 * dt).into(),
                     t.failure
                         .as_ref()
-                        .map_or("survived".to_owned(), |f| f.1.clone())
+                        .map_or("survived".to_owned(), |f| f.reason.clone())
                         .into(),
                     t.failure
                         .as_ref()
-                        .map_or("none", |f| match f.0 {
-                            Action::Gait => "gait",
-                            Action::Search => "search",
-                        })
+                        .map_or("none", |f| f.attempted.name())
+                        .into(),
+                    t.failure
+                        .as_ref()
+                        .map_or("none", |f| f.due_to.map_or("start", Action::name))
                         .into(),
                     (1000.0 * t.forward_m).into(),
                     t.actions
@@ -340,8 +390,8 @@ impl TypedStage for Trials {
                 "survived",
                 "mean_actions_done",
                 "gait_share",
-                "failed_in_gait",
-                "failed_in_search",
+                "failures_due_to_gait",
+                "failures_due_to_search",
             ],
         );
         for ti in 0..c.per_gait() {
@@ -355,7 +405,7 @@ impl TypedStage for Trials {
                 .sum();
             let failed = |a: Action| {
                 mine.iter()
-                    .filter(|t| t.failure.as_ref().is_some_and(|f| f.0 == a))
+                    .filter(|t| t.failure.as_ref().is_some_and(|f| f.due_to == Some(a)))
                     .count()
             };
             let n = mine.len().max(1) as f64;
@@ -468,7 +518,7 @@ fn findings(c: &Context, trials: &[Trial], max: usize) -> Vec<String> {
                 Some(f) => format!(
                     "completes {} executions and fails with `{}`",
                     alone.actions.len(),
-                    f.1
+                    f.reason
                 ),
                 None => format!("completes all {max} executions"),
             },
@@ -482,24 +532,25 @@ fn findings(c: &Context, trials: &[Trial], max: usize) -> Vec<String> {
             }
         ));
     }
-    let failed_gait = (0..c.gaits.len())
+    let failures: Vec<&Failed> = (0..c.gaits.len())
         .flat_map(|g| (0..n_theta).map(move |ti| (g, ti)))
-        .filter(|&(g, ti)| {
-            at(g, ti)
-                .failure
-                .as_ref()
-                .is_some_and(|f| f.0 == Action::Gait)
-        })
-        .count();
-    let failed = (0..c.gaits.len())
-        .flat_map(|g| (0..n_theta).map(move |ti| (g, ti)))
-        .filter(|&(g, ti)| at(g, ti).failure.is_some())
+        .filter_map(|(g, ti)| at(g, ti).failure.as_ref())
+        .collect();
+    let due = |a: Action| failures.iter().filter(|f| f.due_to == Some(a)).count();
+    let after_gait = failures
+        .iter()
+        .filter(|f| f.attempted == Action::Search && f.due_to == Some(Action::Gait))
         .count();
     notes.push(format!(
-        "Of the {} interleaved trials {failed} failed, {failed_gait} of them while executing the \
-         gait from a state the tolerance had judged close enough (the thesis: \"the system often \
-         considered the robot close enough ... and failed nevertheless\").",
-        c.gaits.len() * n_theta
+        "Of the {} interleaved trials {} failed: {} because of a gait execution the tolerance had \
+         allowed ({after_gait} of them because its step end gave the following search no \
+         exchange), {} because of a search step. The thesis: \"the system often considered the \
+         robot close enough ... and failed nevertheless\"; only a narrow Θ kept it walking, \
+         executing the stored commands hardly ever.",
+        c.gaits.len() * n_theta,
+        failures.len(),
+        due(Action::Gait),
+        due(Action::Search),
     ));
     notes
 }
@@ -551,6 +602,7 @@ mod tests {
         let g = gait_from_walk(189, 3);
         let searcher = toward(&model, &terrain, &search, [1.0; 7], &g);
         let mut kinds = std::collections::BTreeSet::new();
+        let mut failures = 0;
         for theta in [0.0, 0.03, 0.08, f64::INFINITY] {
             let t = interleave(&model, &terrain, &searcher, &g, theta, 12);
             assert_eq!(t.distances[0], 0.0);
@@ -558,8 +610,8 @@ mod tests {
                 assert_eq!(*a, decide(*d, theta), "Θ {theta}: {t:?}");
                 kinds.insert(a.letter());
             }
-            if let Some((a, _)) = &t.failure {
-                assert_eq!(*a, decide(t.distances[t.actions.len()], theta));
+            if let Some(f) = &t.failure {
+                assert_eq!(f.attempted, decide(t.distances[t.actions.len()], theta));
             }
             // Replaying: the gait's commands, or a fresh search step, from
             // each state reproduces the next recorded distance.
@@ -577,7 +629,18 @@ mod tests {
                     );
                 }
             }
+            // A failure at the exchange is the last step end's, any other
+            // the attempted action's.
+            if let Some(f) = &t.failure {
+                let blame = match gaits::start_step(&model, &terrain, &w) {
+                    Err(_) => t.actions.last().copied(),
+                    Ok(_) => Some(f.attempted),
+                };
+                assert_eq!(f.due_to, blame, "Θ {theta}: {t:?}");
+                failures += 1;
+            }
         }
+        assert!(failures > 0, "some trial fails");
         assert_eq!(
             kinds.len(),
             2,

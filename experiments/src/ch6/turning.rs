@@ -563,7 +563,7 @@ pub const EXPERIMENT: Experiment = Experiment {
     stages: &[erase::<Walks>()],
     method: "A turn from gait A to gait B (walking the other way) starts at a start position at \
              rest, support foot at the world origin: A's own start cell, then a few cells whose \
-             walk with A's search lasted as long in step-search. It walks `walk-steps` steps with \
+             walk with A's search lasted as long in step-search and went A's way. It walks `walk-steps` steps with \
              the search that found A (its goal built from the start, as in step-search, so the first \
              steps are step-search's walk, as the thesis's figure 6.9 repeats figure 6.2), then \
              searches toward B's start posture (gaitfarm's beam search, goal replaced by the \
