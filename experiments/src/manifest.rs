@@ -62,6 +62,12 @@ pub struct Manifest {
     #[serde(default)]
     pub linearise: crate::ch6::linearise::LineariseParams,
     #[serde(default)]
+    pub interleave: crate::ch6::interleave::InterleaveParams,
+    #[serde(default)]
+    pub turning: crate::ch6::turning::TurningParams,
+    #[serde(default)]
+    pub gait_switching: crate::ch6::gait_switching::GaitSwitchingParams,
+    #[serde(default)]
     pub control: crate::ch7::study::ControlParams,
     #[serde(default)]
     pub inertial_control: crate::ch7::inertial_control::InertialControlParams,
@@ -193,6 +199,11 @@ impl Manifest {
             self.gait_discovery.check(c, &self.step_search.searches)
         });
         c.section("linearise", |c| self.linearise.check(c));
+        c.section("interleave", |c| self.interleave.check(c, &self.searches));
+        c.section("turning", |c| self.turning.check(c, &self.searches));
+        c.section("gait-switching", |c| {
+            self.gait_switching.check(c, &self.searches)
+        });
         c.section("control", |c| self.control.check(c, &self.searches));
         c.section("inertial-control", |c| self.inertial_control.check(c));
         c.section("positional-control", |c| self.positional_control.check(c));

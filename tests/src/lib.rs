@@ -97,6 +97,19 @@ max-rounds = 3
 max-repeats = 20
 strip-steps = 4
 
+[interleave]
+thetas = [0.0, 0.05]
+max-steps = 4
+
+[turning]
+extra-starts = 1
+walk-steps = 2
+approach-steps = 2
+after-steps = 2
+
+[gait-switching]
+approach-steps = 2
+
 [control]
 repetitions = 10
 search-steps = 2

@@ -23,6 +23,8 @@ pub struct Artifacts {
     pub gaits: Option<crate::ch6::gaits::GaitLibrary>,
     /// The most linear steps of all long walks, for 6.3.1's statistics.
     pub gait_candidates: Option<Vec<crate::ch6::gaits::Gait>>,
+    /// Which direct switches between the named gaits succeed (11.3.2).
+    pub gait_graph: Option<crate::ch6::gait_switching::GaitGraph>,
     /// look_up(position, ±) of 7.2's positional controller.
     pub positional_lookup: Option<crate::ch7::positional_control::PositionalTable>,
 }

@@ -8,14 +8,20 @@
 //! * [`gaits`] (6.3): gaits, their execution, linearisation and library.
 //! * [`gait_discovery`] (6.3): the named gaits from the long walks.
 //! * [`linearise`] (6.3.1): linearised gaits and how often they repeat.
+//! * [`interleave`] (6.3.2, figure 6.15): gait execution interleaved with search.
+//! * [`turning`] (figures 6.9-6.12): turning by searching toward another gait.
+//! * [`gait_switching`] (11.3.2): switching between gaits, directly and in chains.
 
 pub mod gait_discovery;
+pub mod gait_switching;
 pub mod gaits;
+pub mod interleave;
 pub mod linearise;
 pub mod model_sweep;
 pub mod search;
 pub mod start_positions;
 pub mod step_search;
+pub mod turning;
 pub mod weightings;
 
 use crate::pipeline::Experiment;
@@ -28,4 +34,7 @@ pub const EXPERIMENTS: &[Experiment] = &[
     model_sweep::EXPERIMENT,
     gait_discovery::EXPERIMENT,
     linearise::EXPERIMENT,
+    interleave::EXPERIMENT,
+    turning::EXPERIMENT,
+    gait_switching::EXPERIMENT,
 ];
