@@ -275,6 +275,18 @@ pub fn repeat(
     }
 }
 
+/// Names of the inner state space's dimensions, in [`inner`]'s order
+/// (column-friendly).
+pub const INNER_NAMES: [&str; 7] = [
+    "theta",
+    "psi",
+    "phi",
+    "eta",
+    "zeta",
+    "foot_height",
+    "hip_height",
+];
+
 /// A walker's point in the 7-D inner state space: the five angles, then foot
 /// and hip height divided by the leg length (as the search's evaluation).
 pub fn inner(model: &Model, terrain: &Terrain, w: &Walker) -> [f64; 7] {

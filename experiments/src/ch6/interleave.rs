@@ -49,15 +49,7 @@ impl Default for InterleaveParams {
 
 /// The named gaits of 6.3, in library order.
 pub fn default_gaits() -> Vec<String> {
-    [
-        "most-regular",
-        "regular-forward",
-        "fast-forward",
-        "regular-backward",
-        "fast-backward",
-    ]
-    .map(String::from)
-    .to_vec()
+    super::gait_discovery::NAMES.map(String::from).to_vec()
 }
 
 impl InterleaveParams {

@@ -12,7 +12,8 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use super::gaits::{
-    self, Gait, GaitFailure, GaitLibrary, LIBRARY_FILE, Linearised, inner, repeat, result_state,
+    self, Gait, GaitFailure, GaitLibrary, INNER_NAMES as INNER, LIBRARY_FILE, Linearised, inner,
+    repeat, result_state,
 };
 use super::step_search::stick_strip;
 use crate::manifest::Checker;
@@ -99,17 +100,6 @@ pub fn growth_per_repeat(d: &[f64]) -> f64 {
 
 #[derive(Debug)]
 pub struct Linearise;
-
-/// The inner-state dimensions, for column names.
-const INNER: [&str; 7] = [
-    "theta",
-    "psi",
-    "phi",
-    "eta",
-    "zeta",
-    "foot_height",
-    "hip_height",
-];
 
 fn failure_name(f: Option<GaitFailure>) -> String {
     f.map_or("none".into(), GaitFailure::name)

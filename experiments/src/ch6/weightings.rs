@@ -8,6 +8,7 @@
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+use super::gaits::INNER_NAMES as INNER;
 use super::search::{SearchParams, Searcher, walk};
 use super::step_search::{WalkRecord, record, step_lengths};
 use crate::manifest::Checker;
@@ -88,16 +89,6 @@ impl Kind {
         }
     }
 }
-
-const INNER: [&str; 7] = [
-    "theta",
-    "psi",
-    "phi",
-    "eta",
-    "zeta",
-    "foot_height",
-    "hip_height",
-];
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Context {
