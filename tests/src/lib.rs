@@ -143,7 +143,8 @@ pub fn csv_rows(path: &Path) -> Vec<Vec<String>> {
 }
 
 /// Every file of a run directory whose bytes must not depend on the number
-/// of workers: all CSVs but `workers.csv`, the report and the manifest.
+/// of workers: all CSVs but `workers.csv`, the report, and the TOML files
+/// (the manifest, the gait library, the controllers).
 pub fn deterministic_files(dir: &Path) -> Vec<PathBuf> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .expect("run directory")
@@ -152,8 +153,7 @@ pub fn deterministic_files(dir: &Path) -> Vec<PathBuf> {
             let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
             (name.ends_with(".csv") && name != "workers.csv")
                 || name == "report.md"
-                || name == "manifest.toml"
-                || name == "gaits.toml"
+                || name.ends_with(".toml")
         })
         .collect();
     files.sort();
