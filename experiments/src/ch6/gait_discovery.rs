@@ -365,6 +365,12 @@ impl TypedStage for Rank {
         // gaitfarm-backward's walks are mirror images of gaitfarm's from the
         // mirrored cells (the model is symmetric in η, ζ and u1): a step and
         // its mirror image count once.
+        // The named gaits' own steps are in the statistics already.
+        pool.retain(|(w, s)| {
+            !gaits.iter().any(|g| {
+                g.cell == w.cell && g.step == s.step && g.search == c.searches[w.search as usize].0
+            })
+        });
         let mut seen: Vec<(u64, u64, usize)> = Vec::new();
         pool.retain(|(_, s)| {
             let key = (s.distance.to_bits(), s.dx.abs().to_bits(), s.commands.len());

@@ -151,7 +151,12 @@ impl GaitLibrary {
         })?;
         if lib.format != LIBRARY_FORMAT {
             return Err(LibraryError {
-                span: text.find("format").map(|i| i..i + 6),
+                // The `format` key at the start of a line, not in a comment.
+                span: text
+                    .match_indices("format")
+                    .map(|(i, _)| i)
+                    .find(|&i| i == 0 || text[..i].ends_with('\n'))
+                    .map(|i| i..i + 6),
                 message: format!(
                     "format {} is not the format {LIBRARY_FORMAT} this build reads",
                     lib.format
@@ -178,10 +183,14 @@ impl std::fmt::Display for LibraryError {
 /// Why a gait execution stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum GaitFailure {
-    /// The free foot was above the exchange window when the step ended.
+    /// The free foot was above the exchange window when the step ended: not
+    /// a proper step (6.3.1: at its end both feet touch the ground).
     FootUp,
     /// The free foot was over a ditch when the step ended.
     NoGround,
+    /// The posture it was started from cannot exchange its support (a step
+    /// end of something else that was not a proper one).
+    NotReady,
     /// The posture right after the exchange had failed.
     AfterExchange(Failure),
     /// The biped failed during the step.
@@ -193,9 +202,20 @@ impl GaitFailure {
         match self {
             GaitFailure::FootUp => "foot-up-at-step-end".into(),
             GaitFailure::NoGround => "no-ground-at-step-end".into(),
+            GaitFailure::NotReady => "start-not-on-the-ground".into(),
             GaitFailure::AfterExchange(f) => format!("after-exchange:{}", f.name()),
             GaitFailure::During(f) => f.name().into(),
         }
+    }
+}
+
+/// Whether `end` is a proper step end: the free foot on solid ground within
+/// the exchange window.
+pub fn check_end(model: &Model, terrain: &Terrain, end: &Walker) -> Result<(), GaitFailure> {
+    match end.can_exchange(model, terrain) {
+        Ok(()) => Ok(()),
+        Err(crate::model::walker::NoExchange::FootUp) => Err(GaitFailure::FootUp),
+        Err(crate::model::walker::NoExchange::NoGround) => Err(GaitFailure::NoGround),
     }
 }
 
@@ -205,10 +225,8 @@ pub fn start_step(
     terrain: &Terrain,
     before: &Walker,
 ) -> Result<Walker, GaitFailure> {
-    match before.can_exchange(model, terrain) {
-        Ok(()) => {}
-        Err(crate::model::walker::NoExchange::FootUp) => return Err(GaitFailure::FootUp),
-        Err(crate::model::walker::NoExchange::NoGround) => return Err(GaitFailure::NoGround),
+    if before.can_exchange(model, terrain).is_err() {
+        return Err(GaitFailure::NotReady);
     }
     let w = before.exchange(model);
     match w.posture_failure(model, terrain) {
@@ -218,7 +236,8 @@ pub fn start_step(
 }
 
 /// One execution of `commands` from `before` (a posture before its
-/// exchange): the walker at the step's end.
+/// exchange): the walker at the step's end. It counts only as a proper
+/// step, ending with both feet on the ground.
 pub fn execute(
     model: &Model,
     terrain: &Terrain,
@@ -229,6 +248,7 @@ pub fn execute(
     for &u in commands {
         w = w.advance(model, terrain, u).map_err(GaitFailure::During)?;
     }
+    check_end(model, terrain, &w)?;
     Ok(w)
 }
 

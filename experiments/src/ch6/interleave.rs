@@ -125,7 +125,9 @@ fn at_exchange(e: &ActionFailure) -> bool {
     use super::gaits::GaitFailure as G;
     use super::search::WalkFailure as W;
     match e {
-        ActionFailure::Gait(f) => matches!(f, G::FootUp | G::NoGround | G::AfterExchange(_)),
+        // A gait's own end is checked by the gait: only its start can be
+        // the previous action's fault.
+        ActionFailure::Gait(f) => matches!(f, G::NotReady | G::AfterExchange(_)),
         ActionFailure::Search(f) => matches!(f, W::FootUp | W::NoGround | W::AfterExchange(_)),
     }
 }
@@ -535,10 +537,10 @@ fn findings(c: &Context, trials: &[Trial], max: usize) -> Vec<String> {
         .count();
     notes.push(format!(
         "Of the {} interleaved trials {} failed: {} because of a gait execution the tolerance had \
-         allowed ({after_gait} of them because its step end gave the following search no \
-         exchange), {} because of a search step. The thesis: \"the system often considered the \
-         robot close enough ... and failed nevertheless\"; only a narrow Θ kept it walking, \
-         executing the stored commands hardly ever.",
+         allowed ({after_gait} of them at the exchange that started the following search), {} \
+         because of a search step. The thesis: \"the system often considered the robot close \
+         enough ... and failed nevertheless\"; the summary table gives, per Θ, the trials that \
+         survived and the share of actions that executed the stored commands.",
         c.gaits.len() * n_theta,
         failures.len(),
         due(Action::Gait),
@@ -563,8 +565,9 @@ pub const EXPERIMENT: Experiment = Experiment {
              Departures: the thesis applies Θ to the evaluation function in its figure and to the \
              inner-state distance in its text; this uses the distance. The searching step is \
              gaitfarm's beam search, not the thesis's greedy search (which does not walk in this \
-             model, see step-search). The Θ values were chosen from the measured distances of the \
-             gaits' step ends from their starts (the drift table).",
+             model, see step-search). The Θ values are fixed, 0 to 0.1 in steps of 0.01, picked by \
+             hand to span the distances of the gaits' step ends from their starts that a first \
+             run measured (the drift table prints them for every run).",
 };
 
 #[cfg(test)]

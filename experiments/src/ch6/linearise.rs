@@ -213,6 +213,27 @@ impl TypedStage for Linearise {
             row.extend(o.residual.iter().map(|&r| r.into()));
             table.push(row);
         }
+        // The statistics count each step once: two named gaits can be the
+        // same step of the same walk.
+        let all = &outcomes;
+        let mut seen = Vec::new();
+        let outcomes: Vec<Outcome> = c
+            .gaits
+            .iter()
+            .zip(all)
+            .filter(|(g, _)| {
+                let key = (g.search.as_str(), g.cell, g.step);
+                let new = !seen.contains(&key);
+                seen.push(key);
+                new
+            })
+            .map(|(_, o)| o.clone())
+            .collect();
+        let distinct_named = seen[..c.named.min(seen.len())]
+            .iter()
+            .enumerate()
+            .filter(|(i, k)| !seen[..*i].contains(k))
+            .count();
         let mut failures: BTreeMap<String, (u64, u64)> = BTreeMap::new();
         for o in &outcomes {
             failures
@@ -246,12 +267,12 @@ impl TypedStage for Linearise {
                 .filter(|o| o.repeats < o.recorded_repeats)
                 .count();
             out.notes.push(format!(
-                "Over {n} gaits ({} named, {} candidates): the recorded commands repeat {raw:.1} \
+                "Over {n} distinct gaits ({} named, {} candidates): the recorded commands repeat {raw:.1} \
                  times on average before failing, the linearised ones {lin:.1} times (best {best}, \
                  capped at {}); linearisation helped {better} gaits and hurt {worse}. Mean \
                  start-to-result distance {:.4} before, {:.4} after.",
-                c.named,
-                n - c.named,
+                distinct_named,
+                n - distinct_named,
                 c.params.max_repeats,
                 mean(&|o| o.linearised.distance_before),
                 mean(&|o| o.linearised.distance_after),
@@ -262,15 +283,21 @@ impl TypedStage for Linearise {
                 .collect();
             let mut sorted = rms.clone();
             sorted.sort_by(|a, b| b.1.total_cmp(&a.1));
+            // θ (0) and η (3) are driven by no motor (chapter 5's subspaces).
+            let unactuated_lead = sorted.iter().take(2).all(|(d, _)| [0, 3].contains(d));
             out.notes.push(format!(
-                "What is left after linearisation, root mean square over the gaits: {}. No motor \
-                 drives θ or η directly (chapter 5's subspaces), so a search over the command \
-                 sequence alone cannot close those.",
+                "What is left after linearisation, root mean square over the gaits: {}.{}",
                 sorted
                     .iter()
                     .map(|(d, r)| format!("{} {r:.4}", INNER[*d]))
                     .collect::<Vec<_>>()
-                    .join(", ")
+                    .join(", "),
+                if unactuated_lead {
+                    " The largest are θ and η, which no motor drives directly (chapter 5's \
+                     subspaces), so a search over the command sequence alone cannot close them."
+                } else {
+                    ""
+                }
             ));
             let mut growth: Vec<f64> = outcomes
                 .iter()
@@ -289,27 +316,28 @@ impl TypedStage for Linearise {
                 (growth.get(growth.len() / 2), last.get(last.len() / 2))
             {
                 let after = mean(&|o| o.linearised.distance_after);
-                out.notes.push(format!(
-                    "Why the gaits do not repeat longer: executed again and again, a linearised \
-                     gait's distance from its start grows by a median factor of {median:.2} per \
-                     execution ({} gaits with two or more executions). The open-loop step is \
-                     unstable, as the unactuated support leg is an inverted pendulum: a residual \
-                     of {after:.4} reaches the distance at which the gaits failed (median \
-                     {limit:.2}) in roughly {:.0} executions, and 30 executions would need a \
-                     residual near {:.0e}. Only feedback can hold such a gait, which is what \
-                     chapter 7's controllers add.",
-                    growth.len(),
-                    if median > 1.0 {
-                        (limit / after).ln() / median.ln()
-                    } else {
-                        f64::INFINITY
-                    },
-                    if median > 1.0 {
-                        limit / median.powi(30)
-                    } else {
-                        0.0
-                    },
-                ));
+                if median > 1.0 {
+                    out.notes.push(format!(
+                        "Why the gaits do not repeat longer: executed again and again, a \
+                         linearised gait's distance from its start grows by a median factor of \
+                         {median:.2} per execution ({} gaits with two or more executions). The \
+                         open-loop step is unstable, as the unactuated support leg is an \
+                         inverted pendulum: a residual of {after:.4} reaches the distance at \
+                         which the gaits failed (median {limit:.2}) in roughly {:.0} executions, \
+                         and 30 executions would need a residual near {:.0e}. Only feedback can \
+                         hold such a gait, which is what chapter 7's controllers add.",
+                        growth.len(),
+                        (limit / after).ln() / median.ln(),
+                        limit / median.powi(30),
+                    ));
+                } else {
+                    out.notes.push(format!(
+                        "Executed again and again, a linearised gait's distance from its start \
+                         changes by a median factor of {median:.2} per execution ({} gaits): the \
+                         open-loop step does not amplify its errors.",
+                        growth.len()
+                    ));
+                }
             }
             if let Some((f, (_, k))) = failures
                 .iter()
@@ -330,7 +358,7 @@ impl TypedStage for Linearise {
 
         // The library's gaits, linearised.
         let mut named: Vec<Gait> = c.gaits[..c.named].to_vec();
-        for (g, o) in named.iter_mut().zip(&outcomes) {
+        for (g, o) in named.iter_mut().zip(all) {
             g.commands = o.linearised.commands.clone();
             g.linearised = true;
             g.recorded_repeats = o.recorded_repeats;

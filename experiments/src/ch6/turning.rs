@@ -71,10 +71,10 @@ impl TurningParams {
     ) {
         c.count("turns", self.turns.len() as u64, 0, 100);
         c.count("extra-starts", self.extra_starts, 0, 1000);
-        c.count("walk-steps", self.walk_steps, 0, 10_000);
+        c.count("walk-steps", self.walk_steps, 1, 10_000);
         c.count("approach-steps", self.approach_steps, 0, 10_000);
         c.real("tolerance", self.tolerance, 0.0, 100.0);
-        c.count("after-steps", self.after_steps, 0, 10_000);
+        c.count("after-steps", self.after_steps, 1, 10_000);
         c.custom(
             "search",
             searches.contains_key(&self.search),

@@ -13,7 +13,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::ch5::lookup_table::LookupTable;
-use crate::ch6::gaits::{GaitFailure, start_step};
+use crate::ch6::gaits::{GaitFailure, check_end, start_step};
 use crate::model::Walker;
 use crate::model::kinematics::Kinematics;
 use crate::model::{BipedState, Command, Disturbance, Model, ModelParams, Perception, Terrain};
@@ -352,6 +352,12 @@ pub fn run_controlled(
         }
         if record {
             run.deviations.push(trace);
+        }
+        // An execution counts only as a proper step, ending with both feet
+        // on the ground.
+        if let Err(f) = check_end(model, terrain, &cur) {
+            run.failure = Some(f);
+            break;
         }
         run.repeats += 1;
         w = cur;

@@ -107,8 +107,9 @@ pub const EXPERIMENT: Experiment = Experiment {
              0.01 rad, ζ 0.1 rad) asks the 5.3.2 look-up table for the motor and direction that \
              move it back, and that motor's torque for the slice changes by ±0.02 N m, whatever \
              the size of the error. θ and η have no entry (no motor drives them) and are left \
-             alone; requests of two angles on one motor add up (in this model ψ, φ and ζ have one \
-             motor each, so they never meet). A start counts as controllable when the controlled \
+             alone; requests of two angles on one motor add up (the run's look-up table, \
+             `lookup-table.csv` and `inertial-controller.toml`, says which motor each angle asks). \
+             A start counts as controllable when the controlled \
              gait survives 50 executions. Searching toward the gait's start uses gaitfarm's beam \
              search (`[control] search`) with the gait's start posture as its goal and unit \
              weights; a start \"leans the gait's way\" when its η has the sign of the gait's \

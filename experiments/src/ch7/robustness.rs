@@ -246,6 +246,8 @@ impl TypedStage for Sweeps {
                 "undisturbed_repeats",
                 "tolerated_velocity_error",
                 "tolerated_perception_offset_rad",
+                "velocity_error_keeping_undisturbed",
+                "perception_offset_keeping_undisturbed_rad",
             ],
         );
         let mut tolerated = Vec::new();
@@ -261,15 +263,22 @@ impl TypedStage for Sweeps {
                     .collect()
             };
             let (resp, perc) = (points("responsiveness"), points("perception"));
+            // Coping means holding the gait for every repetition; the
+            // relative measure (no fewer executions than undisturbed) says
+            // more where the controller does not hold it even undisturbed.
+            let held = c.repetitions;
+            let (hv, hp) = (tolerance(&resp, held), tolerance(&perc, held));
             let (tv, tp) = (tolerance(&resp, base), tolerance(&perc, base));
             tol.push(vec![
                 label(controller).into(),
                 base.into(),
+                hv.into(),
+                hp.into(),
                 tv.into(),
                 tp.into(),
             ]);
             if controller.is_some() {
-                tolerated.push((label(controller).to_owned(), base, tv, tp));
+                tolerated.push((label(controller).to_owned(), base, tv, tp, hv));
             }
         }
         out.tables.push(tol);
@@ -307,7 +316,7 @@ impl TypedStage for Sweeps {
         }
         if let Some(min) = tolerated
             .iter()
-            .map(|t| t.2)
+            .map(|t| t.4)
             .min_by(|a: &f64, b: &f64| a.total_cmp(b))
         {
             out.metrics.push(thesis::metric(
@@ -319,7 +328,7 @@ impl TypedStage for Sweeps {
         let parts: Vec<String> = tolerated
             .iter()
             .zip(1..)
-            .map(|((name, base, tv, tp), k)| {
+            .map(|((name, base, tv, tp, _), k)| {
                 let mine = &outputs[k * n..(k + 1) * n];
                 let mean = |slower: bool| {
                     let v: Vec<f64> = c
@@ -354,13 +363,14 @@ impl TypedStage for Sweeps {
         out.notes.push(format!(
             "Gait `{}` from its own start, at most {} executions per run. A controller copes \
              with a change of size X when, for every swept change no larger than X (both signs), \
-             it survives no fewer executions than undisturbed; the metric is the smaller \
-             tolerated responsiveness error of the two controllers. {}. The thesis's controllers \
-             coped with speed errors below about 10% and with perception offsets up to their \
-             tolerances, the positional one better. The difference: here neither controller holds \
-             the gait for all executions even undisturbed, so coping is measured against a short \
-             undisturbed run, and a change can lengthen as well as shorten it.",
+             it still holds the gait for all {} executions; the metric is the smaller tolerated \
+             responsiveness error of the two controllers, and 0 when a controller does not hold \
+             the gait even undisturbed. As a relative measure, the table also gives the largest \
+             change under which each controller survives no fewer executions than undisturbed: \
+             {}. The thesis's controllers coped with speed errors below about 10% and with \
+             perception offsets up to their tolerances, the positional one better.{}",
             gait.name,
+            c.repetitions,
             c.repetitions,
             if parts.is_empty() {
                 "The run has no controller".to_owned()
@@ -371,6 +381,13 @@ impl TypedStage for Sweeps {
                 }
                 s
             },
+            if tolerated.iter().any(|t| t.1 < c.repetitions) {
+                " The difference: here a controller that does not hold the gait even undisturbed \
+                 tolerates no change by that measure, and against its own short undisturbed run a \
+                 change can lengthen as well as shorten it."
+            } else {
+                ""
+            },
         ));
     }
 }
@@ -378,7 +395,11 @@ impl TypedStage for Sweeps {
 /// The largest |x| such that every swept point with |x'| <= |x| survived
 /// at least `base` executions; 0 when the smallest fails.
 pub fn tolerance(points: &[(f64, u64)], base: u64) -> f64 {
-    let mut by_size: Vec<(f64, u64)> = points.iter().map(|&(x, r)| (x.abs(), r)).collect();
+    // Sizes to 1e-9, so that +x and -x of a computed sweep meet.
+    let mut by_size: Vec<(f64, u64)> = points
+        .iter()
+        .map(|&(x, r)| ((x.abs() * 1e9).round() / 1e9, r))
+        .collect();
     by_size.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut best = 0.0;
     let mut i = 0;

@@ -283,8 +283,8 @@ fn fig7_1_a_controlled_gait_from_its_own_start_is_pinned() {
         .collect();
     expect_test::expect![[r#"
         [
-            "cell 189 step 3: open loop 2 (foot-up-at-step-end), controlled 3 (foot-up-at-step-end), 10 corrected slices, max |dev| theta=0.035 psi=0.038 phi=0.024 eta=0.051 zeta=0.043",
-            "cell 175 step 5: open loop 2 (foot-up-at-step-end), controlled 3 (foot-up-at-step-end), 7 corrected slices, max |dev| theta=0.010 psi=0.074 phi=0.006 eta=0.024 zeta=0.025",
+            "cell 189 step 3: open loop 1 (foot-up-at-step-end), controlled 2 (foot-up-at-step-end), 10 corrected slices, max |dev| theta=0.035 psi=0.038 phi=0.024 eta=0.051 zeta=0.043",
+            "cell 175 step 5: open loop 1 (foot-up-at-step-end), controlled 2 (foot-up-at-step-end), 7 corrected slices, max |dev| theta=0.010 psi=0.074 phi=0.006 eta=0.024 zeta=0.025",
             "cell 280 step 2: open loop 4 (into-ground), controlled 4 (into-ground), 10 corrected slices, max |dev| theta=0.010 psi=0.017 phi=0.013 eta=0.233 zeta=0.168",
         ]
     "#]].assert_debug_eq(&summary);

@@ -342,9 +342,9 @@ fn starts_note<K: Kind>(
     ));
     if within(c.control.search_steps) < n {
         text.push_str(
-            " Why fewer are controllable than in the thesis: the controller does not hold the \
-             gait even from the gait's own start (see the trajectories above), so no search \
-             toward that start can bring the biped close enough for it to take over.",
+            " Why fewer are controllable than in the thesis: compare the trajectories above, \
+             where the controller runs the gait from the gait's own start; a start no search can \
+             bring closer than that cannot be controlled for longer.",
         );
     }
     text

@@ -374,8 +374,8 @@ fn trajectory_note<K: Kind>(c: &StudyContext, s: &Setup, o: &[TrajectoryOutput])
             .collect();
         text.push_str(&format!(
             " Why it differs: the look-up table has no entry for {} — θ and η, the support \
-             leg's roll and pitch, are driven by no motor and fall by themselves (θ'' = 34 θ, \
-             η'' = 37.4 η, eqs. 4.1, 4.4) — and the controller compares its quantities, never \
+             leg's roll and pitch, are driven by no motor and fall by themselves (eqs. 4.1, \
+             4.4) — and the controller compares its quantities, never \
              their rates, correcting by a fixed ±{} N m.{}",
             if unwatched.is_empty() {
                 "θ or η".to_owned()
