@@ -58,6 +58,24 @@ fn start(out: &Path, workers: &str) -> Child {
     .unwrap()
 }
 
+/// SIGKILLs the run and reaps it.
+fn kill(mut child: Child) {
+    child.kill().unwrap();
+    child.wait().unwrap();
+}
+
+/// `gaitfarm run --resume OUT --workers N --quiet`, which must succeed.
+fn resume(out: &Path, workers: &str) {
+    run_ok(&[
+        "run",
+        "--resume",
+        out.to_str().unwrap(),
+        "--workers",
+        workers,
+        "--quiet",
+    ]);
+}
+
 fn journal_len(out: &Path) -> u64 {
     fs::metadata(out.join(JOURNAL)).map_or(0, |m| m.len())
 }
@@ -80,8 +98,7 @@ fn a_coordinator_killed_mid_stage_resumes_to_identical_results() {
     let out = tmp.path().join("killed");
     let mut child = start(&out, "0");
     wait_for_records(&out, &mut child);
-    child.kill().unwrap(); // SIGKILL
-    child.wait().unwrap();
+    kill(child);
     assert!(!out.join("summary.csv").exists());
     // A plain rerun into the directory resumes it.
     let again = run_ok(&[
@@ -104,19 +121,11 @@ fn a_coordinator_killed_mid_stage_resumes_to_identical_results() {
 fn a_coordinator_killed_with_workers_resumes_to_identical_results() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("killed");
-    let mut child = start(&out, "2");
+    let child = start(&out, "2");
     // Killed once the first stage is journaled and the second has begun.
     wait_until(PATIENCE, "the second stage", || out.join(JOURNAL).exists());
-    child.kill().unwrap();
-    child.wait().unwrap();
-    run_ok(&[
-        "run",
-        "--resume",
-        out.to_str().unwrap(),
-        "--workers",
-        "2",
-        "--quiet",
-    ]);
+    kill(child);
+    resume(&out, "2");
     assert_same_results(&clean().1, &out);
 }
 
@@ -126,8 +135,7 @@ fn a_corrupt_journal_tail_is_computed_again_not_used() {
     let out = tmp.path().join("corrupt");
     let mut child = start(&out, "0");
     wait_for_records(&out, &mut child);
-    child.kill().unwrap();
-    child.wait().unwrap();
+    kill(child);
     // Flip a byte of the last whole record's output and leave a torn one
     // after it.
     let path = out.join(JOURNAL);
@@ -159,14 +167,7 @@ fn ctrl_c_keeps_the_journal_and_says_how_to_resume() {
         "{stderr}"
     );
     assert!(journal_len(&out) > 2000);
-    run_ok(&[
-        "run",
-        "--resume",
-        out.to_str().unwrap(),
-        "--workers",
-        "0",
-        "--quiet",
-    ]);
+    resume(&out, "0");
     assert_same_results(&clean().1, &out);
 }
 
@@ -176,8 +177,7 @@ fn a_partial_run_of_another_manifest_is_refused_and_kept() {
     let out = tmp.path().join("partial");
     let mut child = start(&out, "0");
     wait_for_records(&out, &mut child);
-    child.kill().unwrap();
-    child.wait().unwrap();
+    kill(child);
     let journal = fs::read(out.join(JOURNAL)).unwrap();
     let other = write_file(
         tmp.path(),
@@ -204,13 +204,6 @@ fn a_partial_run_of_another_manifest_is_refused_and_kept() {
         "the partial run was touched"
     );
     // --resume finishes the original run.
-    run_ok(&[
-        "run",
-        "--resume",
-        out.to_str().unwrap(),
-        "--workers",
-        "0",
-        "--quiet",
-    ]);
+    resume(&out, "0");
     assert_same_results(&clean().1, &out);
 }

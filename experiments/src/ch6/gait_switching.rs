@@ -820,13 +820,13 @@ mod tests {
     use crate::ch6::turning::tests::backward_gait;
     use crate::model::ModelParams;
 
-    fn library(model: &Model, terrain: &Terrain) -> Vec<Gait> {
+    fn library() -> Vec<Gait> {
         let s = default_searches();
         let mut gs = vec![
             gait_from_walk(189, 10),
             gait_from_walk(280, 6),
-            backward_gait(model, terrain, &s["gaitfarm-backward"], 189, 10),
-            backward_gait(model, terrain, &s["gaitfarm-backward"], 280, 10),
+            backward_gait(&s["gaitfarm-backward"], 189, 10),
+            backward_gait(&s["gaitfarm-backward"], 280, 10),
         ];
         for (i, g) in gs.iter_mut().enumerate() {
             g.name = format!("g{i}");
@@ -870,7 +870,7 @@ mod tests {
     fn a_switching_path_found_in_the_graph_is_executable_in_the_simulator() {
         let model = Model::new(ModelParams::default());
         let terrain = Terrain::flat();
-        let gs = library(&model, &terrain);
+        let gs = library();
         let search = SearchParams::gaitfarm();
         let searchers: Vec<Searcher<'_>> = gs
             .iter()

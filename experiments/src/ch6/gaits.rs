@@ -432,13 +432,29 @@ pub(crate) mod tests {
 
     /// A gait cut from gaitfarm's walk from `cell`: step `k`.
     pub(crate) fn gait_from_walk(cell: u64, k: usize) -> Gait {
+        gait_cut(
+            "gaitfarm",
+            &SearchParams::gaitfarm(),
+            Direction::Forward,
+            cell,
+            k,
+        )
+    }
+
+    /// A gait cut from step `k` of search `name`'s walk from `cell`.
+    pub(crate) fn gait_cut(
+        name: &str,
+        search: &SearchParams,
+        direction: Direction,
+        cell: u64,
+        k: usize,
+    ) -> Gait {
         let model = Model::new(ModelParams::default());
         let terrain = Terrain::flat();
         let p = StartPositionsParams::default();
         let (q, _) = find_posture(&model, &p.cell(cell), p.grid);
         let s = Walker::at_origin(BipedState::at_rest(q.expect("feasible cell")));
-        let search = SearchParams::gaitfarm();
-        let searcher = Searcher::new(&model, &terrain, &search, [1.0; 7], &s);
+        let searcher = Searcher::new(&model, &terrain, search, [1.0; 7], &s);
         let w = walk(&searcher, s, k as u64 + 1);
         let before = if k == 0 { s } else { w.steps[k - 1].end };
         let commands: Vec<[f64; 3]> = w.steps[k]
@@ -447,10 +463,10 @@ pub(crate) mod tests {
             .map(|&c| searcher.commands[c as usize].u)
             .collect();
         Gait {
-            name: "test".into(),
-            direction: Direction::Forward,
+            name: format!("{name}-{cell}-{k}"),
+            direction,
             selection: "test".into(),
-            search: "gaitfarm".into(),
+            search: name.into(),
             cell,
             step: k as u64,
             start: before.state,

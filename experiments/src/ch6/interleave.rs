@@ -9,7 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::gaits::{self, Gait};
-use super::search::{Goal, SearchParams, Searcher};
+use super::search::{SearchParams, Searcher};
 use super::step_search::weights_for;
 use crate::Manifest;
 use crate::manifest::Checker;
@@ -226,8 +226,7 @@ pub fn toward<'a>(
     weights: [f64; 7],
     gait: &Gait,
 ) -> Searcher<'a> {
-    let goal = Goal::posture_of(model, terrain, &gait.walker());
-    Searcher::with_goal(model, terrain, params, weights, goal)
+    Searcher::toward(model, terrain, params, weights, &gait.walker())
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]

@@ -343,8 +343,25 @@ impl<'a> Searcher<'a> {
         )
     }
 
-    /// A search toward an explicit goal (another gait's start posture, for
-    /// turning, switching and reaching a gait before control).
+    /// A search toward `target`'s posture: another gait's start, for
+    /// interleaving, turning, switching and reaching a gait before control.
+    pub fn toward(
+        model: &'a Model,
+        terrain: &'a Terrain,
+        params: &'a SearchParams,
+        weights: [f64; 7],
+        target: &Walker,
+    ) -> Self {
+        Self::with_goal(
+            model,
+            terrain,
+            params,
+            weights,
+            Goal::posture_of(model, terrain, target),
+        )
+    }
+
+    /// A search toward an explicit goal.
     pub fn with_goal(
         model: &'a Model,
         terrain: &'a Terrain,

@@ -612,7 +612,7 @@ pub(crate) mod tests {
         let terrain = Terrain::flat();
         let searches = default_searches();
         let (fw, bw) = (&searches["gaitfarm"], &searches["gaitfarm-backward"]);
-        let back = backward_gait(&model, &terrain, bw, 175, 6);
+        let back = backward_gait(bw, 175, 6);
         let start = rest(189);
         let walk = Searcher::new(&model, &terrain, fw, [1.0; 7], &start);
         let approach = toward(&model, &terrain, fw, [1.0; 7], &back);
@@ -713,31 +713,13 @@ pub(crate) mod tests {
     }
 
     /// A backward gait: step `k` of `search`'s walk from `cell`.
-    pub(crate) fn backward_gait(
-        model: &Model,
-        terrain: &Terrain,
-        search: &SearchParams,
-        cell: u64,
-        k: usize,
-    ) -> Gait {
-        let s = rest(cell);
-        let searcher = Searcher::new(model, terrain, search, [1.0; 7], &s);
-        let w = crate::ch6::search::walk(&searcher, s, k as u64 + 1);
-        let commands: Vec<[f64; 3]> = w.steps[k]
-            .commands
-            .iter()
-            .map(|&c| searcher.commands[c as usize].u)
-            .collect();
-        Gait {
-            name: format!("backward-{cell}-{k}"),
-            direction: Direction::Backward,
-            search: "gaitfarm-backward".into(),
+    pub(crate) fn backward_gait(search: &SearchParams, cell: u64, k: usize) -> Gait {
+        crate::ch6::gaits::tests::gait_cut(
+            "gaitfarm-backward",
+            search,
+            Direction::Backward,
             cell,
-            step: k as u64,
-            start: w.steps[k - 1].end.state,
-            commands: commands.clone(),
-            recorded: commands,
-            ..crate::ch6::gaits::tests::gait_from_walk(189, 3)
-        }
+            k,
+        )
     }
 }

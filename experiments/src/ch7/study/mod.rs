@@ -22,7 +22,8 @@ use serde::{Deserialize, Serialize};
 use super::control::{ControlledRun, Controller, Plant, Track, run_controlled};
 use crate::Manifest;
 use crate::ch6::gaits::{Direction, Gait, GaitLibrary, inner};
-use crate::ch6::search::{Goal, SearchParams, Searcher};
+use crate::ch6::search::{SearchParams, Searcher};
+use crate::ch6::step_search::weights_for;
 use crate::manifest::Checker;
 use crate::model::{BipedState, Model, ModelParams, Terrain, Walker};
 use crate::pipeline::{Artifacts, StageOutput};
@@ -132,10 +133,12 @@ pub fn leans(direction: Direction, q: &[f64; 5]) -> bool {
 pub struct Setup {
     pub gait: Gait,
     pub controller: Controller,
-    /// The search toward the gait's start.
+    /// The search toward the gait's start, and its weights.
     pub toward: SearchParams,
-    /// The search in the gait's direction.
+    pub toward_weights: [f64; 7],
+    /// The search in the gait's direction, and its weights.
     pub direction: SearchParams,
+    pub direction_weights: [f64; 7],
     pub direction_name: String,
     /// Every feasible start cell, and those that lean the gait's way.
     pub feasible: Vec<(u64, [f64; 5])>,
@@ -199,10 +202,14 @@ fn prepare<K: Kind>(m: &Manifest, a: &Artifacts) -> StudyContext {
             Direction::Forward => p.search.clone(),
             Direction::Backward => p.backward_search.clone(),
         };
+        let survival = a.weights.as_ref().map_or([1.0; 7], |w| w.inner7());
+        let (toward, direction) = (&m.searches[&p.search], &m.searches[&direction_name]);
         Ok(Setup {
             controller,
-            toward: m.searches[&p.search].clone(),
-            direction: m.searches[&direction_name].clone(),
+            toward_weights: weights_for(&toward.weights, survival),
+            toward: toward.clone(),
+            direction_weights: weights_for(&direction.weights, survival),
+            direction: direction.clone(),
             direction_name,
             gait,
             feasible,
@@ -219,8 +226,13 @@ fn prepare<K: Kind>(m: &Manifest, a: &Artifacts) -> StudyContext {
 
 /// The search toward `gait`'s start posture.
 fn toward<'a>(model: &'a Model, terrain: &'a Terrain, s: &'a Setup) -> Searcher<'a> {
-    let goal = Goal::posture_of(model, terrain, &s.gait.walker());
-    Searcher::with_goal(model, terrain, &s.toward, [1.0; 7], goal)
+    Searcher::toward(
+        model,
+        terrain,
+        &s.toward,
+        s.toward_weights,
+        &s.gait.walker(),
+    )
 }
 
 /// The start walker of a cell.

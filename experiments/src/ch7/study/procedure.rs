@@ -55,7 +55,7 @@ impl<K: Kind> TypedStage for Procedure<K> {
             repeats: 0,
             failure: None,
         };
-        let dir = Searcher::new(&model, &terrain, &s.direction, [1.0; 7], &w);
+        let dir = Searcher::new(&model, &terrain, &s.direction, s.direction_weights, &w);
         while !leans(s.gait.direction, &w.state.q)
             && out.direction_steps < c.control.direction_steps
         {
