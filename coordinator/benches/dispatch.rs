@@ -28,7 +28,7 @@ use coordinator::exec::Executor;
 use coordinator::exec::farm::Farm;
 use coordinator::exec::inprocess::InProcess;
 use experiments::manifest::FarmParams;
-use experiments::pipeline::diagnostics::{ECHO, echo_context};
+use experiments::stage::diagnostics::{ECHO, echo_context};
 use protocol::channel::{ChannelParams, RunNode, coordinator_link, with_waiter, worker_link};
 use protocol::run::{RunId, init_logging, remove_run_files};
 use protocol::{FromWorker, PROTOCOL_VERSION, Role, ToWorker};

@@ -15,7 +15,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use experiments::manifest::FarmParams;
-use experiments::pipeline::diagnostics::{FAULTY, Fault, faulty_context};
+use experiments::stage::diagnostics::{FAULTY, Fault, faulty_context};
 
 use crate::exec::Executor;
 use crate::exec::farm::{Farm, UnitsFailed, failures_csv};

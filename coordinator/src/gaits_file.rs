@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use experiments::ch6::gaits::{GaitLibrary, LIBRARY_FILE};
+use experiments::skills::gaits::{GaitLibrary, LIBRARY_FILE};
 
 use crate::manifest_file::{Located, one_line, position};
 

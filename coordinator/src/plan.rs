@@ -4,7 +4,8 @@
 
 use std::path::PathBuf;
 
-use experiments::pipeline::{self, Stage};
+use experiments::catalog;
+use experiments::stage::Stage;
 
 use crate::exec::WorkerNotFound;
 use crate::manifest_file::{LoadedManifest, ManifestError};
@@ -94,8 +95,8 @@ impl RunPlan {
         } else {
             (only.to_vec(), "--only".to_owned())
         };
-        let experiments = pipeline::select(&names).map_err(|name| {
-            let known: Vec<&str> = pipeline::catalog().iter().map(|e| e.name).collect();
+        let experiments = catalog::select(&names).map_err(|name| {
+            let known: Vec<&str> = catalog::catalog().iter().map(|e| e.name).collect();
             BadInput::UnknownExperiment {
                 origin: origin.clone(),
                 name,

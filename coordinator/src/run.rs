@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use std::fs;
 
 use anyhow::{Context, bail};
-use experiments::pipeline::{Artifacts, Prepared, Stage, StageOutput};
+use experiments::stage::{Artifacts, Prepared, Stage, StageOutput};
 
 use crate::exec::farm::{Farm, UnitsFailed, failures_csv};
 use crate::exec::{self, Executor, inprocess::InProcess};
@@ -182,7 +182,7 @@ fn drive(
             Target::Shard { stage, shard } if stage == i => Role::Compute(Some(shard)),
             Target::Shard { .. } | Target::Gather { .. } => Role::Gather,
         };
-        let prepared = stage.prepare(manifest, &artifacts);
+        let prepared = experiments::catalog::prepare(experiment, stage, manifest, &artifacts);
         let header = Header {
             manifest: state.digest.clone(),
             stage: key.to_string(),

@@ -1,17 +1,17 @@
 //! `gaitfarm walk`: once the controller holds a gait, search is switched
 //! off and the biped walks by the stored gait under its controller alone
 //! (thesis 7.4: "in constant time and without search"). The walk itself is
-//! the pure `experiments::ch7::walk::long_walk`; only the timing lives here.
+//! the pure `experiments::skills::walk::long_walk`; only the timing lives here.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use experiments::ch6::gaits::LIBRARY_FILE;
-use experiments::ch6::search::{Searcher, walk};
-use experiments::ch7::control::{Controller, controller_file};
-use experiments::ch7::walk::long_walk;
 use experiments::model::{Model, Terrain};
+use experiments::skills::control::{Controller, controller_file};
+use experiments::skills::gaits::LIBRARY_FILE;
+use experiments::skills::search::{Searcher, walk};
+use experiments::skills::walk::long_walk;
 
 use crate::gaits_file::{self, GaitsError};
 use crate::manifest_file::{self, ManifestError};
@@ -104,7 +104,7 @@ pub fn run(args: &WalkArgs) -> Result<String, WalkError> {
     let lib = gaits_file::load(dir)?;
     let gait = match &args.gait {
         Some(name) => lib.get(name),
-        None => experiments::ch7::study::pick(&manifest.control.gait, &lib),
+        None => experiments::chapters::ch7::study::pick(&manifest.control.gait, &lib),
     }
     .ok_or_else(|| WalkError::UnknownGait {
         file: dir.join(LIBRARY_FILE).display().to_string(),

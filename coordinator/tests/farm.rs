@@ -9,8 +9,8 @@ use coordinator::exec::Executor;
 use coordinator::exec::farm::{Farm, MAX_ATTEMPTS, UnitsFailed};
 use coordinator::exec::inprocess::InProcess;
 use experiments::manifest::FarmParams;
-use experiments::pipeline::Prepared;
-use experiments::pipeline::diagnostics::{ECHO, FAULTY, Fault, echo_context, faulty_context};
+use experiments::stage::Prepared;
+use experiments::stage::diagnostics::{ECHO, FAULTY, Fault, echo_context, faulty_context};
 
 const SEED: u64 = 11;
 

@@ -4,16 +4,16 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::ch5::{
+use crate::base::check::Checker;
+pub use crate::base::check::Invalid;
+use crate::chapters::ch5::{
     lookup_table::LookupTableParams, operator_subspaces::OperatorSubspacesParams,
     survival_time::SurvivalTimeParams,
 };
-use crate::ch6::{
-    search::SearchParams,
-    start_positions::StartPositionsParams,
-    step_search::{StepSearchParams, default_searches},
-};
+use crate::chapters::ch6::step_search::StepSearchParams;
 use crate::model::ModelParams;
+use crate::skills::search::{SearchParams, default_searches};
+use crate::skills::starts::StartPositionsParams;
 use crate::space::{EnvironmentParams, RandomStateParams};
 use std::collections::BTreeMap;
 
@@ -54,27 +54,27 @@ pub struct Manifest {
     #[serde(default)]
     pub step_search: StepSearchParams,
     #[serde(default)]
-    pub weightings: crate::ch6::weightings::WeightingsParams,
+    pub weightings: crate::chapters::ch6::weightings::WeightingsParams,
     #[serde(default)]
-    pub model_sweep: crate::ch6::model_sweep::ModelSweepParams,
+    pub model_sweep: crate::chapters::ch6::model_sweep::ModelSweepParams,
     #[serde(default)]
-    pub gait_discovery: crate::ch6::gait_discovery::GaitDiscoveryParams,
+    pub gait_discovery: crate::chapters::ch6::gait_discovery::GaitDiscoveryParams,
     #[serde(default)]
-    pub linearise: crate::ch6::linearise::LineariseParams,
+    pub linearise: crate::chapters::ch6::linearise::LineariseParams,
     #[serde(default)]
-    pub interleave: crate::ch6::interleave::InterleaveParams,
+    pub interleave: crate::chapters::ch6::interleave::InterleaveParams,
     #[serde(default)]
-    pub turning: crate::ch6::turning::TurningParams,
+    pub turning: crate::chapters::ch6::turning::TurningParams,
     #[serde(default)]
-    pub gait_switching: crate::ch6::gait_switching::GaitSwitchingParams,
+    pub gait_switching: crate::chapters::ch6::gait_switching::GaitSwitchingParams,
     #[serde(default)]
-    pub control: crate::ch7::study::ControlParams,
+    pub control: crate::chapters::ch7::study::ControlParams,
     #[serde(default)]
-    pub inertial_control: crate::ch7::inertial_control::InertialControlParams,
+    pub inertial_control: crate::chapters::ch7::inertial_control::InertialControlParams,
     #[serde(default)]
-    pub positional_control: crate::ch7::positional_control::PositionalControlParams,
+    pub positional_control: crate::skills::control::positional::PositionalControlParams,
     #[serde(default)]
-    pub robustness: crate::ch7::robustness::RobustnessParams,
+    pub robustness: crate::chapters::ch7::robustness::RobustnessParams,
 }
 
 /// How work is spread over workers. None of it changes any result.
@@ -100,72 +100,6 @@ impl Default for FarmParams {
     }
 }
 
-/// A value out of range: `path` is the dotted TOML path of the field.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{path}: {message}")]
-pub struct Invalid {
-    pub path: String,
-    pub message: String,
-}
-
-/// Collects range checks with their paths.
-#[derive(Debug, Default)]
-pub struct Checker {
-    prefix: String,
-    errors: Vec<Invalid>,
-}
-
-impl Checker {
-    pub fn section(&mut self, name: &str, f: impl FnOnce(&mut Checker)) {
-        let saved = std::mem::replace(&mut self.prefix, name.to_owned());
-        f(self);
-        self.prefix = saved;
-    }
-    fn fail(&mut self, field: &str, message: String) {
-        let path = if self.prefix.is_empty() {
-            field.to_owned()
-        } else {
-            format!("{}.{field}", self.prefix)
-        };
-        self.errors.push(Invalid { path, message });
-    }
-    /// A finite number within `[lo, hi]`.
-    pub fn real(&mut self, field: &str, v: f64, lo: f64, hi: f64) {
-        if !v.is_finite() || v < lo || v > hi {
-            self.fail(
-                field,
-                format!("must be a finite number in [{lo}, {hi}], got {v}"),
-            );
-        }
-    }
-    /// A count within `[lo, hi]` (the upper bound keeps runs within memory and time).
-    pub fn count(&mut self, field: &str, v: u64, lo: u64, hi: u64) {
-        if v < lo || v > hi {
-            self.fail(
-                field,
-                format!("must be an integer in [{lo}, {hi}], got {v}"),
-            );
-        }
-    }
-    /// A non-empty interval `[lo, hi]` inside `[min, max]`.
-    pub fn interval(&mut self, field: &str, v: [f64; 2], min: f64, max: f64) {
-        if !(v[0].is_finite() && v[1].is_finite()) || v[0] > v[1] || v[0] < min || v[1] > max {
-            self.fail(
-                field,
-                format!(
-                    "must be an interval [lo, hi] with {min} <= lo <= hi <= {max}, got [{}, {}]",
-                    v[0], v[1]
-                ),
-            );
-        }
-    }
-    pub fn custom(&mut self, field: &str, ok: bool, message: &str) {
-        if !ok {
-            self.fail(field, message.to_owned());
-        }
-    }
-}
-
 impl Manifest {
     /// The first out-of-range value, if any.
     pub fn validate(&self) -> Result<(), Invalid> {
@@ -173,7 +107,7 @@ impl Manifest {
         for (i, name) in self.experiments.iter().enumerate() {
             c.custom(
                 &format!("experiments[{i}]"),
-                crate::pipeline::experiment(name).is_some(),
+                crate::catalog::experiment(name).is_some(),
                 &format!("unknown experiment `{name}` (see `gaitfarm stages`)"),
             );
         }
@@ -208,7 +142,7 @@ impl Manifest {
         c.section("inertial-control", |c| self.inertial_control.check(c));
         c.section("positional-control", |c| self.positional_control.check(c));
         c.section("robustness", |c| self.robustness.check(c));
-        match c.errors.into_iter().next() {
+        match c.into_errors().into_iter().next() {
             Some(e) => Err(e),
             None => Ok(()),
         }

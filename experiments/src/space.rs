@@ -8,7 +8,7 @@
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::manifest::Checker;
+use crate::base::check::Checker;
 use crate::model::{BipedState, Model, Obstacle, ObstacleKind, Terrain, Walker};
 
 pub const DIMS: usize = 24;
@@ -318,7 +318,7 @@ mod tests {
     #[test]
     fn setting_a_base_parameter_reads_back() {
         let model = Model::new(ModelParams::default());
-        let mut rng = crate::rng::unit_rng(3, "space", "t", 0);
+        let mut rng = crate::base::rng::unit_rng(3, "space", "t", 0);
         let mut scene = random_scene(
             &mut rng,
             &model,

@@ -16,7 +16,7 @@ use std::time::Duration;
 
 use anyhow::{Context, bail};
 use clap::Parser;
-use experiments::pipeline::UnitRunner;
+use experiments::stage::UnitRunner;
 use protocol::channel::{RunNode, WorkerLink, with_waiter, worker_link};
 use protocol::run::{RunId, init_logging};
 use protocol::{FromWorker, PROTOCOL_VERSION, Role, ToWorker};
@@ -197,7 +197,7 @@ impl Worker<'_> {
                 seed,
                 context,
             } => {
-                let loaded = match experiments::pipeline::stage(&key) {
+                let loaded = match experiments::catalog::stage(&key) {
                     None => Err(format!("unknown stage {key:?}")),
                     Some(stage) => {
                         match catch_unwind(AssertUnwindSafe(|| stage.load(&context, seed))) {

@@ -23,7 +23,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, anyhow, bail};
 use experiments::manifest::FarmParams;
-use experiments::pipeline::{Prepared, Stage};
+use experiments::stage::{Prepared, Stage};
 use protocol::channel::{ChannelParams, CoordinatorLink, RunNode, coordinator_link, with_waiter};
 use protocol::run::{RunId, cleanup_dead_runs, init_logging, remove_run_files};
 use protocol::{FromWorker, PROTOCOL_VERSION, Role, ToWorker};

@@ -5,7 +5,7 @@ use std::sync::mpsc;
 use std::time::Duration;
 
 use anyhow::Context;
-use experiments::pipeline::{Prepared, Stage};
+use experiments::stage::{Prepared, Stage};
 use rayon::prelude::*;
 
 use super::{Executor, WorkerRecord};

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use experiments::pipeline::{Prepared, Stage};
+use experiments::stage::{Prepared, Stage};
 
 pub mod farm;
 pub mod inprocess;

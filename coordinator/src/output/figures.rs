@@ -3,7 +3,7 @@
 
 use std::ops::Range;
 
-use experiments::pipeline::{Figure, SeriesStyle};
+use experiments::stage::{Figure, SeriesStyle};
 use plotters::prelude::*;
 
 const SIZE: (u32, u32) = (800, 500);

@@ -19,7 +19,7 @@
 
 use std::path::Path;
 
-use experiments::pipeline::StageOutput;
+use experiments::stage::StageOutput;
 
 use crate::exec::WorkerRecord;
 use crate::manifest_file::{LoadedManifest, resolved_toml};
@@ -99,7 +99,7 @@ pub fn render(run: &RunRecord) -> anyhow::Result<Vec<RenderedFile>> {
         }
     }
     // Documents: the last of each name wins (a later stage refines it).
-    let mut documents: Vec<&experiments::pipeline::Document> = Vec::new();
+    let mut documents: Vec<&experiments::stage::Document> = Vec::new();
     for d in run.results.iter().flat_map(|r| &r.output.documents) {
         documents.retain(|o| o.name != d.name);
         documents.push(d);

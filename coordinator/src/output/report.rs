@@ -4,8 +4,8 @@
 
 use std::fmt::Write;
 
-use experiments::pipeline::{Metric, Table};
-use experiments::thesis::ThesisValue;
+use experiments::stage::thesis::ThesisValue;
+use experiments::stage::{Metric, Table};
 
 use super::RunRecord;
 

@@ -1,6 +1,6 @@
 //! The CSV files: results tables, `summary.csv` and `workers.csv`.
 
-use experiments::pipeline::Table;
+use experiments::stage::Table;
 
 use super::ExperimentResult;
 use crate::exec::WorkerRecord;

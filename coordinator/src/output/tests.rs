@@ -3,8 +3,8 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use experiments::Experiment;
-use experiments::pipeline::{Figure, Metric, Series, SeriesStyle, StageOutput, Table, Value};
-use experiments::thesis::ThesisValue;
+use experiments::stage::thesis::ThesisValue;
+use experiments::stage::{Figure, Metric, Series, SeriesStyle, StageOutput, Table, Value};
 
 use super::*;
 use crate::manifest_file;

@@ -259,7 +259,7 @@ mod tests {
             q: [0.05, 0.1, -0.1, 0.05, -0.07],
             v: [0.1, -0.2, 0.3, 0.4, 0.0],
         };
-        let mut rng = crate::rng::unit_rng(1, "dyn", "t", 0);
+        let mut rng = crate::base::rng::unit_rng(1, "dyn", "t", 0);
         let plain = m.step(&s, m.neutral());
         let d = Disturbance {
             responsiveness: 0.1,

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::manifest::Checker;
+use crate::base::check::Checker;
 
 /// How a 0.04 s slice is integrated with the command held.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -163,8 +163,8 @@ impl ModelParams {
 impl ModelParams {
     /// The model of record as a table for the report: every unprinted
     /// detail, its value in this run, and why.
-    pub fn record_table(&self) -> crate::pipeline::Table {
-        let mut t = crate::pipeline::Table::new(
+    pub fn record_table(&self) -> crate::base::table::Table {
+        let mut t = crate::base::table::Table::new(
             "model-of-record",
             &["option", "value", "thesis", "reading"],
         );

@@ -248,7 +248,7 @@ mod tests {
 
     #[test]
     fn rough_terrain_is_continuous_and_ends_flat() {
-        let mut rng = crate::rng::unit_rng(1, "t", "t", 0);
+        let mut rng = crate::base::rng::unit_rng(1, "t", "t", 0);
         let t = Terrain::rough(&mut rng, 0.0, 0.5, 0.05, 0.2);
         let (a, b) = (t.surface(0.6).height, t.surface(0.7).height);
         assert!((a - b).abs() < 1e-12);

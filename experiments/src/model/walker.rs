@@ -251,7 +251,21 @@ mod tests {
         for i in 0..3 {
             assert!((back[i] - w.foot[i]).abs() < 1e-12, "axis {i}: {back:?}");
         }
-        // The hip line is continuous: the new support hip is the old free hip.
-        let _ = hip;
+        // The hip line is continuous: the new support hip is the old free
+        // hip, the old support hip plus the hip bar (2r cos ψ sideways, 2r
+        // sin ψ up).
+        let (r2, psi) = (2.0 * m.params().hip_half_width_m, w.state.q[1]);
+        let free_hip = [
+            hip[0],
+            hip[1] + w.side * r2 * psi.cos(),
+            hip[2] + r2 * psi.sin(),
+        ];
+        let new_hip = n.hip(&m);
+        for i in 0..3 {
+            assert!(
+                (new_hip[i] - free_hip[i]).abs() < 1e-12,
+                "axis {i}: {new_hip:?} vs {free_hip:?}"
+            );
+        }
     }
 }

@@ -1,0 +1,6 @@
+//! The foundation every layer may use: range checks, tidy tables and the
+//! per-unit random number generators. It imports nothing else of the crate.
+
+pub mod check;
+pub mod rng;
+pub mod table;

@@ -1,0 +1,15 @@
+//! Chapter 7: look-up-table bang-bang control of gaits, and its robustness.
+//! The controllers themselves are a skill (`crate::skills::control`).
+//!
+//! * [`study`]: the protocol both controllers are tested with.
+//! * [`inertial_control`] (7.1), [`positional_control`] (7.2): the two
+//!   controllers' experiments.
+//! * [`robustness`] (7.3): a changed robot and faulty perception.
+
+pub mod inertial_control;
+pub mod positional_control;
+pub mod robustness;
+pub mod study;
+
+/// The experiment whose artifacts hold the gaits chapter 7 controls.
+pub(crate) const GAITS_FROM: &str = "linearise";

@@ -1,0 +1,25 @@
+//! The biped's skills: what it can do, independent of the experiments that
+//! measure it. Each skill takes the parameters it reads, never the whole
+//! manifest, and never imports a chapter.
+//!
+//! * [`subspaces`] (5.3.1) and [`lookup`] (5.3.2): which parameters each
+//!   motor moves, and look_up(parameter, ±) → command.
+//! * [`weights`] (5.4, 5.5.3): the survival-time weights of the searches.
+//! * [`starts`] (6.2.2): start cells and their postures.
+//! * [`search`] (6.2.4): the thesis's greedy search and gaitfarm's beam
+//!   search, their evaluation and goals; [`walks`]: walks as records.
+//! * [`gaits`] (6.3, 6.3.1): gaits, their execution, linearisation, and
+//!   the gait library; [`switching`] (11.3.2): switching between gaits.
+//! * [`control`] (7.1, 7.2): the look-up-table controllers and controlled
+//!   gait execution; [`walk`] (7.4): walking by the controlled gait alone.
+
+pub mod control;
+pub mod gaits;
+pub mod lookup;
+pub mod search;
+pub mod starts;
+pub mod subspaces;
+pub mod switching;
+pub mod walk;
+pub mod walks;
+pub mod weights;

@@ -1,0 +1,755 @@
+//! 6.2.4: searching for steps.
+//!
+//! A step starts with a support exchange; then a search over the 27
+//! commands, slice by slice, looks for a path back toward the goal. Two
+//! searches:
+//!
+//! * [`Algorithm::Greedy`]: the thesis's hill-climbing on the weighted
+//!   evaluation; the step ends at a local minimum; optionally one-level
+//!   backtracking when every successor fails.
+//! * [`Algorithm::Beam`]: gaitfarm's own: a beam over the 27 commands, every
+//!   state inside the exchange window a candidate step end, the best
+//!   candidates checked for a survivable next step.
+//!
+//! The evaluation E = Σ w_i e_i² runs over the 7-D inner state space (the
+//! five angles, foot height and hip height, heights divided by the leg
+//! length). Options beyond the thesis: a foot-placement term (the free leg's
+//! errors shifted by the support leg's fall velocity, capture-point style)
+//! and a goal that carries direction (the exchange posture of a symmetric
+//! cycle) instead of the start posture.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::base::check::Checker;
+use crate::model::kinematics::Kinematics;
+use crate::model::{Command, Failure, Model, Terrain, Walker};
+
+/// Which search.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    /// Hill-climbing (thesis 6.2.4).
+    Greedy,
+    /// A beam over the 27 commands (gaitfarm's departure).
+    Beam,
+}
+
+/// Where the weights of E come from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WeightSource {
+    /// The run's survival-time weights (chapter 5), as the thesis does.
+    Survival,
+    /// All ones.
+    Unit,
+    /// Explicit weights of θ ψ φ η ζ, foot height, hip height.
+    Fixed([f64; 7]),
+}
+
+/// What a step aims at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GoalKind {
+    /// The start posture (thesis 6.2.3).
+    StartPosture,
+    /// The exchange posture of a symmetric cycle of step length
+    /// `goal-step-m`, its roll amplitude taken from the start posture
+    /// (gaitfarm's).
+    SymmetricCycle,
+}
+
+/// One search's settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct SearchParams {
+    pub algorithm: Algorithm,
+    /// Greedy: one-level backtracking — when every successor of C fails,
+    /// try the next operator in C's predecessor B, never further back.
+    #[serde(default)]
+    pub backtrack: bool,
+    /// Beam: states kept per slice.
+    #[serde(default = "twenty")]
+    pub beam_width: u64,
+    /// Beam: best step ends checked for a survivable continuation.
+    #[serde(default = "four")]
+    pub candidates: u64,
+    /// Beam: slices the continuation after the exchange must survive.
+    #[serde(default = "two")]
+    pub lookahead: u64,
+    pub weights: WeightSource,
+    pub goal: GoalKind,
+    /// Step length of the symmetric-cycle goal, m.
+    #[serde(default = "twelve_mm")]
+    pub goal_step_m: f64,
+    /// k of the foot-placement term; 0 leaves the thesis's evaluation.
+    #[serde(default)]
+    pub foot_placement: f64,
+    /// Neutral torques of the search's commands, N m (default: the model's).
+    #[serde(default)]
+    pub neutral_nm: Option<[f64; 3]>,
+    /// A step has at least this many slices.
+    #[serde(default = "one")]
+    pub min_slices: u64,
+    /// A step has at most this many slices.
+    #[serde(default = "twelve")]
+    pub max_slices: u64,
+}
+
+fn one() -> u64 {
+    1
+}
+fn two() -> u64 {
+    2
+}
+fn four() -> u64 {
+    4
+}
+fn twenty() -> u64 {
+    20
+}
+fn twelve_mm() -> f64 {
+    0.012
+}
+fn twelve() -> u64 {
+    12
+}
+
+impl SearchParams {
+    /// The thesis's search: greedy, survival weights, start-posture goal.
+    pub fn thesis(backtrack: bool) -> Self {
+        SearchParams {
+            algorithm: Algorithm::Greedy,
+            backtrack,
+            beam_width: 20,
+            candidates: 4,
+            lookahead: 2,
+            weights: WeightSource::Survival,
+            goal: GoalKind::StartPosture,
+            goal_step_m: 0.012,
+            foot_placement: 0.0,
+            neutral_nm: None,
+            min_slices: 1,
+            max_slices: 12,
+        }
+    }
+
+    /// gaitfarm's search: a beam over the 27 commands with a foot-placement
+    /// term and a symmetric-cycle goal (a departure from 6.2.4).
+    pub fn gaitfarm() -> Self {
+        SearchParams {
+            algorithm: Algorithm::Beam,
+            backtrack: false,
+            beam_width: 20,
+            candidates: 4,
+            lookahead: 2,
+            weights: WeightSource::Unit,
+            goal: GoalKind::SymmetricCycle,
+            goal_step_m: 0.012,
+            foot_placement: 1.5,
+            neutral_nm: Some([0.0, 0.657, 0.0]),
+            min_slices: 1,
+            max_slices: 12,
+        }
+    }
+
+    pub(crate) fn check(&self, c: &mut Checker) {
+        c.count("beam-width", self.beam_width, 1, 10_000);
+        c.count("candidates", self.candidates, 1, 10_000);
+        c.count("lookahead", self.lookahead, 0, 4);
+        if let WeightSource::Fixed(w) = &self.weights {
+            for (i, v) in w.iter().enumerate() {
+                c.real(&format!("weights.fixed[{i}]"), *v, 0.0, 1e6);
+            }
+        }
+        c.real("goal-step-m", self.goal_step_m, -0.3, 0.3);
+        c.real("foot-placement", self.foot_placement, -10.0, 10.0);
+        if let Some(n) = self.neutral_nm {
+            for (i, v) in n.iter().enumerate() {
+                c.real(&format!("neutral-nm[{i}]"), *v, -10.0, 10.0);
+            }
+        }
+        c.count("min-slices", self.min_slices, 1, 100);
+        c.count("max-slices", self.max_slices, self.min_slices.max(1), 100);
+    }
+}
+
+/// Goal values of θ ψ φ η ζ, foot height and hip height (m).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Goal(pub [f64; 7]);
+
+impl Goal {
+    /// The posture of `w` as a goal (the thesis's start-posture goal).
+    pub fn posture_of(model: &Model, terrain: &Terrain, w: &Walker) -> Goal {
+        let q = w.state.q;
+        Goal([
+            q[0],
+            q[1],
+            q[2],
+            q[3],
+            q[4],
+            w.clearance(model, terrain),
+            w.hip_height(model),
+        ])
+    }
+}
+
+/// The evaluation of 6.2.4 with its options.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Evaluation {
+    pub weights: [f64; 7],
+    /// Weights of the five rates (goal: at rest); zero in the thesis's
+    /// evaluation, random in the "dynamic" weightings of Fig. 6.5.
+    pub rate_weights: [f64; 5],
+    pub goal: Goal,
+    pub foot_placement: f64,
+}
+
+const OMEGA_ROLL: f64 = 5.830_951_894_845_301; // √34
+const OMEGA_PITCH: f64 = 6.115_553_940_568_498; // √37.4
+
+impl Evaluation {
+    /// E(s): weighted squared errors over the inner state space.
+    pub fn eval(&self, model: &Model, terrain: &Terrain, w: &Walker) -> f64 {
+        self.eval_of(model, terrain, w, &w.kinematics(model))
+    }
+
+    /// [`Evaluation::eval`] given the walker's kinematics.
+    pub fn eval_of(&self, model: &Model, terrain: &Terrain, w: &Walker, kin: &Kinematics) -> f64 {
+        let l = model.params().leg_length_m;
+        let q = w.state.q;
+        let v = w.state.v;
+        let g = self.goal.0;
+        let k = self.foot_placement;
+        let mut e = [0.0; 7];
+        for i in 0..5 {
+            e[i] = q[i] - g[i];
+        }
+        e[2] += k * v[0] / OMEGA_ROLL;
+        e[4] += k * v[3] / OMEGA_PITCH;
+        let foot = w.free_foot_of(kin);
+        e[5] = (foot[2] - terrain.surface(foot[0]).height - g[5]) / l;
+        e[6] = (kin.hip_height - g[6]) / l;
+        let rates: f64 = v
+            .iter()
+            .zip(&self.rate_weights)
+            .map(|(v, w)| w * v * v)
+            .sum();
+        e.iter()
+            .zip(&self.weights)
+            .map(|(e, w)| w * e * e)
+            .sum::<f64>()
+            + rates
+    }
+}
+
+/// Builds the goal of a search from the start walker.
+pub fn goal(p: &SearchParams, model: &Model, terrain: &Terrain, start: &Walker) -> Goal {
+    let q0 = start.state.q;
+    let hh0 = start.hip_height(model);
+    match p.goal {
+        GoalKind::StartPosture => Goal::posture_of(model, terrain, start),
+        GoalKind::SymmetricCycle => {
+            let (l, k, step_m) = (model.params().leg_length_m, p.foot_placement, p.goal_step_m);
+            // Half a slice-quantised step of 0.2 s: the fall over 0.1 s.
+            let a = (step_m / (2.0 * l)).asin();
+            let eta = a;
+            let zeta = -a + k * (OMEGA_PITCH * 0.1).tanh().recip() * a;
+            let ts = 0.5 * (q0[0] - q0[2]);
+            let theta = ts;
+            let phi = -ts + k * (OMEGA_ROLL * 0.1).tanh() * ts;
+            Goal([theta, 0.0, phi, eta, zeta, 0.0, hh0])
+        }
+    }
+}
+
+/// Why a walk stopped before its last step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum WalkFailure {
+    /// The biped failed during the search (all successors failed).
+    DeadEnd(Failure),
+    /// The step ended with the free foot too high for an exchange.
+    FootUp,
+    /// The step ended with the free foot over a ditch.
+    NoGround,
+    /// The state right after an exchange had failed.
+    AfterExchange(Failure),
+    /// The beam found no state in the exchange window.
+    NoStepEnd,
+}
+
+impl WalkFailure {
+    pub fn name(self) -> String {
+        match self {
+            WalkFailure::DeadEnd(f) => format!("dead-end:{}", f.name()),
+            WalkFailure::FootUp => "foot-up-at-step-end".into(),
+            WalkFailure::NoGround => "no-ground-at-step-end".into(),
+            WalkFailure::AfterExchange(f) => format!("after-exchange:{}", f.name()),
+            WalkFailure::NoStepEnd => "no-step-end".into(),
+        }
+    }
+}
+
+/// A completed step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Step {
+    /// Indices into the search's 27 commands, one per slice.
+    pub commands: Vec<u8>,
+    /// The walker at the end of the step, before the next exchange.
+    pub end: Walker,
+    /// E at the end of the step.
+    pub evaluation: f64,
+}
+
+/// A successor: its evaluation, the command index that reached it, the state.
+type Successor = (f64, u8, Walker);
+
+/// A state of the beam: its parent in the previous layer and the command
+/// that reached it, so paths are rebuilt only for the winners.
+#[derive(Debug, Clone)]
+struct Node {
+    e: f64,
+    parent: usize,
+    command: u8,
+    walker: Walker,
+    exchangeable: bool,
+}
+
+/// A prepared search: model, commands, evaluation.
+#[derive(Debug, Clone)]
+pub struct Searcher<'a> {
+    pub model: &'a Model,
+    pub terrain: &'a Terrain,
+    pub params: &'a SearchParams,
+    pub commands: [Command; 27],
+    pub eval: Evaluation,
+    /// The beam's layers, kept between steps so that a walk allocates them
+    /// once (allocating them per step cost a tenth of the run in page faults).
+    layers: std::cell::RefCell<Vec<Vec<Node>>>,
+}
+
+impl<'a> Searcher<'a> {
+    pub fn new(
+        model: &'a Model,
+        terrain: &'a Terrain,
+        params: &'a SearchParams,
+        weights: [f64; 7],
+        start: &Walker,
+    ) -> Self {
+        Self::with_goal(
+            model,
+            terrain,
+            params,
+            weights,
+            goal(params, model, terrain, start),
+        )
+    }
+
+    /// A search toward `target`'s posture: another gait's start, for
+    /// interleaving, turning, switching and reaching a gait before control.
+    pub fn toward(
+        model: &'a Model,
+        terrain: &'a Terrain,
+        params: &'a SearchParams,
+        weights: [f64; 7],
+        target: &Walker,
+    ) -> Self {
+        Self::with_goal(
+            model,
+            terrain,
+            params,
+            weights,
+            Goal::posture_of(model, terrain, target),
+        )
+    }
+
+    /// A search toward an explicit goal.
+    pub fn with_goal(
+        model: &'a Model,
+        terrain: &'a Terrain,
+        params: &'a SearchParams,
+        weights: [f64; 7],
+        goal: Goal,
+    ) -> Self {
+        let mut torques = model.params().torques;
+        if let Some(n) = params.neutral_nm {
+            torques.neutral_nm = n;
+        }
+        Searcher {
+            model,
+            terrain,
+            params,
+            commands: Command::all(&torques),
+            layers: std::cell::RefCell::new(Vec::new()),
+            eval: Evaluation {
+                weights,
+                rate_weights: [0.0; 5],
+                goal,
+                foot_placement: params.foot_placement,
+            },
+        }
+    }
+
+    fn e(&self, w: &Walker) -> f64 {
+        self.eval.eval(self.model, self.terrain, w)
+    }
+
+    /// Successors of `w` that have not failed, sorted by E (stable, so ties
+    /// keep command order).
+    fn successors(&self, w: &Walker) -> (Vec<Successor>, Option<Failure>) {
+        let mut out = Vec::with_capacity(27);
+        let mut last_failure = None;
+        self.each_successor(w, |i, r| match r {
+            Ok((n, e)) => out.push((e, i, n)),
+            Err(f) => last_failure = Some(f),
+        });
+        out.sort_by(|a, b| a.0.total_cmp(&b.0));
+        (out, last_failure)
+    }
+
+    /// Calls `f` with each command index and its successor of `w` (with E)
+    /// or the failure it leads to. The parent's free foot and each
+    /// successor's kinematics are computed once.
+    fn each_successor(&self, w: &Walker, mut f: impl FnMut(u8, Result<(Walker, f64), Failure>)) {
+        let from = w.free_foot(self.model);
+        for (i, &u) in self.commands.iter().enumerate() {
+            let next = Walker {
+                state: self.model.step(&w.state, u),
+                ..*w
+            };
+            let r = Walker::checked_from(self.model, self.terrain, from, next)
+                .map(|(n, k)| (n, self.eval.eval_of(self.model, self.terrain, &n, &k)));
+            f(i as u8, r);
+        }
+    }
+
+    /// One step from the walker *before* its exchange.
+    pub fn step(&self, before: &Walker) -> Result<Step, WalkFailure> {
+        match before.can_exchange(self.model, self.terrain) {
+            Ok(()) => {}
+            Err(crate::model::walker::NoExchange::FootUp) => return Err(WalkFailure::FootUp),
+            Err(crate::model::walker::NoExchange::NoGround) => return Err(WalkFailure::NoGround),
+        }
+        let w = before.exchange(self.model);
+        if let Some(f) = w.posture_failure(self.model, self.terrain) {
+            return Err(WalkFailure::AfterExchange(f));
+        }
+        let p = self.params;
+        match p.algorithm {
+            Algorithm::Greedy => self.greedy(w, p.backtrack),
+            Algorithm::Beam => {
+                self.beam(w, p.beam_width as usize, p.candidates as usize, p.lookahead)
+            }
+        }
+    }
+
+    fn greedy(&self, start: Walker, backtrack: bool) -> Result<Step, WalkFailure> {
+        let mut cur = start;
+        let mut cur_e = self.e(&cur);
+        let mut path: Vec<u8> = Vec::new();
+        // B's successors and which of them C is (for one-level backtracking).
+        let mut prev: Option<(Vec<Successor>, usize)> = None;
+        while (path.len() as u64) < self.params.max_slices {
+            let (succ, failure) = self.successors(&cur);
+            if succ.is_empty() {
+                // Dead end at C: try B's next operator, never further back.
+                if let (true, Some((siblings, i))) = (backtrack, prev.as_mut())
+                    && *i + 1 < siblings.len()
+                {
+                    *i += 1;
+                    let (e, u, n) = siblings[*i];
+                    path.pop();
+                    path.push(u);
+                    cur = n;
+                    cur_e = e;
+                    continue;
+                }
+                return Err(WalkFailure::DeadEnd(failure.unwrap_or(Failure::Fell)));
+            }
+            let (best_e, u, n) = succ[0];
+            if best_e >= cur_e && path.len() as u64 >= self.params.min_slices {
+                break; // a local minimum: the step is done
+            }
+            path.push(u);
+            cur = n;
+            cur_e = best_e;
+            prev = Some((succ, 0));
+        }
+        Ok(Step {
+            commands: path,
+            end: cur,
+            evaluation: cur_e,
+        })
+    }
+
+    /// Whether some `slices`-long continuation of `w` survives.
+    fn survivable(&self, w: &Walker, slices: u64) -> bool {
+        if slices == 0 {
+            return true;
+        }
+        self.commands.iter().any(|&u| {
+            w.advance(self.model, self.terrain, u)
+                .is_ok_and(|n| self.survivable(&n, slices - 1))
+        })
+    }
+
+    fn beam(
+        &self,
+        start: Walker,
+        width: usize,
+        candidates: usize,
+        lookahead: u64,
+    ) -> Result<Step, WalkFailure> {
+        let window = self.model.params().contact.exchange_window_m;
+        let root = Node {
+            e: self.e(&start),
+            parent: 0,
+            command: 0,
+            walker: start,
+            exchangeable: false,
+        };
+        let mut layers = std::mem::take(&mut *self.layers.borrow_mut());
+        for l in &mut layers {
+            l.clear();
+        }
+        if layers.is_empty() {
+            layers.push(Vec::new());
+        }
+        layers[0].push(root);
+        let mut beam: usize = 1; // the first `beam` nodes of the last layer
+        let mut ends: Vec<(f64, usize, usize)> = Vec::new(); // (E, depth, index)
+        for depth in 1..=self.params.max_slices as usize {
+            if layers.len() <= depth {
+                layers.push(Vec::with_capacity(width * 27));
+            }
+            let (done, rest) = layers.split_at_mut(depth);
+            let (prev, children) = (&done[depth - 1], &mut rest[0]);
+            for (b, node) in prev.iter().take(beam).enumerate() {
+                self.each_successor(&node.walker, |command, r| {
+                    if let Ok((walker, e)) = r {
+                        let k = walker.kinematics(self.model);
+                        let foot = walker.free_foot_of(&k);
+                        let s = self.terrain.surface(foot[0]);
+                        let exchangeable = s.solid && foot[2] - s.height <= window;
+                        children.push(Node {
+                            e,
+                            parent: b,
+                            command,
+                            walker,
+                            exchangeable,
+                        });
+                    }
+                });
+            }
+            if children.is_empty() {
+                break;
+            }
+            // Stable: ties keep beam order, then command order.
+            children.sort_by(|a, b| a.e.total_cmp(&b.e));
+            if depth as u64 >= self.params.min_slices {
+                ends.extend(
+                    children
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, c)| c.exchangeable)
+                        .map(|(i, c)| (c.e, depth, i)),
+                );
+            }
+            beam = children.len().min(width);
+        }
+        ends.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for (e, depth, index) in ends.into_iter().take(candidates) {
+            let w = layers[depth][index].walker;
+            let next = w.exchange(self.model);
+            if next.posture_failure(self.model, self.terrain).is_none()
+                && self.survivable(&next, lookahead)
+            {
+                let mut commands = Vec::with_capacity(depth);
+                let (mut d, mut i) = (depth, index);
+                while d > 0 {
+                    let node = &layers[d][i];
+                    commands.push(node.command);
+                    i = node.parent;
+                    d -= 1;
+                }
+                commands.reverse();
+                *self.layers.borrow_mut() = layers;
+                return Ok(Step {
+                    commands,
+                    end: w,
+                    evaluation: e,
+                });
+            }
+        }
+        *self.layers.borrow_mut() = layers;
+        Err(WalkFailure::NoStepEnd)
+    }
+}
+
+/// A walk of up to `max_steps` steps from a start walker.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Walk {
+    pub steps: Vec<Step>,
+    /// `None` when all steps were done.
+    pub failure: Option<WalkFailure>,
+}
+
+/// Walks from `start` (a posture with both feet on the ground).
+pub fn walk(searcher: &Searcher<'_>, start: Walker, max_steps: u64) -> Walk {
+    let mut steps = Vec::new();
+    let mut w = start;
+    for _ in 0..max_steps {
+        match searcher.step(&w) {
+            Ok(s) => {
+                w = s.end;
+                steps.push(s);
+            }
+            Err(f) => {
+                return Walk {
+                    steps,
+                    failure: Some(f),
+                };
+            }
+        }
+    }
+    Walk {
+        steps,
+        failure: None,
+    }
+}
+
+/// Replays a recorded walk command by command (exchange, then the step's
+/// commands), returning the walker at each step end.
+pub fn replay(model: &Model, commands: &[Command; 27], start: Walker, walk: &Walk) -> Vec<Walker> {
+    let mut w = start;
+    let mut ends = Vec::new();
+    for s in &walk.steps {
+        w = w.exchange(model);
+        for &c in &s.commands {
+            w = Walker {
+                state: model.step(&w.state, commands[c as usize]),
+                ..w
+            };
+        }
+        ends.push(w);
+    }
+    ends
+}
+
+/// The searches of a manifest: the thesis's plain and backtracking searches
+/// and gaitfarm's beam search, forward and backward (the backward walks
+/// give gait discovery its backward gaits).
+pub fn default_searches() -> BTreeMap<String, SearchParams> {
+    BTreeMap::from([
+        ("thesis".to_owned(), SearchParams::thesis(false)),
+        ("thesis-backtrack".to_owned(), SearchParams::thesis(true)),
+        ("gaitfarm".to_owned(), SearchParams::gaitfarm()),
+        (
+            "gaitfarm-backward".to_owned(),
+            SearchParams {
+                goal_step_m: -0.012,
+                ..SearchParams::gaitfarm()
+            },
+        ),
+    ])
+}
+
+/// The 7-D weights a search uses.
+pub fn weights_for(source: &WeightSource, survival: [f64; 7]) -> [f64; 7] {
+    match source {
+        WeightSource::Survival => survival,
+        WeightSource::Unit => [1.0; 7],
+        WeightSource::Fixed(w) => *w,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{BipedState, ModelParams};
+    use crate::skills::starts::{StartPositionsParams, find_posture};
+
+    fn start(cell: u64) -> Walker {
+        let model = Model::new(ModelParams::default());
+        let p = StartPositionsParams::default();
+        let (q, _) = find_posture(&model, &p.cell(cell), p.grid);
+        Walker::at_origin(BipedState::at_rest(q.expect("feasible cell")))
+    }
+
+    const SURVIVAL: [f64; 7] = [2.3, 3.1, 1.4, 3.3, 2.4, 1.0, 1.0];
+
+    fn walk_with(params: &SearchParams, weights: [f64; 7], cell: u64, steps: u64) -> Walk {
+        let model = Model::new(ModelParams::default());
+        let terrain = Terrain::flat();
+        let s = start(cell);
+        walk(
+            &Searcher::new(&model, &terrain, params, weights, &s),
+            s,
+            steps,
+        )
+    }
+
+    #[test]
+    fn the_thesis_search_reads_its_weights() {
+        let p = SearchParams::thesis(false);
+        let differs = (0..392).step_by(13).any(|cell| {
+            let a = walk_with(&p, SURVIVAL, cell, 3);
+            let b = walk_with(&p, [1.0, 0.1, 1.0, 0.1, 3.0, 0.5, 0.5], cell, 3);
+            a != b
+        });
+        assert!(differs, "changing the weights changed no walk");
+    }
+
+    #[test]
+    fn backtracking_never_completes_fewer_steps_than_plain_search() {
+        for cell in (0..392).step_by(9) {
+            let plain = walk_with(&SearchParams::thesis(false), SURVIVAL, cell, 20);
+            let back = walk_with(&SearchParams::thesis(true), SURVIVAL, cell, 20);
+            assert!(back.steps.len() >= plain.steps.len(), "cell {cell}");
+        }
+    }
+
+    #[test]
+    fn a_recorded_walk_replayed_command_by_command_reproduces_its_states() {
+        let model = Model::new(ModelParams::default());
+        let p = SearchParams::gaitfarm();
+        let s = start(200);
+        let w = walk_with(&p, SURVIVAL, 200, 10);
+        assert!(!w.steps.is_empty());
+        let mut torques = model.params().torques;
+        torques.neutral_nm = p.neutral_nm.unwrap();
+        let ends = replay(&model, &Command::all(&torques), s, &w);
+        let recorded: Vec<Walker> = w.steps.iter().map(|s| s.end).collect();
+        assert_eq!(ends, recorded);
+    }
+
+    /// Pins gaitfarm's search from one start so a refactor cannot change
+    /// behaviour unnoticed.
+    #[test]
+    fn gaitfarm_search_first_steps_from_cell_200_are_pinned() {
+        let w = walk_with(&SearchParams::gaitfarm(), SURVIVAL, 200, 4);
+        let summary: Vec<String> = w
+            .steps
+            .iter()
+            .map(|s| {
+                format!(
+                    "{:?} x={:.4} E={:.5}",
+                    s.commands, s.end.foot[0], s.evaluation
+                )
+            })
+            .collect();
+        expect_test::expect![[r#"
+            (
+                [
+                    "[18] x=-0.0476 E=0.06238",
+                    "[23, 23] x=-0.0069 E=0.12509",
+                    "[21, 18] x=-0.0516 E=0.08796",
+                    "[23] x=-0.0266 E=0.18642",
+                ],
+                None,
+            )
+        "#]]
+        .assert_debug_eq(&(summary, w.failure));
+    }
+}

@@ -1,0 +1,201 @@
+//! The stage API that every chapter implements.
+//!
+//! A [`Stage`] turns its experiment's [`TypedStage::Inputs`] (the
+//! parameters it reads, built from the manifest by [`crate::catalog`]) and
+//! the artifacts of earlier stages into a *context* and a number of *units*; each unit is computed independently
+//! (in-process or in a worker) from the context, its index and its own RNG;
+//! the coordinator then *gathers* the unit outputs, in unit order, into
+//! tables, metrics, figures and new [`Artifacts`] for later stages.
+//!
+//! Contexts and outputs cross process boundaries as bincode bytes, and the
+//! in-process executor uses the very same bytes, so both paths compute the
+//! same results by construction.
+
+use std::any::Any;
+
+use serde::{Serialize, de::DeserializeOwned};
+
+use crate::base::rng::UnitRng;
+
+pub mod artifacts;
+pub mod diagnostics;
+pub mod output;
+pub mod thesis;
+
+/// Tables are the foundation's (`crate::base::table`); a stage's output holds them.
+pub use crate::base::table::{Table, Value};
+pub use artifacts::Artifacts;
+pub use output::{Document, Figure, Metric, Series, SeriesStyle, StageOutput};
+
+/// Names a stage: `experiment/stage`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct StageKey {
+    pub experiment: &'static str,
+    pub stage: &'static str,
+}
+
+impl std::fmt::Display for StageKey {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.experiment, self.stage)
+    }
+}
+
+/// A stage ready to run: its encoded context and how many units it has.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    pub context: Vec<u8>,
+    pub units: u64,
+}
+
+/// A decoded context that computes units.
+pub trait UnitRunner: Send + Sync {
+    /// Computes unit `unit` (with its own RNG) and returns its encoded output.
+    fn run(&self, unit: u64) -> Vec<u8>;
+}
+
+/// A context or output that failed to decode.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot decode {what} of stage {stage}: {source}")]
+pub struct DecodeError {
+    pub stage: StageKey,
+    pub what: &'static str,
+    #[source]
+    pub source: bincode::error::DecodeError,
+}
+
+/// One stage of an experiment, type-erased so that workers can look it up
+/// by name and run it on bytes.
+pub trait Stage: Send + Sync {
+    fn key(&self) -> StageKey;
+    /// Builds the context from the experiment's inputs (which must be the
+    /// stage's [`TypedStage::Inputs`]) and earlier stages' artifacts.
+    fn prepare(&self, inputs: &dyn Any, artifacts: &Artifacts) -> Prepared;
+    /// Decodes a context once; the runner then computes any of its units.
+    fn load(&self, context: &[u8], seed: u64) -> Result<Box<dyn UnitRunner>, DecodeError>;
+    /// Gathers the outputs (indexed by unit) into results and artifacts.
+    fn gather(
+        &self,
+        context: &[u8],
+        outputs: &[Vec<u8>],
+        artifacts: &mut Artifacts,
+        out: &mut StageOutput,
+    ) -> Result<(), DecodeError>;
+}
+
+/// The typed form of a [`Stage`]; [`erase`] adapts it.
+pub trait TypedStage: Send + Sync + 'static {
+    /// What the stage reads of the manifest: its experiment's own
+    /// parameter struct, which the catalogue builds.
+    type Inputs: 'static;
+    type Context: Serialize + DeserializeOwned + Send + Sync + 'static;
+    type Output: Serialize + DeserializeOwned + Send + 'static;
+    const KEY: StageKey;
+    fn prepare(inputs: &Self::Inputs, artifacts: &Artifacts) -> Self::Context;
+    fn units(context: &Self::Context) -> u64;
+    fn run_unit(context: &Self::Context, unit: u64, rng: &mut UnitRng) -> Self::Output;
+    fn gather(
+        context: &Self::Context,
+        outputs: Vec<Self::Output>,
+        artifacts: &mut Artifacts,
+        out: &mut StageOutput,
+    );
+}
+
+fn config() -> impl bincode::config::Config {
+    bincode::config::standard()
+}
+
+pub(crate) fn encode<T: Serialize>(value: &T) -> Vec<u8> {
+    // Encoding plain data into a Vec cannot fail.
+    bincode::serde::encode_to_vec(value, config()).expect("bincode encoding of plain data")
+}
+
+pub(crate) fn decode<T: DeserializeOwned>(
+    stage: StageKey,
+    what: &'static str,
+    bytes: &[u8],
+) -> Result<T, DecodeError> {
+    bincode::serde::decode_from_slice(bytes, config())
+        .map(|(v, _)| v)
+        .map_err(|source| DecodeError {
+            stage,
+            what,
+            source,
+        })
+}
+
+struct Erased<T>(std::marker::PhantomData<fn() -> T>);
+
+struct Runner<T: TypedStage> {
+    context: T::Context,
+    seed: u64,
+}
+
+impl<T: TypedStage> UnitRunner for Runner<T> {
+    fn run(&self, unit: u64) -> Vec<u8> {
+        let mut rng = crate::base::rng::unit_rng(self.seed, T::KEY.experiment, T::KEY.stage, unit);
+        encode(&T::run_unit(&self.context, unit, &mut rng))
+    }
+}
+
+impl<T: TypedStage> Stage for Erased<T> {
+    fn key(&self) -> StageKey {
+        T::KEY
+    }
+    fn prepare(&self, inputs: &dyn Any, artifacts: &Artifacts) -> Prepared {
+        let inputs = inputs
+            .downcast_ref::<T::Inputs>()
+            .unwrap_or_else(|| panic!("stage {} was handed another experiment's inputs", T::KEY));
+        let context = T::prepare(inputs, artifacts);
+        Prepared {
+            units: T::units(&context),
+            context: encode(&context),
+        }
+    }
+    fn load(&self, context: &[u8], seed: u64) -> Result<Box<dyn UnitRunner>, DecodeError> {
+        let context = decode(T::KEY, "context", context)?;
+        Ok(Box::new(Runner::<T> { context, seed }))
+    }
+    fn gather(
+        &self,
+        context: &[u8],
+        outputs: &[Vec<u8>],
+        artifacts: &mut Artifacts,
+        out: &mut StageOutput,
+    ) -> Result<(), DecodeError> {
+        let context = decode(T::KEY, "context", context)?;
+        let outputs = outputs
+            .iter()
+            .map(|o| decode(T::KEY, "unit output", o))
+            .collect::<Result<Vec<T::Output>, _>>()?;
+        T::gather(&context, outputs, artifacts, out);
+        Ok(())
+    }
+}
+
+/// Erases a typed stage for the pipeline's catalogue.
+pub const fn erase<T: TypedStage>() -> &'static dyn Stage {
+    &Erased::<T>(std::marker::PhantomData)
+}
+
+/// An experiment: a named sequence of stages with prerequisites.
+#[derive(Clone, Copy)]
+pub struct Experiment {
+    /// The name used in manifests, `--only` and metric keys.
+    pub name: &'static str,
+    /// Thesis section(s) it reproduces, e.g. "5.3.1".
+    pub section: &'static str,
+    /// Experiments whose artifacts this one reads.
+    pub requires: &'static [&'static str],
+    pub stages: &'static [&'static dyn Stage],
+    /// How it is computed and how it departs from the thesis (for report.md).
+    pub method: &'static str,
+}
+
+impl std::fmt::Debug for Experiment {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Experiment")
+            .field("name", &self.name)
+            .finish_non_exhaustive()
+    }
+}
