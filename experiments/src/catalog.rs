@@ -158,3 +158,30 @@ pub fn select(only: &[String]) -> Result<Vec<&'static Experiment>, String> {
         .filter(|e| wanted.contains(&e.name))
         .collect())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every stage is handed inputs of the type it expects (a mismatch
+    /// would panic at `prepare`), and the inputs the chapters' tests build
+    /// by `Default` are the thesis's manifest.
+    #[test]
+    fn each_experiment_builds_the_inputs_its_stages_read() {
+        let m: Manifest = toml::from_str(crate::manifest::THESIS).unwrap();
+        for e in ENTRIES {
+            let inputs = (e.inputs)(&m);
+            for s in e.experiment.stages {
+                assert_eq!((*inputs).type_id(), s.inputs_type(), "stage {}", s.key());
+            }
+        }
+        fn thesis<I: FromManifest + Default + PartialEq + std::fmt::Debug>(m: &Manifest) {
+            assert_eq!(I::from_manifest(m), I::default());
+        }
+        thesis::<ch5::operator_subspaces::Inputs>(&m);
+        thesis::<ch5::lookup_table::Inputs>(&m);
+        thesis::<ch5::survival_time::Inputs>(&m);
+        thesis::<ch7::inertial_control::Inputs>(&m);
+        thesis::<ch7::positional_control::Inputs>(&m);
+    }
+}

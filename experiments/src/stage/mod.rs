@@ -70,6 +70,8 @@ pub trait Stage: Send + Sync {
     /// Builds the context from the experiment's inputs (which must be the
     /// stage's [`TypedStage::Inputs`]) and earlier stages' artifacts.
     fn prepare(&self, inputs: &dyn Any, artifacts: &Artifacts) -> Prepared;
+    /// The type of the inputs `prepare` expects.
+    fn inputs_type(&self) -> std::any::TypeId;
     /// Decodes a context once; the runner then computes any of its units.
     fn load(&self, context: &[u8], seed: u64) -> Result<Box<dyn UnitRunner>, DecodeError>;
     /// Gathers the outputs (indexed by unit) into results and artifacts.
@@ -141,6 +143,9 @@ impl<T: TypedStage> UnitRunner for Runner<T> {
 impl<T: TypedStage> Stage for Erased<T> {
     fn key(&self) -> StageKey {
         T::KEY
+    }
+    fn inputs_type(&self) -> std::any::TypeId {
+        std::any::TypeId::of::<T::Inputs>()
     }
     fn prepare(&self, inputs: &dyn Any, artifacts: &Artifacts) -> Prepared {
         let inputs = inputs
