@@ -12,14 +12,19 @@
 //!   the gait library; [`switching`] (11.3.2): switching between gaits.
 //! * [`control`] (7.1, 7.2): the look-up-table controllers and controlled
 //!   gait execution; [`walk`] (7.4): walking by the controlled gait alone.
+//! * [`vef`] (9.1): virtual evaluation functions and 9.1.2's successor
+//!   rule; [`obstacle_space`] (9.2): the boxes where each is used, and the
+//!   boundary adjuster as rounds of candidates to score.
 
 pub mod control;
 pub mod gaits;
 pub mod lookup;
+pub mod obstacle_space;
 pub mod search;
 pub mod starts;
 pub mod subspaces;
 pub mod switching;
+pub mod vef;
 pub mod walk;
 pub mod walks;
 pub mod weights;
