@@ -85,8 +85,9 @@ pub struct FarmParams {
     pub batch_size: u64,
     /// Batches kept in flight per worker, so a worker never waits.
     pub batches_in_flight: u64,
-    /// Seconds a unit may take before its worker counts as hung and is
-    /// replaced; a batch of n units may take n times this.
+    /// Seconds a worker holding work may go without sending a result
+    /// before it counts as hung and is replaced (workers stream each
+    /// unit's output, so this is also the longest a unit may take).
     pub unit_deadline_s: f64,
 }
 
