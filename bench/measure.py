@@ -106,9 +106,9 @@ def main():
             if cs is not None:
                 prev = workers.get(c, (0.0, 0))
                 workers[c] = (max(prev[0], cs[1]), max(prev[1], hwm_kib(c)))
-        # The run's files: gf_<run id>_, the run id starting with the
-        # coordinator's pid in hex (protocol::run::RunId::generate).
-        a, b = shm_kib(f"gf_{proc.pid:x}")
+        # The run's files: gf_<uid>_<run id>_, the run id starting with
+        # the coordinator's pid in hex (protocol::run::RunId::generate).
+        a, b = shm_kib(f"gf_{os.geteuid()}_{proc.pid:x}g")
         shm = (max(shm[0], a), max(shm[1], b))
         time.sleep(0.02)
         pid, st, ru = os.wait4(proc.pid, os.WNOHANG)

@@ -30,7 +30,8 @@ use coordinator::exec::inprocess::InProcess;
 use experiments::manifest::FarmParams;
 use experiments::pipeline::diagnostics::{ECHO, echo_context};
 use protocol::channel::{ChannelParams, RunNode, coordinator_link, with_waiter, worker_link};
-use protocol::run::{RunId, init_logging, remove_run_files};
+use protocol::run::{Run, RunId, init_logging, remove_run_files};
+use protocol::state::StateDir;
 use protocol::{FromWorker, PROTOCOL_VERSION, Role, ToWorker};
 
 type Res<T> = Result<T, Box<dyn std::error::Error>>;
@@ -126,12 +127,19 @@ fn spawn_self(role: &str, extra: &[(&str, &str)]) -> Res<Child> {
 // ---- iceoryx2, gaitfarm's channels ----
 
 fn iox_round_trips(n: u64, spin: bool) -> Res<Vec<u64>> {
-    let run = RunId::generate();
+    let run = Run::new(RunId::generate(), StateDir::for_current_user()?);
     let samples = {
         let node = RunNode::new(&run, "bench-coordinator")?;
         let link = coordinator_link(&node, 0, 0, ChannelParams { in_flight: 2 })?;
         let role = if spin { "iox-spin-echo" } else { "iox-echo" };
-        let mut child = spawn_self(role, &[("GF_BENCH_RUN", run.as_str())])?;
+        let state = run.state().path().to_str().ok_or("state path")?;
+        let mut child = spawn_self(
+            role,
+            &[
+                ("GF_BENCH_RUN", run.id().as_str()),
+                ("GF_BENCH_STATE", state),
+            ],
+        )?;
         let samples = with_waiter(&[&link.results], |waiter| -> Res<Vec<u64>> {
             let recv = || -> Res<usize> {
                 loop {
@@ -167,7 +175,10 @@ fn iox_round_trips(n: u64, spin: bool) -> Res<Vec<u64>> {
 }
 
 fn iox_child(spin: bool) -> Res<()> {
-    let run = RunId::parse(&std::env::var("GF_BENCH_RUN")?)?;
+    let run = Run::new(
+        RunId::parse(&std::env::var("GF_BENCH_RUN")?)?,
+        StateDir::open(std::env::var("GF_BENCH_STATE")?.as_ref())?,
+    );
     let node = RunNode::new(&run, "bench-echo")?;
     let link = worker_link(&node, 0, 0)?;
     link.results.send(&FromWorker::Hello {

@@ -7,19 +7,21 @@
 //! A file is a text header, then binary records:
 //!
 //! ```text
-//! gaitfarm journal v1
-//! manifest fnv1a64:<16 hex>      digest of the resolved manifest
+//! gaitfarm journal v2
+//! manifest blake3:<64 hex>       digest of the resolved manifest
 //! stage <experiment>/<stage>
 //! shard all | K/N
 //! units <units of the stage>
-//! context fnv1a64:<16 hex>       digest of the stage's encoded context and
+//! context blake3:<64 hex>        digest of the stage's encoded context and
 //!                                the science's build fingerprint
 //! <empty line>
-//! record*: len u32 LE | sum u64 LE | unit u64 LE | output (len - 8 bytes)
+//! record*: len u32 LE | crc u32 LE | unit u64 LE | output (len - 8 bytes)
 //! ```
 //!
-//! `sum` is FNV-1a 64 over the `len` bytes and the payload (unit and
-//! output). A reader keeps the longest prefix of whole records whose sums
+//! `crc` is CRC32C (Castagnoli, as in LevelDB's and RocksDB's log records)
+//! over the `len` bytes and the payload (unit and output); the digests of
+//! a run's identity are BLAKE3, so that two different manifests or
+//! contexts never pass for one. A reader keeps the longest prefix of whole records whose sums
 //! match; a torn or corrupt tail (and anything after it) is reported and
 //! ignored, so its units are computed again, never used. A writer that
 //! reopens a file first cuts it back to that prefix.
@@ -45,38 +47,29 @@ use crate::shard::Shard;
 /// The longest time a journaled output stays unsynced.
 pub const SYNC_INTERVAL: Duration = Duration::from_millis(500);
 
-const MAGIC: &str = "gaitfarm journal v1";
+const MAGIC: &str = "gaitfarm journal v2";
 /// Headers are a few hundred bytes; anything longer is not one.
 const MAX_HEADER: usize = 4096;
-/// len (4) + sum (8).
-const RECORD_PREFIX: usize = 12;
+/// len (4) + crc (4).
+const RECORD_PREFIX: usize = 8;
 
-/// FNV-1a, 64 bits: the digest of manifests and contexts, and the record
-/// checksum. Not cryptographic: it detects accidents, not attacks.
-#[derive(Debug, Clone, Copy)]
-pub struct Fnv(u64);
+/// CRC32C, the records' checksum.
+const CRC32C: crc::Crc<u32> = crc::Crc::<u32>::new(&crc::CRC_32_ISCSI);
 
-impl Default for Fnv {
-    fn default() -> Self {
-        Fnv(0xcbf2_9ce4_8422_2325)
-    }
-}
-
-impl Fnv {
-    pub fn update(mut self, bytes: &[u8]) -> Self {
-        for &b in bytes {
-            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
-        }
-        self
-    }
-    pub fn finish(self) -> u64 {
-        self.0
-    }
-}
-
-/// `fnv1a64:<hex>` of `bytes`.
+/// `blake3:<hex>` of `bytes`: the digest of manifests and contexts.
 pub fn digest(bytes: &[u8]) -> String {
-    format!("fnv1a64:{:016x}", Fnv::default().update(bytes).finish())
+    format!("blake3:{}", blake3::hash(bytes).to_hex())
+}
+
+/// The checksum of a record: CRC32C over its length bytes and payload
+/// (the payload given in parts, as it is written).
+fn checksum(len: &[u8; 4], payload: &[&[u8]]) -> u32 {
+    let mut digest = CRC32C.digest();
+    digest.update(len);
+    for part in payload {
+        digest.update(part);
+    }
+    digest.finalize()
 }
 
 /// What a journal file belongs to; a file whose header differs is refused.
@@ -241,18 +234,14 @@ fn record_at(bytes: &[u8], at: usize) -> Option<(u64, &[u8], usize)> {
     let prefix = bytes.get(at..at.checked_add(RECORD_PREFIX)?)?;
     let len_bytes: [u8; 4] = prefix[..4].try_into().ok()?;
     let len = u32::from_le_bytes(len_bytes) as usize;
-    let sum = u64::from_le_bytes(prefix[4..].try_into().ok()?);
+    let sum = u32::from_le_bytes(prefix[4..].try_into().ok()?);
     let start = at + RECORD_PREFIX;
     let payload = bytes.get(start..start.checked_add(len)?)?;
-    if len < 8 || checksum(&len_bytes, payload) != sum {
+    if len < 8 || checksum(&len_bytes, &[payload]) != sum {
         return None;
     }
     let unit = u64::from_le_bytes(payload[..8].try_into().ok()?);
     Some((unit, &payload[8..], start + len))
-}
-
-fn checksum(len: &[u8; 4], payload: &[u8]) -> u64 {
-    Fnv::default().update(len).update(payload).finish()
 }
 
 /// Appends records to one journal file; see the module docs for when they
@@ -331,11 +320,7 @@ impl Writer {
             })?;
         let len_bytes = len.to_le_bytes();
         let unit_bytes = unit.to_le_bytes();
-        let sum = Fnv::default()
-            .update(&len_bytes)
-            .update(&unit_bytes)
-            .update(output)
-            .finish();
+        let sum = checksum(&len_bytes, &[&unit_bytes, output]);
         let path = &self.path;
         (|| {
             self.out.write_all(&len_bytes)?;

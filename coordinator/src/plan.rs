@@ -27,6 +27,9 @@ pub enum BadInput {
     State(#[from] StateError),
     #[error(transparent)]
     Worker(#[from] WorkerNotFound),
+    /// The user's iceoryx2 state directory cannot be trusted or made.
+    #[error(transparent)]
+    IpcState(#[from] protocol::state::StateDirError),
     #[error(transparent)]
     Shard(#[from] BadShard),
     #[error(transparent)]

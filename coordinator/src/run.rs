@@ -51,6 +51,13 @@ pub fn run(plan: RunPlan) -> Result<(), RunError> {
         .then(exec::find_worker)
         .transpose()
         .map_err(BadInput::from)?;
+    // Where the farm's shared-memory state goes: refused (exit 2) when
+    // another user could tamper with it.
+    let ipc_state = worker
+        .as_ref()
+        .map(|_| protocol::state::StateDir::for_current_user())
+        .transpose()
+        .map_err(BadInput::from)?;
     output::check_out_dir(&plan.out, plan.force).map_err(BadInput::from)?;
     RunState::check(&plan.out, &plan.manifest, plan.force)?;
     if let Target::Shard { stage, .. } = plan.target {
@@ -71,10 +78,10 @@ pub fn run(plan: RunPlan) -> Result<(), RunError> {
         Target::Gather { .. } => unreachable!("gather runs through `gather`"),
     };
     interrupt::install(hint.clone()).context("handling Ctrl-C")?;
-    let mut exec: Box<dyn Executor> = match worker {
+    let mut exec: Box<dyn Executor> = match worker.zip(ipc_state) {
         None => Box::new(InProcess::new()),
-        Some(exe) => Box::new(
-            Farm::start_with_worker(plan.workers, &plan.manifest.manifest.farm, exe)
+        Some((exe, ipc_state)) => Box::new(
+            Farm::start_in(plan.workers, &plan.manifest.manifest.farm, exe, ipc_state)
                 .context("starting the workers")?,
         ),
     };

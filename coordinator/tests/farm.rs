@@ -48,7 +48,7 @@ fn in_process(prepared: &Prepared) -> Vec<Vec<u8>> {
 fn two_workers_return_the_bytes_of_in_process_and_leave_no_files() {
     ensure_worker_built();
     let mut farm = Farm::start(2, &FarmParams::default()).unwrap();
-    let prefix = farm.run_id().file_prefix();
+    let run = farm.run().clone();
     for payload in [0, 64] {
         let prepared = echo_context(10_000, payload);
         let mut last = 0;
@@ -69,10 +69,7 @@ fn two_workers_return_the_bytes_of_in_process_and_leave_no_files() {
     );
     assert_eq!(workers.iter().map(|w| w.units_done).sum::<u64>(), 20_000);
     farm.shutdown().unwrap();
-    assert_eq!(
-        protocol::run::leftover_files(&prefix),
-        Vec::<PathBuf>::new()
-    );
+    assert_eq!(protocol::run::leftover_files(&run), Vec::<PathBuf>::new());
 }
 
 #[test]
@@ -106,7 +103,7 @@ fn a_worker_killed_mid_stage_is_replaced_and_the_bytes_are_the_same() {
         },
     )
     .unwrap();
-    let prefix = farm.run_id().file_prefix();
+    let run = farm.run().clone();
     let victim = farm.workers()[0].pid;
     let prepared = echo_context(20_000, 16);
     let mut killed = false;
@@ -132,10 +129,7 @@ fn a_worker_killed_mid_stage_is_replaced_and_the_bytes_are_the_same() {
     let again = echo_context(500, 3);
     assert!(farm.run_stage(ECHO, &again, SEED, &mut |_| {}).unwrap() == in_process(&again));
     farm.shutdown().unwrap();
-    assert_eq!(
-        protocol::run::leftover_files(&prefix),
-        Vec::<PathBuf>::new()
-    );
+    assert_eq!(protocol::run::leftover_files(&run), Vec::<PathBuf>::new());
 }
 
 #[test]
@@ -191,7 +185,7 @@ fn run_units_computes_only_the_listed_units_and_streams_them() {
 fn check_poisoned(fault: Fault, params: FarmParams) {
     ensure_worker_built();
     let mut farm = Farm::start(2, &params).unwrap();
-    let prefix = farm.run_id().file_prefix();
+    let run = farm.run().clone();
     let poisoned = vec![5, 17];
     let clean = faulty_context(40, 8, Vec::new(), fault);
     let reference = InProcess::new()
@@ -231,10 +225,7 @@ fn check_poisoned(fault: Fault, params: FarmParams) {
     let again = echo_context(50, 3);
     assert!(farm.run_stage(ECHO, &again, SEED, &mut |_| {}).unwrap() == in_process(&again));
     farm.shutdown().unwrap();
-    assert_eq!(
-        protocol::run::leftover_files(&prefix),
-        Vec::<PathBuf>::new()
-    );
+    assert_eq!(protocol::run::leftover_files(&run), Vec::<PathBuf>::new());
 }
 
 #[test]

@@ -15,6 +15,7 @@
 //! normal operation.
 
 use std::marker::PhantomData;
+use std::path::PathBuf;
 use std::time::Duration;
 
 use iceoryx2::port::listener::Listener;
@@ -24,11 +25,10 @@ use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::port::{BackpressureAction, BackpressureInfo};
 use iceoryx2::prelude::*;
 
-use crate::run::RunId;
-use crate::{DecodeError, FromWorker, Message, ToWorker};
+use crate::run::{Run, RunId};
+use crate::{FromWorker, Message, ToWorker};
 
 type Ipc = ipc::Service;
-type BoxError = Box<dyn std::error::Error + Send + Sync>;
 
 /// How long a send waits for room in a full receive buffer before failing.
 pub const SEND_TIMEOUT: Duration = Duration::from_secs(10);
@@ -36,32 +36,52 @@ pub const SEND_TIMEOUT: Duration = Duration::from_secs(10);
 /// Buffer slots beyond the in-flight batches (hello, stage, shutdown).
 pub const SPARE: usize = 4;
 
-/// A channel operation that failed.
+/// A channel operation that failed: what was being done, on what, and
+/// why in terms a user can act on (see [`crate::diagnose`]). iceoryx2's
+/// own account is kept for `{:?}` only.
 #[derive(Debug, thiserror::Error)]
+#[error("cannot {action} {target}: {explanation}")]
+pub struct ChannelError {
+    pub kind: ErrorKind,
+    action: String,
+    target: String,
+    explanation: String,
+    /// iceoryx2's error, as it describes itself (not shown to users).
+    pub detail: String,
+}
+
+/// What kind of operation failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
-pub enum ChannelError {
-    #[error("cannot create the iceoryx2 node {name}")]
-    Node { name: String, source: BoxError },
-    #[error("cannot {action} service {service}")]
-    Service {
-        action: &'static str,
-        service: String,
-        source: BoxError,
-    },
-    #[error("cannot send on {service}")]
-    Send { service: String, source: BoxError },
-    #[error("nobody is listening on {service}")]
-    NoReceiver { service: String },
-    #[error("cannot receive on {service}")]
-    Receive { service: String, source: BoxError },
-    #[error("cannot decode a message on {service}")]
-    Decode {
-        service: String,
-        #[source]
-        source: DecodeError,
-    },
-    #[error("cannot wait for wake-ups")]
-    Wait { source: BoxError },
+pub enum ErrorKind {
+    Node,
+    Service,
+    Send,
+    /// The receiver is gone (the peer process exited).
+    NoReceiver,
+    Receive,
+    Decode,
+    Wait,
+}
+
+impl ChannelError {
+    /// An iceoryx2 failure, explained by the state of the machine.
+    fn iceoryx2(
+        kind: ErrorKind,
+        action: impl Into<String>,
+        target: impl Into<String>,
+        state_dir: &std::path::Path,
+        source: impl std::fmt::Debug,
+    ) -> ChannelError {
+        let detail = format!("{source:?}");
+        ChannelError {
+            kind,
+            action: action.into(),
+            target: target.into(),
+            explanation: crate::diagnose::explain(&detail, state_dir),
+            detail,
+        }
+    }
 }
 
 /// Sizes of a run's channels.
@@ -77,36 +97,50 @@ impl ChannelParams {
     }
 }
 
+/// Extra buffer slots of a `results` channel: a worker streams a batch's
+/// outputs in several messages (see [`crate::FromWorker::Results`]).
+pub const STREAM_SLACK: usize = 16;
+
 /// An iceoryx2 node of a run, and the run it belongs to.
 #[derive(Debug)]
 pub struct RunNode {
-    run: RunId,
+    run: Run,
     node: Node<Ipc>,
 }
 
 impl RunNode {
     /// Creates a node named `name` under the run's configuration.
-    pub fn new(run: &RunId, name: &str) -> Result<RunNode, ChannelError> {
-        let err = |source: BoxError| ChannelError::Node {
-            name: name.to_owned(),
-            source,
+    pub fn new(run: &Run, name: &str) -> Result<RunNode, ChannelError> {
+        let err = |e: &dyn std::fmt::Debug| {
+            ChannelError::iceoryx2(
+                ErrorKind::Node,
+                "create the iceoryx2 node",
+                name,
+                run.state().path(),
+                e,
+            )
         };
-        let node_name = NodeName::new(name).map_err(|e| err(e.into()))?;
+        let node_name = NodeName::new(name).map_err(|e| err(&e))?;
         let node = NodeBuilder::new()
             .name(&node_name)
             .config(&run.config())
             // The binaries handle their own signals (and die of them).
             .signal_handling_mode(SignalHandlingMode::Disabled)
             .create::<Ipc>()
-            .map_err(|e| err(e.into()))?;
+            .map_err(|e| err(&e))?;
+        crate::run::make_segments_private(run);
         Ok(RunNode {
             run: run.clone(),
             node,
         })
     }
 
-    pub fn run(&self) -> &RunId {
+    pub fn run(&self) -> &Run {
         &self.run
+    }
+
+    fn state_dir(&self) -> &std::path::Path {
+        self.run.state().path()
     }
 
     /// Removes what dead nodes of this run left (after a worker died).
@@ -119,6 +153,7 @@ impl RunNode {
 #[derive(Debug)]
 pub struct Sender<M> {
     service: String,
+    state_dir: PathBuf,
     publisher: Publisher<Ipc, [u8], ()>,
     notifier: Notifier<Ipc>,
     _message: PhantomData<fn(M)>,
@@ -128,6 +163,7 @@ pub struct Sender<M> {
 #[derive(Debug)]
 pub struct Receiver<M> {
     service: String,
+    state_dir: PathBuf,
     subscriber: Subscriber<Ipc, [u8], ()>,
     listener: Listener<Ipc>,
     _message: PhantomData<fn() -> M>,
@@ -155,16 +191,18 @@ pub fn coordinator_link(
     generation: u32,
     params: ChannelParams,
 ) -> Result<CoordinatorLink, ChannelError> {
-    let base = base_name(node.run(), slot, generation);
+    let base = base_name(node.run().id(), slot, generation);
+    let jobs = params.buffer();
+    let results = params.buffer() + STREAM_SLACK;
     Ok(CoordinatorLink {
-        jobs: Sender::new(node, &format!("{base}/jobs"), Some(params))?,
-        results: Receiver::new(node, &format!("{base}/results"), Some(params))?,
+        jobs: Sender::new(node, &format!("{base}/jobs"), Some(jobs))?,
+        results: Receiver::new(node, &format!("{base}/results"), Some(results))?,
     })
 }
 
 /// Opens the services the coordinator created for worker `slot`.
 pub fn worker_link(node: &RunNode, slot: u32, generation: u32) -> Result<WorkerLink, ChannelError> {
-    let base = base_name(node.run(), slot, generation);
+    let base = base_name(node.run().id(), slot, generation);
     Ok(WorkerLink {
         jobs: Receiver::new(node, &format!("{base}/jobs"), None)?,
         results: Sender::new(node, &format!("{base}/results"), None)?,
@@ -175,8 +213,8 @@ fn base_name(run: &RunId, slot: u32, generation: u32) -> String {
     format!("gaitfarm/{run}/w{slot}.{generation}")
 }
 
-/// Opens (`create` is `None`) or creates (with these sizes) a channel's
-/// data and wake-up services.
+/// Opens (`create` is `None`) or creates (with this receive buffer) a
+/// channel's data and wake-up services.
 struct Services {
     data: iceoryx2::service::port_factory::publish_subscribe::PortFactory<Ipc, [u8], ()>,
     wake: iceoryx2::service::port_factory::event::PortFactory<Ipc>,
@@ -186,18 +224,16 @@ struct Services {
 const NOTIFIER_DEAD: usize = 1;
 
 impl Services {
-    fn new(
-        node: &RunNode,
-        name: &str,
-        create: Option<ChannelParams>,
-    ) -> Result<Services, ChannelError> {
-        let action = if create.is_some() { "create" } else { "open" };
-        let err = |service: &str, source: BoxError| ChannelError::Service {
-            action,
-            service: service.to_owned(),
-            source,
+    fn new(node: &RunNode, name: &str, create: Option<usize>) -> Result<Services, ChannelError> {
+        let action = if create.is_some() {
+            "create the iceoryx2 service"
+        } else {
+            "open the iceoryx2 service"
         };
-        let service_name = |s: &str| ServiceName::new(s).map_err(|e| err(s, e.into()));
+        let err = |service: &str, e: &dyn std::fmt::Debug| {
+            ChannelError::iceoryx2(ErrorKind::Service, action, service, node.state_dir(), e)
+        };
+        let service_name = |s: &str| ServiceName::new(s).map_err(|e| err(s, &e));
         let wake_name = format!("{name}/wake");
 
         let data = node
@@ -206,15 +242,15 @@ impl Services {
             .publish_subscribe::<[u8]>()
             .enable_safe_overflow(false);
         let data = match create {
-            Some(params) => data
-                .subscriber_max_buffer_size(params.buffer())
+            Some(buffer) => data
+                .subscriber_max_buffer_size(buffer)
                 .history_size(0)
                 .max_publishers(1)
                 .max_subscribers(1)
                 .max_nodes(3)
                 .create()
-                .map_err(|e| err(name, e.into()))?,
-            None => data.open().map_err(|e| err(name, e.into()))?,
+                .map_err(|e| err(name, &e))?,
+            None => data.open().map_err(|e| err(name, &e))?,
         };
 
         let wake = node
@@ -228,8 +264,8 @@ impl Services {
                 .max_nodes(3)
                 .notifier_dead_event(EventId::new(NOTIFIER_DEAD))
                 .create()
-                .map_err(|e| err(&wake_name, e.into()))?,
-            None => wake.open().map_err(|e| err(&wake_name, e.into()))?,
+                .map_err(|e| err(&wake_name, &e))?,
+            None => wake.open().map_err(|e| err(&wake_name, &e))?,
         };
         Ok(Services { data, wake })
     }
@@ -244,16 +280,16 @@ fn backpressure(info: &BackpressureInfo) -> BackpressureAction {
 }
 
 impl<M: Message> Sender<M> {
-    fn new(
-        node: &RunNode,
-        name: &str,
-        create: Option<ChannelParams>,
-    ) -> Result<Self, ChannelError> {
+    fn new(node: &RunNode, name: &str, create: Option<usize>) -> Result<Self, ChannelError> {
         let services = Services::new(node, name, create)?;
-        let err = |source: BoxError| ChannelError::Service {
-            action: "open a sender on",
-            service: name.to_owned(),
-            source,
+        let err = |e: &dyn std::fmt::Debug| {
+            ChannelError::iceoryx2(
+                ErrorKind::Service,
+                "open a sender on",
+                name,
+                node.state_dir(),
+                e,
+            )
         };
         let publisher = services
             .data
@@ -264,14 +300,15 @@ impl<M: Message> Sender<M> {
             .backpressure_strategy(BackpressureStrategy::RetryUntilDelivered)
             .set_backpressure_handler(backpressure)
             .create()
-            .map_err(|e| err(e.into()))?;
+            .map_err(|e| err(&e))?;
         let notifier = services
             .wake
             .notifier_builder()
             .create()
-            .map_err(|e| err(e.into()))?;
+            .map_err(|e| err(&e))?;
         Ok(Sender {
             service: name.to_owned(),
+            state_dir: node.state_dir().to_owned(),
             publisher,
             notifier,
             _message: PhantomData,
@@ -282,22 +319,31 @@ impl<M: Message> Sender<M> {
     /// not connected or its buffer stayed full for [`SEND_TIMEOUT`].
     pub fn send(&self, message: &M) -> Result<(), ChannelError> {
         let bytes = crate::encode(message);
-        let err = |source: BoxError| ChannelError::Send {
-            service: self.service.clone(),
-            source,
+        let err = |e: &dyn std::fmt::Debug| {
+            ChannelError::iceoryx2(
+                ErrorKind::Send,
+                "send on",
+                &self.service,
+                &self.state_dir,
+                e,
+            )
         };
         let sample = self
             .publisher
             .loan_slice_uninit(bytes.len())
-            .map_err(|e| err(e.into()))?;
+            .map_err(|e| err(&e))?;
         let sample = sample.write_from_slice(&bytes);
-        let reached = sample.send().map_err(|e| err(e.into()))?;
+        let reached = sample.send().map_err(|e| err(&e))?;
         if reached == 0 {
-            return Err(ChannelError::NoReceiver {
-                service: self.service.clone(),
+            return Err(ChannelError {
+                kind: ErrorKind::NoReceiver,
+                action: "send on".into(),
+                target: self.service.clone(),
+                explanation: "nobody is receiving (the process at the other end exited)".into(),
+                detail: String::new(),
             });
         }
-        self.notifier.notify().map_err(|e| err(e.into()))?;
+        self.notifier.notify().map_err(|e| err(&e))?;
         Ok(())
     }
 
@@ -308,29 +354,30 @@ impl<M: Message> Sender<M> {
 }
 
 impl<M: Message> Receiver<M> {
-    fn new(
-        node: &RunNode,
-        name: &str,
-        create: Option<ChannelParams>,
-    ) -> Result<Self, ChannelError> {
+    fn new(node: &RunNode, name: &str, create: Option<usize>) -> Result<Self, ChannelError> {
         let services = Services::new(node, name, create)?;
-        let err = |source: BoxError| ChannelError::Service {
-            action: "open a receiver on",
-            service: name.to_owned(),
-            source,
+        let err = |e: &dyn std::fmt::Debug| {
+            ChannelError::iceoryx2(
+                ErrorKind::Service,
+                "open a receiver on",
+                name,
+                node.state_dir(),
+                e,
+            )
         };
         let subscriber = services
             .data
             .subscriber_builder()
             .create()
-            .map_err(|e| err(e.into()))?;
+            .map_err(|e| err(&e))?;
         let listener = services
             .wake
             .listener_builder()
             .create()
-            .map_err(|e| err(e.into()))?;
+            .map_err(|e| err(&e))?;
         Ok(Receiver {
             service: name.to_owned(),
+            state_dir: node.state_dir().to_owned(),
             subscriber,
             listener,
             _message: PhantomData,
@@ -340,26 +387,28 @@ impl<M: Message> Receiver<M> {
     /// Takes every message that has arrived, oldest first, without waiting.
     /// Clears pending wake-ups first, so none is lost for a later message.
     pub fn drain(&self) -> Result<Vec<M>, ChannelError> {
+        let err = |kind, action: &str, e: &dyn std::fmt::Debug| {
+            ChannelError::iceoryx2(kind, action, &self.service, &self.state_dir, e)
+        };
         self.listener
             .try_wait(|_| {})
-            .map_err(|e| ChannelError::Wait { source: e.into() })?;
+            .map_err(|e| err(ErrorKind::Wait, "wait for wake-ups on", &e))?;
         let mut messages = Vec::new();
         loop {
             let sample = self
                 .subscriber
                 .receive()
-                .map_err(|e| ChannelError::Receive {
-                    service: self.service.clone(),
-                    source: e.into(),
-                })?;
+                .map_err(|e| err(ErrorKind::Receive, "receive on", &e))?;
             let Some(sample) = sample else {
                 return Ok(messages);
             };
-            let message =
-                crate::decode::<M>(sample.payload()).map_err(|source| ChannelError::Decode {
-                    service: self.service.clone(),
-                    source,
-                })?;
+            let message = crate::decode::<M>(sample.payload()).map_err(|source| ChannelError {
+                kind: ErrorKind::Decode,
+                action: "decode a message on".into(),
+                target: self.service.clone(),
+                explanation: source.to_string(),
+                detail: format!("{source:?}"),
+            })?;
             messages.push(message);
         }
     }
@@ -373,6 +422,7 @@ impl<M: Message> Receiver<M> {
 /// Waits on several receivers at once (an iceoryx2 `WaitSet`).
 pub struct Waiter<'w, 'a> {
     waitset: &'w WaitSet<Ipc>,
+    state_dir: PathBuf,
     _guards: Vec<WaitSetGuard<'w, 'a, Ipc>>,
 }
 
@@ -397,28 +447,36 @@ impl Waiter<'_, '_> {
                 },
                 timeout,
             )
-            .map_err(|e| ChannelError::Wait { source: e.into() })?;
+            .map_err(|e| {
+                ChannelError::iceoryx2(ErrorKind::Wait, "wait", "for wake-ups", &self.state_dir, e)
+            })?;
         Ok(woken)
     }
 }
 
-/// Runs `f` with a [`Waiter`] over `receivers`.
+/// Runs `f` with a [`Waiter`] over `receivers` (at least one).
 pub fn with_waiter<M, R>(
     receivers: &[&Receiver<M>],
     f: impl FnOnce(&Waiter<'_, '_>) -> R,
 ) -> Result<R, ChannelError> {
-    let wait_err = |source: BoxError| ChannelError::Wait { source };
+    let state_dir = receivers
+        .first()
+        .map_or_else(PathBuf::new, |r| r.state_dir.clone());
+    let wait_err = |e: &dyn std::fmt::Debug| {
+        ChannelError::iceoryx2(ErrorKind::Wait, "create", "a WaitSet", &state_dir, e)
+    };
     let waitset = WaitSetBuilder::new()
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<Ipc>()
-        .map_err(|e| wait_err(e.into()))?;
+        .map_err(|e| wait_err(&e))?;
     let guards = receivers
         .iter()
         .map(|r| waitset.attach_notification(&r.listener))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| wait_err(e.into()))?;
+        .map_err(|e| wait_err(&e))?;
     let waiter = Waiter {
         waitset: &waitset,
+        state_dir: state_dir.clone(),
         _guards: guards,
     };
     Ok(f(&waiter))

@@ -12,12 +12,22 @@
 use serde::{Deserialize, Serialize, de::DeserializeOwned};
 
 pub mod channel;
+pub mod diagnose;
 pub mod run;
+pub mod state;
 
 /// Bumped whenever a message changes shape. The `Hello` variants stay first
 /// and keep `version` as their first field, so that any version can read
 /// another's version number.
-pub const PROTOCOL_VERSION: u32 = 1;
+pub const PROTOCOL_VERSION: u32 = 2;
+
+/// A worker groups the outputs of fast units for at most this long (in
+/// milliseconds) before it sends them.
+pub const STREAM_INTERVAL_MS: u64 = 50;
+
+/// A unit that took this long (in milliseconds) or longer is sent alone,
+/// at once: its send costs well under 1% of its time.
+pub const SLOW_UNIT_MS: u64 = 10;
 
 /// The largest message either side decodes (a guard against garbage lengths).
 pub const MAX_MESSAGE_BYTES: usize = 1 << 30;
@@ -67,14 +77,24 @@ pub enum FromWorker {
         pid: u32,
         slot: u32,
     },
-    /// The outputs of units `first..first + outputs.len()`, in unit order.
+    /// The outputs of units `first..first + outputs.len()` of batch
+    /// `batch_id`, in unit order, as they are computed: a worker streams a
+    /// batch in several of these, so that a worker killed mid-batch loses
+    /// at most what it had not sent yet, and silence means no progress.
+    /// A finished unit is sent at once when it took [`SLOW_UNIT_MS`] or
+    /// more, or when the last send was [`STREAM_INTERVAL_MS`] or more ago;
+    /// faster units are grouped, and the last unit of a batch always ends
+    /// a message. The batch is done once all its units came.
     Results {
         stage_seq: u64,
         batch_id: u64,
         first: u64,
         outputs: Vec<Vec<u8>>,
     },
-    /// A stage could not be loaded (`batch_id` is `None`) or a unit panicked.
+    /// A stage could not be loaded (`batch_id` is `None`) or a unit
+    /// panicked: the first unit of the batch not yet sent in `Results`
+    /// (the worker sends what it finished before it, then this, and
+    /// computes nothing more of the batch).
     Failed {
         stage_seq: u64,
         batch_id: Option<u64>,

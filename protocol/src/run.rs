@@ -1,13 +1,23 @@
 //! Runs: each coordinator run has its own id, and every iceoryx2 file of the
-//! run carries the prefix `gf_<run-id>_`, so runs never see each other's
-//! services and a run's leftovers are recognisable by name.
+//! run carries the prefix `gf_<uid>_<run-id>_`, so runs never see each
+//! other's services, another user's runs are never even looked at, and a
+//! run's leftovers are recognisable by name.
+//!
+//! Where the files live: iceoryx2's root (node and service records, event
+//! sockets) is the user's [`StateDir`]; shared-memory segments are in
+//! `/dev/shm`, owner-only. Both come from iceoryx2's own configuration
+//! (`global.root_path` and `global.prefix`), set in [`Run::config`].
 
 use std::collections::BTreeSet;
+use std::os::unix::fs::MetadataExt;
+use std::path::PathBuf;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use iceoryx2::prelude::*;
 
-/// Every iceoryx2 file of a gaitfarm run starts with this.
+use crate::state::{StateDir, path_bytes};
+
+/// Every iceoryx2 file of a gaitfarm run starts with this, then the uid.
 pub const FILE_PREFIX: &str = "gf_";
 
 /// The id of one coordinator run: letters and digits only.
@@ -52,16 +62,6 @@ impl RunId {
     pub fn as_str(&self) -> &str {
         &self.0
     }
-
-    /// The prefix of every file of this run (`gf_<id>_`).
-    pub fn file_prefix(&self) -> String {
-        format!("{FILE_PREFIX}{}_", self.0)
-    }
-
-    /// The iceoryx2 configuration of this run: defaults plus the run prefix.
-    pub fn config(&self) -> Config {
-        config_with_prefix(&self.file_prefix())
-    }
 }
 
 impl std::fmt::Display for RunId {
@@ -70,25 +70,75 @@ impl std::fmt::Display for RunId {
     }
 }
 
-fn config_with_prefix(prefix: &str) -> Config {
+/// A run of one user: its id and the user's state directory.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Run {
+    id: RunId,
+    state: StateDir,
+}
+
+impl Run {
+    pub fn new(id: RunId, state: StateDir) -> Run {
+        Run { id, state }
+    }
+
+    pub fn id(&self) -> &RunId {
+        &self.id
+    }
+
+    pub fn state(&self) -> &StateDir {
+        &self.state
+    }
+
+    /// The prefix of every file of this run (`gf_<uid>_<id>_`).
+    pub fn file_prefix(&self) -> String {
+        format!("{}{}_", user_prefix(self.state.uid()), self.id)
+    }
+
+    /// The iceoryx2 configuration of this run: defaults, the user's state
+    /// directory as root and the run's prefix.
+    pub fn config(&self) -> Config {
+        config_for(&self.state, &self.file_prefix())
+    }
+}
+
+/// `gf_<uid>_`: the start of every file name of `uid`'s runs.
+pub fn user_prefix(uid: u32) -> String {
+    format!("{FILE_PREFIX}{uid}_")
+}
+
+fn config_for(state: &StateDir, prefix: &str) -> Config {
     let mut config = Config::default();
     // Run ids are checked to be alphanumeric, so the prefix is a file name.
     config.global.prefix =
         FileName::new(prefix.as_bytes()).expect("run prefix is a valid file name");
+    let mut root = path_bytes(state.path()).to_vec();
+    if root.last() != Some(&b'/') {
+        root.push(b'/');
+    }
+    // A state path too long for iceoryx2 is refused by `StateDir` users
+    // long before (it is a short, fixed layout); keep the default then.
+    if let Ok(root) = Path::new(&root) {
+        config.global.set_root_path(&root);
+    }
     config
 }
 
 /// Quiets iceoryx2's own logging to errors (unless `IOX2_LOG_LEVEL` says
-/// otherwise); call once at start of each binary.
+/// otherwise) and makes a SIGBUS from a full `/dev/shm` say so
+/// ([`crate::diagnose::explain_sigbus`]); call once at start of each
+/// binary.
 pub fn init_logging() {
     set_log_level_from_env_or(LogLevel::Error);
+    crate::diagnose::explain_sigbus();
 }
 
 /// Where POSIX shared memory appears as files (Linux).
-const SHM_DIR: &str = "/dev/shm";
+pub const SHM_DIR: &str = "/dev/shm";
 
-/// A run without live nodes whose files are younger than this may be one
-/// that is just starting: its files are left alone.
+/// A run with no live node and no known coordinator process whose files
+/// are younger than this may be one that is just starting: its files are
+/// left alone.
 const STARTUP_GRACE: Duration = Duration::from_secs(60);
 
 /// What [`cleanup_dead_runs`] found.
@@ -102,32 +152,39 @@ pub struct Cleanup {
     pub removed_runs: usize,
 }
 
-/// Removes what earlier gaitfarm runs left when they crashed: first the
-/// resources of their dead nodes (iceoryx2's own cleanup), then, for runs
-/// with no live node left, the files iceoryx2 never removes (the per-domain
-/// node counter). Live runs are untouched: a node counts as dead only when
-/// no process holds its lock, and a run's files go only when it has no live
-/// node and one of: it had a dead node (a run's coordinator node is created
-/// first and dropped last, so its death ends the run), the coordinator
-/// process named in its id is gone, or its files are older than a minute
-/// (a run with no node at all may be just starting).
-pub fn cleanup_dead_runs() -> Cleanup {
+/// Removes what the running user's earlier gaitfarm runs left when they
+/// crashed: first the resources of their dead nodes (iceoryx2's own
+/// cleanup), then, for runs that are really over, the files iceoryx2 never
+/// removes (the per-domain node counter, event sockets).
+///
+/// Only the user's own files are ever touched: runs are found in the
+/// user's [`StateDir`] and by the `gf_<uid>_` prefix in `/dev/shm`, and a
+/// file is deleted only when it belongs to the user. A run counts as over
+/// only when no process holds the lock of any of its nodes (so no process
+/// of it is alive: a run's coordinator node is created first and dropped
+/// last) and one of: it has a dead node, the coordinator process named in
+/// its id is gone, or (no coordinator known) its files are older than a
+/// minute.
+pub fn cleanup_dead_runs(state: &StateDir) -> Cleanup {
     let mut cleanup = Cleanup::default();
-    let node_dir = path_string(&Config::default().global.node_dir());
-    let mut prefixes = run_prefixes(&node_dir);
-    prefixes.extend(run_prefixes(SHM_DIR));
+    let user = user_prefix(state.uid());
+    let mut prefixes = BTreeSet::new();
+    for dir in run_dirs(state) {
+        prefixes.extend(run_prefixes(&dir, &user));
+    }
     for prefix in prefixes {
-        let config = config_with_prefix(&prefix);
+        let config = config_for(state, &prefix);
         let mut dead = Vec::new();
         let mut others = 0;
-        let listed = Node::<ipc::Service>::list(&config, |state| {
-            match state {
+        let listed = Node::<ipc::Service>::list(&config, |node| {
+            match node {
                 NodeState::Dead(view) => dead.push(view),
+                // Alive, inaccessible or undefined: not ours to judge.
                 _ => others += 1,
             }
             CallbackProgression::Continue
         });
-        if listed.is_err() {
+        if listed.is_err() || others > 0 {
             continue;
         }
         let had_dead = !dead.is_empty();
@@ -137,27 +194,62 @@ pub fn cleanup_dead_runs() -> Cleanup {
                 Err(_) => cleanup.failed_nodes += 1,
             }
         }
-        let gone = || {
-            let id = prefix
-                .strip_prefix(FILE_PREFIX)
-                .and_then(|p| p.strip_suffix('_'))
-                .and_then(|id| RunId::parse(id).ok());
-            id.and_then(|id| id.coordinator_pid())
-                .is_some_and(|pid| !process_alive(pid))
+        let coordinator = prefix
+            .strip_prefix(&user)
+            .and_then(|p| p.strip_suffix('_'))
+            .and_then(|id| RunId::parse(id).ok())
+            .and_then(|id| id.coordinator_pid());
+        let over = match coordinator {
+            _ if had_dead => true,
+            Some(pid) => !process_alive(pid),
+            None => files_older_than(state, &prefix, STARTUP_GRACE),
         };
-        if others == 0 && (had_dead || gone() || files_older_than(&prefix, STARTUP_GRACE)) {
-            remove_files_with_prefix(&prefix);
+        if over {
+            remove_files_with_prefix(state, &prefix);
             cleanup.removed_runs += 1;
         }
     }
     cleanup
 }
 
+/// Makes the run's segments in `/dev/shm` owner-only (0600). iceoryx2
+/// creates its data segments so, but the per-domain node counter
+/// (`…global_mgmt`) with access for everyone; as every process of a run
+/// belongs to one user, nobody else needs it. Call after creating a node.
+/// A file is changed through a descriptor opened with `O_NOFOLLOW`, and
+/// only when it belongs to the running user.
+pub fn make_segments_private(run: &Run) {
+    use rustix::fs::{Mode, OFlags};
+    let prefix = run.file_prefix();
+    let Ok(entries) = std::fs::read_dir(SHM_DIR) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        if !entry.file_name().to_string_lossy().starts_with(&prefix) {
+            continue;
+        }
+        let Ok(meta) = std::fs::symlink_metadata(entry.path()) else {
+            continue;
+        };
+        if !meta.is_file() || meta.uid() != run.state().uid() || meta.mode() & 0o077 == 0 {
+            continue;
+        }
+        let flags = OFlags::PATH | OFlags::NOFOLLOW | OFlags::CLOEXEC;
+        if let Ok(fd) = rustix::fs::open(entry.path(), flags, Mode::empty()) {
+            // Through /proc: fchmod does not take an O_PATH descriptor.
+            let _ = rustix::fs::chmod(
+                format!("/proc/self/fd/{}", std::os::fd::AsRawFd::as_raw_fd(&fd)),
+                Mode::from_raw_mode(meta.mode() & 0o700),
+            );
+        }
+    }
+}
+
 /// Deletes the files of a finished run that iceoryx2 leaves behind. Call
 /// only when no process of the run is alive (all workers reaped, the
 /// coordinator's node dropped).
-pub fn remove_run_files(run: &RunId) {
-    remove_files_with_prefix(&run.file_prefix());
+pub fn remove_run_files(run: &Run) {
+    remove_files_with_prefix(run.state(), &run.file_prefix());
 }
 
 /// Whether `pid` is a live process (not a zombie); `true` when that cannot
@@ -176,36 +268,45 @@ fn process_alive(pid: u32) -> bool {
     }
 }
 
-fn path_string(path: &Path) -> String {
-    String::from_utf8_lossy(path.as_bytes()).into_owned()
+fn path_buf(path: &Path) -> PathBuf {
+    use std::os::unix::ffi::OsStrExt;
+    PathBuf::from(std::ffi::OsStr::from_bytes(path.as_bytes()))
 }
 
-/// The directories where iceoryx2 puts files named with the prefix.
-fn run_dirs() -> [String; 3] {
-    let global = Config::default().global;
+/// The directories where iceoryx2 puts files named with a run's prefix:
+/// shared memory, and the state directory with its node and service
+/// directories.
+fn run_dirs(state: &StateDir) -> [PathBuf; 4] {
+    let global = config_for(state, FILE_PREFIX).global;
     [
-        SHM_DIR.to_owned(),
-        path_string(&global.node_dir()),
-        path_string(&global.service_dir()),
+        PathBuf::from(SHM_DIR),
+        state.path().to_owned(),
+        path_buf(&global.node_dir()),
+        path_buf(&global.service_dir()),
     ]
 }
 
-fn files_with_prefix(prefix: &str) -> Vec<std::path::PathBuf> {
-    run_dirs()
+/// The entries of the run dirs named `prefix*` that belong to the user.
+fn files_with_prefix(state: &StateDir, prefix: &str) -> Vec<(PathBuf, std::fs::Metadata)> {
+    run_dirs(state)
         .iter()
         .filter_map(|dir| std::fs::read_dir(dir).ok())
         .flatten()
         .filter_map(|e| e.ok())
         .filter(|e| e.file_name().to_string_lossy().starts_with(prefix))
-        .map(|e| e.path())
+        .filter_map(|e| {
+            // Not following links: a link is judged, and removed, itself.
+            let meta = std::fs::symlink_metadata(e.path()).ok()?;
+            (meta.uid() == state.uid()).then(|| (e.path(), meta))
+        })
         .collect()
 }
 
-/// Every file or directory named `prefix*` anywhere below the places
-/// iceoryx2 writes to (shared memory, its node and service directories),
-/// searched recursively: what tests use to check that a run left nothing.
-pub fn leftover_files(prefix: &str) -> Vec<std::path::PathBuf> {
-    fn walk(dir: &std::path::Path, prefix: &str, found: &mut Vec<std::path::PathBuf>) {
+/// Every file or directory named `prefix*` in `/dev/shm` or anywhere in
+/// the user's state directory (searched recursively), whoever owns it:
+/// what tests use to check that a run left nothing.
+pub fn leftover_files(run: &Run) -> Vec<PathBuf> {
+    fn walk(dir: &std::path::Path, prefix: &str, deep: bool, found: &mut Vec<PathBuf>) {
         let Ok(entries) = std::fs::read_dir(dir) else {
             return;
         };
@@ -214,29 +315,28 @@ pub fn leftover_files(prefix: &str) -> Vec<std::path::PathBuf> {
             if entry.file_name().to_string_lossy().starts_with(prefix) {
                 found.push(path.clone());
             }
-            if path.is_dir() {
-                walk(&path, prefix, found);
+            if deep && entry.file_type().is_ok_and(|t| t.is_dir()) {
+                walk(&path, prefix, deep, found);
             }
         }
     }
+    let prefix = run.file_prefix();
     let mut found = Vec::new();
-    for dir in run_dirs() {
-        walk(std::path::Path::new(&dir), prefix, &mut found);
-    }
+    walk(std::path::Path::new(SHM_DIR), &prefix, false, &mut found);
+    walk(run.state().path(), &prefix, true, &mut found);
     found
 }
 
-fn files_older_than(prefix: &str, age: Duration) -> bool {
-    files_with_prefix(prefix).iter().all(|path| {
-        std::fs::metadata(path)
-            .and_then(|m| m.modified())
+fn files_older_than(state: &StateDir, prefix: &str, age: Duration) -> bool {
+    files_with_prefix(state, prefix).iter().all(|(_, meta)| {
+        meta.modified()
             .is_ok_and(|t| t.elapsed().is_ok_and(|e| e > age))
     })
 }
 
-fn remove_files_with_prefix(prefix: &str) {
-    for path in files_with_prefix(prefix) {
-        let _ = if path.is_dir() {
+fn remove_files_with_prefix(state: &StateDir, prefix: &str) {
+    for (path, meta) in files_with_prefix(state, prefix) {
+        let _ = if meta.is_dir() {
             std::fs::remove_dir_all(&path)
         } else {
             std::fs::remove_file(&path)
@@ -244,17 +344,18 @@ fn remove_files_with_prefix(prefix: &str) {
     }
 }
 
-/// The distinct `gf_<id>_` prefixes of the entries of `dir`.
-fn run_prefixes(dir: &str) -> BTreeSet<String> {
+/// The distinct `gf_<uid>_<id>_` prefixes of the entries of `dir` that
+/// start with `user` (`gf_<uid>_`).
+fn run_prefixes(dir: &std::path::Path, user: &str) -> BTreeSet<String> {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return BTreeSet::new();
     };
     entries
         .filter_map(|e| e.ok()?.file_name().into_string().ok())
         .filter_map(|name| {
-            let rest = name.strip_prefix(FILE_PREFIX)?;
+            let rest = name.strip_prefix(user)?;
             let id = &rest[..rest.find('_')?];
-            RunId::parse(id).ok().map(|id| id.file_prefix())
+            RunId::parse(id).ok().map(|id| format!("{user}{id}_"))
         })
         .collect()
 }

@@ -89,8 +89,15 @@ pub fn workers_of(pid: u32, n: usize, timeout: Duration) -> Option<Vec<u32>> {
     })
 }
 
-/// Files whose names start with `prefix` wherever iceoryx2 writes (a run's
-/// are `gf_<run-id>_*`).
-pub fn files_with_prefix(prefix: &str) -> Vec<PathBuf> {
-    protocol::run::leftover_files(prefix)
+/// The run a worker belongs to, from its `--run-id` and `--state-dir`.
+pub fn run_of_worker(pid: u32) -> Option<protocol::run::Run> {
+    let id = protocol::run::RunId::parse(&arg_of(pid, "--run-id")?).ok()?;
+    let state = protocol::state::StateDir::open(arg_of(pid, "--state-dir")?.as_ref()).ok()?;
+    Some(protocol::run::Run::new(id, state))
+}
+
+/// The files of `run` wherever iceoryx2 writes (`/dev/shm` and the
+/// user's state directory; named `gf_<uid>_<run-id>_*`).
+pub fn files_of_run(run: &protocol::run::Run) -> Vec<PathBuf> {
+    protocol::run::leftover_files(run)
 }

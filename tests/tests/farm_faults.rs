@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use tests::procs::{self, files_with_prefix, kill9, workers_of};
+use tests::procs::{self, files_of_run, kill9, workers_of};
 use tests::{SMALL_MANIFEST, csv_rows, deterministic_files, gaitfarm, run, write_file};
 
 /// The experiments the run-based fault tests use: chapter 5 and the start
@@ -178,7 +178,8 @@ fn a_worker_of_another_protocol_version_is_one_clear_error() {
     let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error")).collect();
     assert_eq!(errors.len(), 1, "{stderr}");
     assert!(
-        errors[0].contains("protocol version 99") && errors[0].contains("version 1"),
+        errors[0].contains("protocol version 99")
+            && errors[0].contains(&format!("version {}", protocol::PROTOCOL_VERSION)),
         "{stderr}"
     );
     assert!(!out.join("run-complete").exists());
@@ -223,6 +224,70 @@ fn a_worker_killed_mid_run_changes_no_byte_and_is_restarted() {
     assert!(restarts(&out) >= 1, "workers.csv shows no restart");
 }
 
+/// A manifest of one long stage (survival-time, 60,000 runs of ~100 µs)
+/// whose workers count as hung after 2 s of silence. Guided scheduling
+/// cuts its first batches at thousands of units: a deadline per batch
+/// would be hours.
+const STALL_MANIFEST: &str = r#"
+seed = 7
+experiments = ["survival-time"]
+
+[farm]
+unit-deadline-s = 2.0
+
+[survival-time]
+series = 3
+tests-per-series = 20000
+"#;
+
+#[test]
+fn a_stopped_worker_is_replaced_after_its_deadline_and_changes_no_byte() {
+    let tmp = tempfile::tempdir().unwrap();
+    let manifest = write_file(tmp.path(), "stall.toml", STALL_MANIFEST);
+    let args = |out: &Path, workers: &'static str| -> Vec<String> {
+        ["run", &manifest, "--workers", workers, "--quiet", "--out"]
+            .iter()
+            .map(|s| s.to_string())
+            .chain([out.to_str().unwrap().to_owned()])
+            .collect()
+    };
+    let clean = tmp.path().join("clean");
+    let clean_args = args(&clean, "2");
+    let started = Instant::now();
+    assert_ok(&run(&clean_args
+        .iter()
+        .map(String::as_str)
+        .collect::<Vec<_>>()));
+    let work = started.elapsed();
+
+    let out = tmp.path().join("stopped");
+    let stopped_args = args(&out, "2");
+    let started = Instant::now();
+    let child = spawn(&stopped_args.iter().map(String::as_str).collect::<Vec<_>>());
+    let workers = workers_of(child.id(), 2, Duration::from_secs(20)).expect("two workers");
+    // Mid-stage: once the journal holds results.
+    let journal = out.join(".gaitfarm/journal/survival-time__tests.log");
+    tests::wait_until(Duration::from_secs(30), "the first results", || {
+        std::fs::metadata(&journal).is_ok_and(|m| m.len() > 4096)
+    });
+    tests::send_signal(workers[0], "STOP");
+    // Deadline and the work, with room for a loaded machine; a deadline
+    // per batch (the old rule) would take far longer than this.
+    let done = finish(child, work * 3 + Duration::from_secs(2 + 30));
+    let took = started.elapsed();
+    // The stopped worker was killed (SIGKILL ends a stopped process too);
+    // if not, let it go before the temp dir goes.
+    if procs::is_running(workers[0]) {
+        tests::send_signal(workers[0], "CONT");
+    }
+    assert_ok(&done);
+    let stderr = String::from_utf8_lossy(&done.stderr);
+    assert!(stderr.contains("hung (sent nothing for"), "{stderr}");
+    assert_eq!(differences(&clean, &out), Vec::<PathBuf>::new());
+    assert!(restarts(&out) >= 1, "workers.csv shows no restart");
+    eprintln!("clean run {work:?}, with a worker stopped {took:?}");
+}
+
 #[test]
 fn workers_of_a_killed_coordinator_exit_and_its_files_are_cleaned() {
     let tmp = tempfile::tempdir().unwrap();
@@ -230,12 +295,12 @@ fn workers_of_a_killed_coordinator_exit_and_its_files_are_cleaned() {
     let out = tmp.path().join("killed");
     let mut child = spawn(&run_args(&manifest, &out, "2"));
     let workers = workers_of(child.id(), 2, Duration::from_secs(20)).expect("two workers");
-    let run_id = procs::arg_of(workers[0], "--run-id").expect("--run-id");
-    let prefix = format!("gf_{run_id}_");
+    let run = procs::run_of_worker(workers[0]).expect("the worker's run");
     std::thread::sleep(Duration::from_millis(300));
     assert!(
-        !files_with_prefix(&prefix).is_empty(),
-        "no files named {prefix}*"
+        !files_of_run(&run).is_empty(),
+        "no files named {}*",
+        run.file_prefix()
     );
     child.kill().unwrap();
     child.wait().unwrap();
@@ -249,7 +314,7 @@ fn workers_of_a_killed_coordinator_exit_and_its_files_are_cleaned() {
     // The next run cleans up what the dead one left.
     let next = tmp.path().join("next");
     assert_ok(&diagnostics(&next, &["--workers", "1"]));
-    assert_eq!(files_with_prefix(&prefix), Vec::<PathBuf>::new());
+    assert_eq!(files_of_run(&run), Vec::<PathBuf>::new());
     assert!(!out.join("run-complete").exists());
 }
 

@@ -12,14 +12,15 @@ use std::collections::BTreeMap;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
 use clap::Parser;
 use experiments::pipeline::UnitRunner;
 use protocol::channel::{RunNode, WorkerLink, with_waiter, worker_link};
-use protocol::run::{RunId, init_logging};
-use protocol::{FromWorker, PROTOCOL_VERSION, Role, ToWorker};
+use protocol::run::{Run, RunId, init_logging};
+use protocol::state::StateDir;
+use protocol::{FromWorker, PROTOCOL_VERSION, Role, SLOW_UNIT_MS, STREAM_INTERVAL_MS, ToWorker};
 
 /// Computes units of gaitfarm stages sent over iceoryx2 (started by `gaitfarm`).
 #[derive(Debug, Parser)]
@@ -28,6 +29,10 @@ struct Args {
     /// The coordinator's run id.
     #[arg(long)]
     run_id: String,
+    /// The user's iceoryx2 state directory, as the coordinator checked it
+    /// (checked again here).
+    #[arg(long)]
+    state_dir: std::path::PathBuf,
     /// This worker's slot (0-based).
     #[arg(long)]
     slot: u32,
@@ -130,7 +135,8 @@ fn run(args: &Args) -> anyhow::Result<()> {
         .parent
         .unwrap_or_else(std::os::unix::process::parent_id);
     check_parent(parent)?;
-    let run = RunId::parse(&args.run_id)?;
+    let id = RunId::parse(&args.run_id)?;
+    let run = Run::new(id.clone(), StateDir::open(&args.state_dir)?);
     let node = RunNode::new(&run, &format!("gaitfarm-worker-{}", args.slot))?;
     let link = worker_link(&node, args.slot, args.generation).context("opening channels")?;
     link.results
@@ -144,7 +150,7 @@ fn run(args: &Args) -> anyhow::Result<()> {
 
     let mut worker = Worker {
         link: &link,
-        run: &run,
+        run: &id,
         greeted: false,
         stages: BTreeMap::new(),
     };
@@ -231,21 +237,7 @@ impl Worker<'_> {
                     // Already reported when the stage arrived.
                     Some(Err(_)) => {}
                     Some(Ok(loaded)) => {
-                        let reply = match compute(loaded, first, count) {
-                            Ok(outputs) => FromWorker::Results {
-                                stage_seq,
-                                batch_id,
-                                first,
-                                outputs,
-                            },
-                            Err(Stop::Orphaned) => bail!("the coordinator is gone"),
-                            Err(Stop::Panicked(message)) => FromWorker::Failed {
-                                stage_seq,
-                                batch_id: Some(batch_id),
-                                message,
-                            },
-                        };
-                        self.link.results.send(&reply).context("sending results")?;
+                        stream(self.link, loaded, stage_seq, batch_id, first, count)?;
                     }
                 }
             }
@@ -267,31 +259,68 @@ impl Worker<'_> {
     }
 }
 
-/// Why a batch stopped early.
-enum Stop {
-    /// A unit panicked (the message names it).
-    Panicked(String),
-    /// The coordinator died: stop computing and exit.
-    Orphaned,
-}
-
-/// Computes units `first..first + count`; a panicking unit becomes an error
-/// that names it.
-fn compute(loaded: &Loaded, first: u64, count: u64) -> Result<Vec<Vec<u8>>, Stop> {
-    (first..first + count)
-        .map(|unit| {
-            if ORPHANED.load(Ordering::Relaxed) {
-                return Err(Stop::Orphaned);
-            }
-            catch_unwind(AssertUnwindSafe(|| loaded.runner.run(unit))).map_err(|panic| {
-                Stop::Panicked(format!(
+/// Computes units `first..first + count` of batch `batch_id` and streams
+/// their outputs (see [`FromWorker::Results`] for when a message is sent).
+/// A unit that panics is reported as [`FromWorker::Failed`] after the
+/// outputs before it, and ends the batch.
+fn stream(
+    link: &WorkerLink,
+    loaded: &Loaded,
+    stage_seq: u64,
+    batch_id: u64,
+    first: u64,
+    count: u64,
+) -> anyhow::Result<()> {
+    let interval = Duration::from_millis(STREAM_INTERVAL_MS);
+    let slow = Duration::from_millis(SLOW_UNIT_MS);
+    let end = first + count;
+    let mut unsent_from = first;
+    let mut outputs = Vec::new();
+    let mut last_send = Instant::now();
+    let send = |from: u64, outputs: Vec<Vec<u8>>| {
+        link.results
+            .send(&FromWorker::Results {
+                stage_seq,
+                batch_id,
+                first: from,
+                outputs,
+            })
+            .context("sending results")
+    };
+    for unit in first..end {
+        if ORPHANED.load(Ordering::Relaxed) {
+            bail!("the coordinator is gone");
+        }
+        let started = Instant::now();
+        match catch_unwind(AssertUnwindSafe(|| loaded.runner.run(unit))) {
+            Ok(output) => outputs.push(output),
+            Err(panic) => {
+                if !outputs.is_empty() {
+                    send(unsent_from, std::mem::take(&mut outputs))?;
+                }
+                let message = format!(
                     "unit {unit} of {} panicked: {}",
                     loaded.key,
                     panic_message(&*panic)
-                ))
-            })
-        })
-        .collect()
+                );
+                return link
+                    .results
+                    .send(&FromWorker::Failed {
+                        stage_seq,
+                        batch_id: Some(batch_id),
+                        message,
+                    })
+                    .context("reporting a failure");
+            }
+        }
+        let now = Instant::now();
+        if unit + 1 == end || now - started >= slow || now - last_send >= interval {
+            send(unsent_from, std::mem::take(&mut outputs))?;
+            unsent_from = unit + 1;
+            last_send = now;
+        }
+    }
+    Ok(())
 }
 
 fn panic_message(panic: &(dyn std::any::Any + Send)) -> String {

@@ -2,17 +2,24 @@
 //! over iceoryx2 shared memory (channels in `protocol::channel`).
 //!
 //! Scheduling is dynamic: each worker holds at most `batches_in_flight`
-//! batches; the next batch goes to whichever worker returns one. Outputs are
-//! placed by unit index, so the result does not depend on who computed what.
+//! batches; the next batch goes to whichever worker returns one. Workers
+//! stream each batch's outputs as they compute them (see
+//! `protocol::FromWorker::Results`), and each output is handed to the run
+//! loop, which journals it, as soon as it arrives. Outputs are placed by
+//! unit index, so the result does not depend on who computed what.
 //!
 //! Faults (see [`faults`]):
-//! - a worker that dies or exceeds its deadline (`unit-deadline-s` per unit
-//!   of its batch) is reaped (killed first if hung), its in-flight batches go
-//!   back to the queue and its slot gets a fresh process on fresh channels;
-//! - the batch it was computing (the oldest in flight: workers are FIFO), or
-//!   a batch it reported as failed (a caught panic), is *charged*: split in
-//!   half while it has several units, and retried as a single unit at most
-//!   [`MAX_ATTEMPTS`] times, on another worker where there is one;
+//! - a worker that dies, or that holds work and has sent nothing for
+//!   `unit-deadline-s` (it is hung: stopped, deadlocked, or stuck in a
+//!   unit), is reaped (killed first if hung), the unfinished units of its
+//!   in-flight batches go back to the queue and its slot gets a fresh
+//!   process on fresh channels;
+//! - the unfinished rest of the batch it was computing (the oldest in
+//!   flight: workers are FIFO) is *charged*: split in half while it has
+//!   several units, and retried as a single unit at most [`MAX_ATTEMPTS`]
+//!   times, on another worker where there is one; a unit that panicked
+//!   (the worker names it) is charged alone and the rest of its batch goes
+//!   back uncharged;
 //! - a unit that fails every attempt becomes a [`UnitFailure`]; every other
 //!   unit still completes, and `run_units` then returns [`UnitsFailed`].
 
@@ -25,7 +32,8 @@ use anyhow::{Context, anyhow, bail};
 use experiments::manifest::FarmParams;
 use experiments::pipeline::{Prepared, Stage};
 use protocol::channel::{ChannelParams, CoordinatorLink, RunNode, coordinator_link, with_waiter};
-use protocol::run::{RunId, cleanup_dead_runs, init_logging, remove_run_files};
+use protocol::run::{Run, RunId, cleanup_dead_runs, init_logging, remove_run_files};
+use protocol::state::StateDir;
 use protocol::{FromWorker, PROTOCOL_VERSION, Role, ToWorker};
 
 use super::{Executor, WorkerRecord};
@@ -59,6 +67,8 @@ struct Batch {
     id: u64,
     first: u64,
     count: u64,
+    /// Units `first..first + done` have arrived.
+    done: u64,
     /// Failed attempts at this batch as a single unit.
     attempts: u32,
     /// Slots whose workers failed on it (or on the batch it was split from).
@@ -74,8 +84,8 @@ struct Slot {
     child: Option<Child>,
     pid: u32,
     in_flight: VecDeque<Batch>,
-    /// Since when the worker has been computing the oldest in-flight batch.
-    front_since: Option<Instant>,
+    /// When the worker last sent anything, or was given work while idle.
+    last_heard: Instant,
     units_done: u64,
     batches_done: u64,
     restarts: u32,
@@ -83,29 +93,43 @@ struct Slot {
     idle_deaths: u32,
 }
 
+impl Batch {
+    /// The units not yet delivered, as a batch of their own (same id).
+    fn rest(&self) -> Batch {
+        Batch {
+            first: self.first + self.done,
+            count: self.count - self.done,
+            done: 0,
+            ..self.clone()
+        }
+    }
+}
+
 impl Slot {
     fn push(&mut self, batch: Batch) {
         if self.in_flight.is_empty() {
-            self.front_since = Some(Instant::now());
+            // Idle until now: silence counts from here.
+            self.last_heard = Instant::now();
         }
         self.in_flight.push_back(batch);
     }
 
-    /// Takes in-flight batch `id` out (after its result or failure).
+    /// Takes in-flight batch `id` out (after its failure, or once done).
     fn take(&mut self, id: u64) -> Option<Batch> {
         let at = self.in_flight.iter().position(|b| b.id == id)?;
-        let batch = self.in_flight.remove(at);
-        if at == 0 {
-            self.front_since = (!self.in_flight.is_empty()).then(Instant::now);
-        }
-        batch
+        self.in_flight.remove(at)
+    }
+
+    /// How long a worker holding work has been silent, if it holds any.
+    fn silent_for(&self) -> Option<Duration> {
+        (!self.in_flight.is_empty()).then(|| self.last_heard.elapsed())
     }
 }
 
 /// The iceoryx2 farm executor.
 #[derive(Debug)]
 pub struct Farm {
-    run: RunId,
+    run: Run,
     worker_exe: PathBuf,
     channels: ChannelParams,
     batch_size: u64,
@@ -124,7 +148,7 @@ pub struct Farm {
 #[derive(Debug)]
 enum Death {
     Exited(ExitStatus),
-    /// Killed after computing its oldest batch for longer than this.
+    /// Killed after holding work and sending nothing for this long.
     Hung(Duration),
 }
 
@@ -134,7 +158,7 @@ impl std::fmt::Display for Death {
             Death::Exited(status) => write!(f, "died ({status})"),
             Death::Hung(d) => write!(
                 f,
-                "hung (no result after {:.1} s, past its unit-deadline-s) and was killed",
+                "hung (sent nothing for {:.1} s while holding work, past its unit-deadline-s) and was killed",
                 d.as_secs_f64()
             ),
         }
@@ -160,12 +184,25 @@ impl Farm {
         params: &FarmParams,
         worker_exe: PathBuf,
     ) -> anyhow::Result<Farm> {
+        let state = StateDir::for_current_user()?;
+        Farm::start_in(workers, params, worker_exe, state)
+    }
+
+    /// [`Farm::start_with_worker`] with the user's state directory already
+    /// checked (`StateDir::for_current_user`).
+    pub fn start_in(
+        workers: usize,
+        params: &FarmParams,
+        worker_exe: PathBuf,
+        state: StateDir,
+    ) -> anyhow::Result<Farm> {
         if workers == 0 {
             bail!("a farm needs at least one worker");
         }
         init_logging();
-        cleanup_dead_runs();
-        let run = RunId::generate();
+        cleanup_dead_runs(&state);
+        protocol::diagnose::check_shm_room(workers).map_err(|e| anyhow!(e))?;
+        let run = Run::new(RunId::generate(), state);
         let node = RunNode::new(&run, "gaitfarm-coordinator")?;
         let in_flight = params.batches_in_flight.clamp(1, 64) as usize;
         let unit_deadline = Duration::try_from_secs_f64(params.unit_deadline_s)
@@ -196,7 +233,7 @@ impl Farm {
                 child: Some(child),
                 pid,
                 in_flight: VecDeque::new(),
-                front_since: None,
+                last_heard: Instant::now(),
                 units_done: 0,
                 batches_done: 0,
                 restarts: 0,
@@ -207,8 +244,8 @@ impl Farm {
         Ok(farm)
     }
 
-    /// The run id (names the shared-memory files: `gf_<run-id>_*`).
-    pub fn run_id(&self) -> &RunId {
+    /// The run (its files are named `gf_<uid>_<run-id>_*`).
+    pub fn run(&self) -> &Run {
         &self.run
     }
 
@@ -230,7 +267,9 @@ impl Farm {
             .with_context(|| format!("creating the channels of worker {slot}"))?;
         let child = Command::new(&self.worker_exe)
             .arg("--run-id")
-            .arg(self.run.as_str())
+            .arg(self.run.id().as_str())
+            .arg("--state-dir")
+            .arg(self.run.state().path())
             .arg("--slot")
             .arg(slot.to_string())
             .arg("--generation")
@@ -288,7 +327,7 @@ impl Farm {
             .send(&ToWorker::Hello {
                 version: PROTOCOL_VERSION,
                 role: Role::Coordinator,
-                run_id: self.run.as_str().to_owned(),
+                run_id: self.run.id().as_str().to_owned(),
             })
             .with_context(|| format!("answering the hello of worker {slot}"))?;
         Ok((child, pid))
@@ -319,11 +358,11 @@ impl Farm {
             let _ = child.kill();
             let _ = child.wait();
         }
-        let blamed = s.in_flight.pop_front();
+        // Only what has not arrived goes back.
+        let blamed = s.in_flight.pop_front().map(|b| b.rest());
         for batch in s.in_flight.drain(..).rev() {
-            run.pending.push_front(batch);
+            run.pending.push_front(batch.rest());
         }
-        s.front_since = None;
         run.deaths += 1;
         match blamed {
             Some(batch) => {
@@ -337,7 +376,7 @@ impl Farm {
                 let error = match &death {
                     Death::Exited(status) => format!("the worker computing it died ({status})"),
                     Death::Hung(_) => format!(
-                        "the worker computing it hung past the deadline ({} s per unit) and was killed",
+                        "the worker computing it sent nothing for its unit-deadline-s ({} s) and was killed",
                         unit_deadline.as_secs_f64()
                     ),
                 };
@@ -464,15 +503,10 @@ impl Farm {
                                     }
                                     return Ok(Outcome::Died(k, Death::Exited(status)));
                                 }
-                                if let (Some(since), Some(front)) =
-                                    (slot.front_since, slot.in_flight.front())
+                                if let Some(silent) = slot.silent_for()
+                                    && silent > unit_deadline
                                 {
-                                    let limit = unit_deadline.saturating_mul(
-                                        u32::try_from(front.count).unwrap_or(u32::MAX),
-                                    );
-                                    if since.elapsed() > limit {
-                                        return Ok(Outcome::Died(k, Death::Hung(since.elapsed())));
-                                    }
+                                    return Ok(Outcome::Died(k, Death::Hung(silent)));
                                 }
                             }
                         }
@@ -513,6 +547,7 @@ impl Progress<'_> {
             id: self.next_id,
             first,
             count,
+            done: 0,
             attempts: 0,
             tried,
         }
@@ -564,6 +599,7 @@ impl Progress<'_> {
 
     /// Takes one message from worker `k`.
     fn accept(&mut self, k: usize, slot: &mut Slot, message: FromWorker) -> anyhow::Result<()> {
+        slot.last_heard = Instant::now();
         match message {
             FromWorker::Results {
                 stage_seq,
@@ -571,29 +607,36 @@ impl Progress<'_> {
                 first,
                 outputs,
             } => {
-                let batch = (stage_seq == self.stage_seq)
-                    .then(|| slot.take(batch_id))
+                let at = (stage_seq == self.stage_seq)
+                    .then(|| slot.in_flight.iter().position(|b| b.id == batch_id))
                     .flatten();
-                let Some(batch) = batch else {
+                let Some(at) = at else {
                     bail!(
                         "worker {k} returned batch {batch_id} of stage {stage_seq}, which it was not sent"
                     );
                 };
-                if first != batch.first || outputs.len() as u64 != batch.count {
+                let batch = &mut slot.in_flight[at];
+                let n = outputs.len() as u64;
+                if first != batch.first + batch.done || n == 0 || n > batch.count - batch.done {
                     bail!(
-                        "worker {k} returned units {first}+{} for batch {batch_id} of units {}+{}",
-                        outputs.len(),
+                        "worker {k} returned units {first}+{n} for batch {batch_id} of units {}+{}, {} of them already received",
                         batch.first,
-                        batch.count
+                        batch.count,
+                        batch.done
                     );
                 }
                 for (unit, output) in (first..).zip(outputs) {
                     (self.on_output)(unit, output);
                 }
-                slot.units_done += batch.count;
-                slot.batches_done += 1;
+                batch.done += n;
+                let complete = batch.done == batch.count;
+                if complete {
+                    slot.in_flight.remove(at);
+                    slot.batches_done += 1;
+                }
+                slot.units_done += n;
                 slot.idle_deaths = 0;
-                self.remaining -= batch.count;
+                self.remaining -= n;
                 Ok(())
             }
             FromWorker::Failed {
@@ -607,7 +650,15 @@ impl Progress<'_> {
                     );
                 };
                 eprintln!("gaitfarm: worker {k} (pid {}): {message}", slot.pid);
-                self.charge(batch, k, message);
+                // The worker names the unit: the first it had not sent. It
+                // alone is charged; the rest goes back as it was.
+                let rest = batch.rest();
+                if rest.count > 1 {
+                    let after = self.new_batch(rest.first + 1, rest.count - 1, Vec::new());
+                    self.pending.push_front(after);
+                }
+                let unit = Batch { count: 1, ..rest };
+                self.charge(unit, k, message);
                 Ok(())
             }
             FromWorker::Failed {

@@ -153,3 +153,29 @@ fn two_writers_of_one_journal_are_refused() {
     let e = Writer::open(&path, &header(None)).unwrap_err();
     assert!(matches!(e, JournalError::Busy { .. }), "{e}");
 }
+
+#[test]
+fn records_carry_crc32c_and_identities_blake3() {
+    // The standard check values of both algorithms.
+    assert_eq!(CRC32C.checksum(b"123456789"), 0xe306_9283);
+    assert_eq!(
+        digest(b""),
+        "blake3:af1349b9f5f9a1a6a0404dea36dcc9499bcb25c9adc112b7cc9a93cae41f3262"
+    );
+    // A record's checksum is CRC32C over its length and payload, however
+    // the payload is split.
+    let len = 11u32.to_le_bytes();
+    let whole = [&len[..], &b"unit1234abc"[..]].concat();
+    assert_eq!(
+        checksum(&len, &[&b"unit1234"[..], &b"abc"[..]]),
+        CRC32C.checksum(&whole)
+    );
+    let tmp = TempDir::new();
+    let path = write(tmp.path(), None, &[2]);
+    let bytes = fs::read(&path).unwrap();
+    let at = header(None).render().len();
+    let stored = u32::from_le_bytes(bytes[at + 4..at + 8].try_into().unwrap());
+    let mut covered = bytes[at..at + 4].to_vec();
+    covered.extend_from_slice(&bytes[at + RECORD_PREFIX..]);
+    assert_eq!(stored, CRC32C.checksum(&covered));
+}
