@@ -12,6 +12,7 @@ pub mod ch7;
 pub mod manifest;
 pub mod model;
 pub mod pipeline;
+pub mod readout;
 pub mod rng;
 pub mod space;
 pub mod thesis;

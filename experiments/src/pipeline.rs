@@ -322,6 +322,19 @@ pub struct Metric {
     pub metric: &'static str,
     pub thesis: crate::thesis::ThesisValue,
     pub measured: f64,
+    /// The count behind it when it is a rate (`measured` = hits / of).
+    pub count: Option<crate::readout::Count>,
+}
+
+impl Metric {
+    /// The metric with the count behind its rate.
+    #[must_use]
+    pub fn with_count(self, hits: usize, of: usize) -> Metric {
+        Metric {
+            count: Some(crate::readout::Count::new(hits, of)),
+            ..self
+        }
+    }
 }
 
 /// How a series is drawn.
@@ -333,6 +346,8 @@ pub enum SeriesStyle {
     Points,
     /// Filled squares (figure 6.15's boxes).
     Squares,
+    /// The ground's profile: drawn first, under everything else.
+    Terrain,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -366,6 +381,11 @@ pub struct StageOutput {
     /// Whole files for the run directory (the gait library); a later
     /// stage's document replaces an earlier one of the same name.
     pub documents: Vec<Document>,
+    /// Headline numbers of gaitfarm's departures from the thesis (they
+    /// have no thesis value; `summary.csv` lists them after the metrics).
+    pub departures: Vec<crate::readout::Departure>,
+    /// Walks as data for the report's animated views.
+    pub animations: Vec<crate::readout::Animation>,
 }
 
 /// A file of the run directory that is neither a table nor a figure.

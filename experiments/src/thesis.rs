@@ -92,5 +92,6 @@ pub fn metric(
         metric,
         thesis: value(experiment, metric),
         measured,
+        count: None,
     }
 }
