@@ -216,16 +216,17 @@ impl TypedStage for Tests {
     ) {
         let full: [u64; 3] = std::array::from_fn(|j| outputs.iter().fold(0, |acc, o| acc | o[j]));
         let n = outputs.len() as f64;
-        let per_test = outputs
+        let per_test_hits = outputs
             .iter()
             .map(|o| (0..3).filter(|&j| o[j] == full[j]).count())
-            .sum::<usize>() as f64
-            / (3.0 * n);
-        // Detection after a series of n tests: disjoint runs of n tests.
-        let after = |len: usize| -> f64 {
+            .sum::<usize>();
+        let per_test = per_test_hits as f64 / (3.0 * n);
+        // Detection after a series of n tests: disjoint runs of n tests;
+        // (rate, motors detected, motor-series tried).
+        let after = |len: usize| -> (f64, usize, usize) {
             let groups: Vec<&[[u64; 3]]> = outputs.chunks_exact(len).collect();
             if groups.is_empty() {
-                return f64::NAN;
+                return (f64::NAN, 0, 0);
             }
             let hits: usize = groups
                 .iter()
@@ -235,19 +236,22 @@ impl TypedStage for Tests {
                         .count()
                 })
                 .sum();
-            hits as f64 / (3.0 * groups.len() as f64)
+            (
+                hits as f64 / (3.0 * groups.len() as f64),
+                hits,
+                3 * groups.len(),
+            )
         };
         let series = c.params.series_length as usize;
-        out.metrics.push(thesis::metric(
-            "operator-subspaces",
-            "detect_rate_per_test",
-            per_test,
-        ));
-        out.metrics.push(thesis::metric(
-            "operator-subspaces",
-            "detect_rate_after_10_tests",
-            after(series),
-        ));
+        out.metrics.push(
+            thesis::metric("operator-subspaces", "detect_rate_per_test", per_test)
+                .with_count(per_test_hits, 3 * outputs.len()),
+        );
+        let (rate, hits, tried) = after(series);
+        out.metrics.push(
+            thesis::metric("operator-subspaces", "detect_rate_after_10_tests", rate)
+                .with_count(hits, tried),
+        );
 
         let mut table = Table::new(
             "operator-subspaces",
@@ -279,7 +283,7 @@ impl TypedStage for Tests {
         let mut curve = Table::new("operator-subspaces-series", &["tests", "detect_rate"]);
         let mut points = Vec::new();
         for len in 1..=(2 * series).min(outputs.len()) {
-            let r = after(len);
+            let r = after(len).0;
             curve.push(vec![len.into(), r.into()]);
             points.push((len as f64, r));
         }
@@ -314,7 +318,7 @@ impl TypedStage for Tests {
             c.params.threshold,
             100.0 * per_test,
             series,
-            100.0 * after(series),
+            100.0 * rate,
         ));
         artifacts.subspaces = Some(subspaces);
     }

@@ -20,7 +20,11 @@ use crate::pipeline::{
     Artifacts, Document, Experiment, Figure, Series, SeriesStyle, StageKey, StageOutput, Table,
     TypedStage, erase,
 };
+use crate::readout::{Animation, repeated_gait};
 use crate::rng::UnitRng;
+
+/// Executions of a named gait in its animation, at most.
+const ANIMATED_EXECUTIONS: u64 = 40;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
@@ -447,6 +451,27 @@ impl TypedStage for Rank {
                 _ => "none".into(),
             }
         ));
+        // Each named gait executed again and again until it fails, animated.
+        for g in &gaits {
+            let frames = repeated_gait(
+                &model,
+                &Terrain::flat(),
+                g.walker(),
+                &g.commands(),
+                ANIMATED_EXECUTIONS,
+            );
+            out.animations.push(Animation::of_walk(
+                &model,
+                &Terrain::flat(),
+                format!("gait-discovery-{}", g.name),
+                format!(
+                    "Gait `{}` as cut from the walk of `{}` from cell {} (before linearisation), \
+                     executed again and again until it fails (at most {ANIMATED_EXECUTIONS} times)",
+                    g.name, g.search, g.cell
+                ),
+                &frames,
+            ));
+        }
         // Figures 6.6-6.8: the named gaits' walks from their start cells.
         for g in &gaits {
             let Some((si, q, record)) = c

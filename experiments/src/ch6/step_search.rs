@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use super::search::{SearchParams, Searcher, WalkFailure, WeightSource, walk};
+use super::search::{Algorithm, SearchParams, Searcher, WalkFailure, WeightSource, walk};
 use super::start_positions::StartPositions;
 use crate::manifest::Checker;
 use crate::model::{BipedState, Model, Terrain, Walker};
@@ -12,6 +12,7 @@ use crate::pipeline::{
     Artifacts, Experiment, Figure, Series, SeriesStyle, StageKey, StageOutput, Table, TypedStage,
     erase,
 };
+use crate::readout::{Animation, Count, Departure};
 use crate::rng::UnitRng;
 use crate::{Manifest, thesis};
 
@@ -278,7 +279,9 @@ impl TypedStage for Walks {
         );
         let mut failures = Table::new("step-search-failures", &["search", "failure", "walks"]);
         let mut rates = Vec::new();
-        for (si, (name, _)) in c.searches.iter().enumerate() {
+        // Walks that reached the short and the long milestone, per search.
+        let mut counts = Vec::new();
+        for (si, (name, params)) in c.searches.iter().enumerate() {
             let mine: Vec<&WalkRecord> = walks.iter().filter(|w| w.search as usize == si).collect();
             for w in &mine {
                 let n = w.steps as usize;
@@ -331,6 +334,36 @@ impl TypedStage for Walks {
                 (1000.0 * per(len)).into(),
                 (1000.0 * per(fwd)).into(),
             ]);
+            counts.push((ok_short.len(), ok_long));
+            if params.algorithm == Algorithm::Beam {
+                let by = format!("gaitfarm's search `{name}`");
+                let cells = c.cells as usize;
+                let d = &mut out.departures;
+                d.push(Departure::rate(
+                    "step-search",
+                    format!("{name}.success_{long}_steps"),
+                    by.clone(),
+                    Count::new(ok_long, cells),
+                ));
+                d.push(Departure::rate(
+                    "step-search",
+                    format!("{name}.success_{short}_steps"),
+                    by.clone(),
+                    Count::new(ok_short.len(), cells),
+                ));
+                for (key, v) in [
+                    ("net_forward_mm_per_step", 1000.0 * per(fwd)),
+                    ("mean_step_length_mm", 1000.0 * per(len)),
+                    ("mean_step_duration_s", per(slices * dt)),
+                ] {
+                    d.push(Departure::new(
+                        "step-search",
+                        format!("{name}.{key}"),
+                        by.clone(),
+                        v,
+                    ));
+                }
+            }
             rates.push((
                 name.clone(),
                 rate_short,
@@ -360,17 +393,19 @@ impl TypedStage for Walks {
                 failures.push(vec![name.as_str().into(), f.into(), n.into()]);
             }
         }
-        let find = |n: &str| rates.iter().find(|r| r.0 == n);
-        if let Some(r) = find("thesis") {
-            out.metrics
-                .push(thesis::metric("step-search", "success_20_steps_plain", r.1));
+        let find = |n: &str| rates.iter().position(|r| r.0 == n);
+        let cells = c.cells as usize;
+        if let Some(i) = find("thesis") {
+            out.metrics.push(
+                thesis::metric("step-search", "success_20_steps_plain", rates[i].1)
+                    .with_count(counts[i].0, cells),
+            );
         }
-        if let Some(r) = find("thesis-backtrack") {
-            out.metrics.push(thesis::metric(
-                "step-search",
-                "success_20_steps_backtrack",
-                r.1,
-            ));
+        if let Some(i) = find("thesis-backtrack") {
+            out.metrics.push(
+                thesis::metric("step-search", "success_20_steps_backtrack", rates[i].1)
+                    .with_count(counts[i].0, cells),
+            );
         }
         // Step statistics of the search that walks best over the long walk.
         if let Some(best) = rates
@@ -415,7 +450,7 @@ impl TypedStage for Walks {
             let mut mine: Vec<&WalkRecord> =
                 walks.iter().filter(|w| w.search as usize == si).collect();
             mine.sort_by_key(|w| (std::cmp::Reverse(w.steps), w.cell));
-            let series = mine
+            let mut series: Vec<Series> = mine
                 .iter()
                 .take(c.params.footstep_plots as usize)
                 .enumerate()
@@ -430,6 +465,25 @@ impl TypedStage for Walks {
                         .collect(),
                 })
                 .collect();
+            // The ground under each row of dots (these walks are on flat
+            // ground, so it is a level line).
+            let xs = series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
+            let (lo, hi) = xs.fold((0.0f64, 0.0f64), |(lo, hi), x| (lo.min(x), hi.max(x)));
+            let ground = crate::readout::profile(&Terrain::flat(), lo / 1000.0, hi / 1000.0);
+            for row in 0..series.len() {
+                series.push(Series {
+                    label: if row == 0 {
+                        "ground (flat)".into()
+                    } else {
+                        String::new()
+                    },
+                    style: SeriesStyle::Terrain,
+                    points: ground
+                        .iter()
+                        .filter_map(|&(x, h)| h.map(|_| (1000.0 * x, row as f64 - 0.2)))
+                        .collect(),
+                });
+            }
             out.figures.push(Figure {
                 name: format!("step-search-footsteps-{name}"),
                 title: format!("Footsteps of `{name}`: its longest walks, first 40 steps"),
@@ -471,6 +525,25 @@ impl TypedStage for Walks {
                 let caption = format!("the first 3 steps of `{best}` from cell {}", w.cell);
                 out.figures
                     .extend(stick_figures(&model, &f, "step-search-walk", &caption));
+                // The whole of that walk, slice by slice, animated.
+                let all = frames(
+                    &model,
+                    &commands,
+                    Walker::at_origin(BipedState::at_rest(*q)),
+                    w,
+                    w.commands.len(),
+                );
+                out.animations.push(Animation::of_walk(
+                    &model,
+                    &Terrain::flat(),
+                    "step-search-longest".into(),
+                    format!(
+                        "The longest walk of `{best}`: {} steps from cell {} on flat ground (its first 3 \
+                         steps are figure 6.2)",
+                        w.steps, w.cell
+                    ),
+                    &all,
+                ));
             }
         }
         artifacts.walks = Some(lib);

@@ -133,7 +133,7 @@ impl<K: Kind> TypedStage for Procedure<K> {
         let mean = outputs.iter().map(|o| o.repeats as f64).sum::<f64>() / n.max(1) as f64;
         if K::PROCEDURE_METRICS && n > 0 {
             out.metrics
-                .push(thesis::metric(e, "success_rate", ok as f64 / n as f64));
+                .push(thesis::metric(e, "success_rate", ok as f64 / n as f64).with_count(ok, n));
         }
         out.notes.push(format!(
             "The whole procedure from each of {n} feasible start cells: search `{}` until the \

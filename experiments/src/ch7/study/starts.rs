@@ -164,8 +164,10 @@ impl<K: Kind> TypedStage for Starts<K> {
                 && at == n
                 && candidates > 0
             {
-                out.metrics
-                    .push(thesis::metric(e, metric, share(cumulative)));
+                out.metrics.push(
+                    thesis::metric(e, metric, share(cumulative))
+                        .with_count(cumulative as usize, candidates),
+                );
             }
         }
         out.tables.push(steps);
