@@ -2,6 +2,7 @@
 //! the journal and run state, and the run directory. The `gaitfarm` binary
 //! is a thin layer over it.
 
+pub mod compare;
 pub mod diagnostics;
 pub mod exec;
 pub mod gaits_file;

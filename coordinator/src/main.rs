@@ -50,6 +50,10 @@ enum Command {
     /// Walk by a run's controlled gait with search switched off (thesis
     /// 7.4) and report steps per second of wall time.
     Walk(coordinator::walk::WalkArgs),
+    /// Compare runs (e.g. one manifest under several seeds): per metric of
+    /// their summary.csv the mean, min, max and 95% interval of the mean,
+    /// beside the thesis's value.
+    Compare(coordinator::compare::CompareArgs),
     /// Print the stages a manifest runs, in order, one per line.
     Stages {
         /// A manifest file; the embedded `thesis` manifest when omitted.
@@ -113,7 +117,12 @@ struct RunArgs {
     /// Shard K of N (0-based): the units u with u % N == K.
     #[arg(long, value_name = "K/N", requires = "stage")]
     shard: Option<Shard>,
-    /// No progress output.
+    /// Seed every unit's RNG with this instead of the manifest's `seed`
+    /// (the resolved manifest.toml records it). One run per seed makes a
+    /// seed study; `gaitfarm compare` reads them side by side.
+    #[arg(long, conflicts_with = "resume")]
+    seed: Option<u64>,
+    /// No progress output and no headline: print only the report's path.
     #[arg(long, short = 'q')]
     quiet: bool,
 }
@@ -151,6 +160,9 @@ struct SlurmArgs {
     /// Discard a partial run (or replace a complete one) in the directory.
     #[arg(long)]
     force: bool,
+    /// Seed every unit's RNG with this instead of the manifest's `seed`.
+    #[arg(long)]
+    seed: Option<u64>,
     /// Submit the chain with sbatch (else only write the scripts).
     #[arg(long)]
     submit: bool,
@@ -173,7 +185,11 @@ fn run(args: RunArgs) -> Result<(), RunError> {
             }
             (manifest, only, dir)
         }
-        None => (load(args.manifest.as_deref())?, args.only, args.out),
+        None => (
+            with_seed(load(args.manifest.as_deref())?, args.seed),
+            args.only,
+            args.out,
+        ),
     };
     let workers = args
         .workers
@@ -190,8 +206,16 @@ fn run(args: RunArgs) -> Result<(), RunError> {
     run::run(plan)
 }
 
+/// The manifest with its seed replaced by `--seed`, when given.
+fn with_seed(mut manifest: LoadedManifest, seed: Option<u64>) -> LoadedManifest {
+    if let Some(seed) = seed {
+        manifest.manifest.seed = seed;
+    }
+    manifest
+}
+
 fn slurm(args: SlurmArgs) -> Result<(), RunError> {
-    let manifest = load(args.manifest.as_deref())?;
+    let manifest = with_seed(load(args.manifest.as_deref())?, args.seed);
     let plan = RunPlan::new(
         manifest,
         &args.only,
@@ -274,6 +298,9 @@ fn main() -> ExitCode {
             .map_err(|e| RunError::Bad(e.into())),
         Command::Walk(args) => coordinator::walk::run(&args)
             .map(|report| print!("{report}"))
+            .map_err(|e| RunError::Bad(e.into())),
+        Command::Compare(args) => coordinator::compare::run(&args)
+            .map(|table| print!("{table}"))
             .map_err(|e| RunError::Bad(e.into())),
         Command::Stages { manifest, only } => stages(manifest, only),
         Command::Diagnostics(args) => {

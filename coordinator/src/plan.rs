@@ -33,6 +33,8 @@ pub enum BadInput {
     Gaits(#[from] crate::gaits_file::GaitsError),
     #[error(transparent)]
     Walk(#[from] crate::walk::WalkError),
+    #[error(transparent)]
+    Compare(#[from] crate::compare::CompareError),
     #[error("{origin}: unknown experiment `{name}` (known: {known})")]
     UnknownExperiment {
         origin: String,

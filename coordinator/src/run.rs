@@ -46,6 +46,7 @@ impl From<StateError> for RunError {
 
 /// Runs the whole plan, or one shard of one stage (`Target::Shard`).
 pub fn run(plan: RunPlan) -> Result<(), RunError> {
+    let started = std::time::Instant::now();
     // Bad input first: nothing is written before these pass.
     let worker = (plan.workers > 0)
         .then(exec::find_worker)
@@ -107,10 +108,36 @@ pub fn run(plan: RunPlan) -> Result<(), RunError> {
     };
     output::write_run(&plan.out, &record)
         .with_context(|| format!("writing results to {}", plan.out.display()))?;
-    if !plan.quiet {
-        eprintln!("results in {}", plan.out.display());
-    }
+    print_end(&plan.out, plan.quiet, &record, Some(started.elapsed()));
     Ok(())
+}
+
+/// The end of a run on the terminal: the headline numbers in readable form,
+/// the path of the report and the wall time; with `--quiet` only the path.
+fn print_end(
+    out: &std::path::Path,
+    quiet: bool,
+    record: &RunRecord,
+    wall: Option<std::time::Duration>,
+) {
+    let report = out.join("report.md");
+    if quiet {
+        println!("{}", report.display());
+        return;
+    }
+    let rows = output::headline::rows(&record.results);
+    let table = output::headline::text(&rows);
+    if !table.is_empty() {
+        println!("{table}");
+    }
+    println!(
+        "report: {} (and {})",
+        report.display(),
+        out.join("report.html").display()
+    );
+    if let Some(wall) = wall {
+        println!("wall time: {:.1} s", wall.as_secs_f64());
+    }
 }
 
 /// Checks and gathers one stage (`Target::Gather`) from its journals; after
@@ -140,6 +167,7 @@ pub fn gather(plan: RunPlan) -> Result<(), RunError> {
     if !plan.quiet {
         eprintln!("stage {key}: gathered; results in {}", plan.out.display());
     }
+    print_end(&plan.out, plan.quiet, &record, None);
     Ok(())
 }
 

@@ -153,6 +153,7 @@ pub fn deterministic_files(dir: &Path) -> Vec<PathBuf> {
             let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
             (name.ends_with(".csv") && name != "workers.csv")
                 || name == "report.md"
+                || name == "report.html"
                 || name.ends_with(".toml")
         })
         .collect();

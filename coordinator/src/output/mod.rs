@@ -3,12 +3,13 @@
 //! ```text
 //! DIR/
 //!   manifest.toml      the resolved manifest (every default filled in)
-//!   summary.csv        experiment,metric,thesis,measured
+//!   summary.csv        experiment,metric,thesis,measured,kind
 //!   <table>.csv        one per results table
 //!   workers.csv        slot,pid,units_done,batches_done,restarts
 //!   figures/<name>.svg one per figure
 //!   gaits.toml         the gait library (when gait-discovery ran)
 //!   report.md          the thesis beside this run, with method and notes
+//!   report.html        the same, self-contained: figures inline, walks animated
 //!   run-complete       marker, written last; lists the run's files
 //! ```
 //!
@@ -25,6 +26,9 @@ use crate::exec::WorkerRecord;
 use crate::manifest_file::{LoadedManifest, resolved_toml};
 
 pub mod figures;
+pub mod headline;
+pub mod html;
+pub mod numbers;
 pub mod progress;
 pub mod report;
 pub mod rundir;
@@ -83,6 +87,9 @@ pub fn render(run: &RunRecord) -> anyhow::Result<Vec<RenderedFile>> {
         resolved_toml(&run.manifest.manifest).into_bytes(),
     )?;
     add("summary.csv".into(), tables::summary_csv(&run.results)?)?;
+    let palette = figures::Palette::of(&run.manifest.manifest);
+    let mut svgs = std::collections::BTreeMap::new();
+    let mut animations = std::collections::BTreeSet::new();
     let record = run.manifest.manifest.model.record_table();
     add(format!("{}.csv", record.name), tables::table_csv(&record)?)?;
     for r in &run.results {
@@ -92,10 +99,20 @@ pub fn render(run: &RunRecord) -> anyhow::Result<Vec<RenderedFile>> {
         }
         for figure in &r.output.figures {
             check_stem(&figure.name)?;
+            let svg = figures::svg_with(figure, &palette)?;
             add(
                 format!("figures/{}.svg", figure.name),
-                figures::svg(figure)?.into_bytes(),
+                svg.clone().into_bytes(),
             )?;
+            svgs.insert(figure.name.clone(), svg);
+        }
+        for a in &r.output.animations {
+            check_stem(&a.name)?;
+            anyhow::ensure!(
+                animations.insert(a.name.as_str()),
+                "two animations are both named `{}`",
+                a.name
+            );
         }
     }
     // Documents: the last of each name wins (a later stage refines it).
@@ -112,6 +129,7 @@ pub fn render(run: &RunRecord) -> anyhow::Result<Vec<RenderedFile>> {
     }
     add("workers.csv".into(), tables::workers_csv(&run.workers)?)?;
     add("report.md".into(), report::markdown(run).into_bytes())?;
+    add("report.html".into(), html::page(run, &svgs).into_bytes())?;
     Ok(files)
 }
 

@@ -2,11 +2,13 @@
 
 use experiments::pipeline::Table;
 
-use super::ExperimentResult;
+use super::{ExperimentResult, headline};
 use crate::exec::WorkerRecord;
 
-/// The header of `summary.csv`.
-pub const SUMMARY_HEADER: [&str; 4] = ["experiment", "metric", "thesis", "measured"];
+/// The header of `summary.csv`: `kind` is `thesis` for the thesis's
+/// metrics and `departure` for gaitfarm's departures (whose `thesis` cell
+/// is empty).
+pub const SUMMARY_HEADER: [&str; 5] = ["experiment", "metric", "thesis", "measured", "kind"];
 
 /// The header of `workers.csv`.
 pub const WORKERS_HEADER: [&str; 5] = ["slot", "pid", "units_done", "batches_done", "restarts"];
@@ -47,15 +49,16 @@ pub fn table_csv(table: &Table) -> anyhow::Result<Vec<u8>> {
     )
 }
 
-/// `summary.csv`: one row per metric; ranges read `lo..hi` and numbers are
-/// Rust's shortest round-tripping form.
+/// `summary.csv`: one row per metric, then one per departure; ranges read
+/// `lo..hi` and numbers are Rust's shortest round-tripping form.
 pub fn summary_csv(results: &[ExperimentResult]) -> anyhow::Result<Vec<u8>> {
-    let rows = results.iter().flat_map(|r| &r.output.metrics).map(|m| {
+    let rows = headline::rows(results).into_iter().map(|r| {
         [
-            m.experiment.to_owned(),
-            m.metric.to_owned(),
-            m.thesis.to_string(),
-            m.measured.to_string(),
+            r.experiment.to_owned(),
+            r.metric,
+            r.thesis.map(|t| t.to_string()).unwrap_or_default(),
+            r.measured.to_string(),
+            r.kind.name().to_owned(),
         ]
     });
     write(&SUMMARY_HEADER, rows)

@@ -4,6 +4,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use experiments::Experiment;
 use experiments::pipeline::{Figure, Metric, Series, SeriesStyle, StageOutput, Table, Value};
+use experiments::readout::{Animation, Count, Departure, Pose};
 use experiments::thesis::ThesisValue;
 
 use super::*;
@@ -78,18 +79,21 @@ fn record(pid: u32) -> RunRecord {
             metric: "rate",
             thesis: ThesisValue::Range(0.4, 0.8),
             measured: 0.55,
+            count: Some(Count::new(11, 20)),
         },
         Metric {
             experiment: "synthetic",
             metric: "count",
             thesis: ThesisValue::Value(19.0),
             measured: 17.0,
+            count: None,
         },
         Metric {
             experiment: "synthetic",
             metric: "zero",
             thesis: ThesisValue::Value(0.0),
-            measured: 0.1,
+            measured: 0.123456,
+            count: None,
         },
     ];
     let output = StageOutput {
@@ -98,6 +102,40 @@ fn record(pid: u32) -> RunRecord {
         figures: vec![figure],
         notes: vec!["Found what was expected.".into()],
         documents: vec![],
+        departures: vec![Departure::rate(
+            "synthetic",
+            "mine.success".into(),
+            "gaitfarm's own way".into(),
+            Count::new(249, 392),
+        )],
+        animations: vec![Animation {
+            name: "synthetic-walk".into(),
+            title: "A walk of <two> frames".into(),
+            slice_s: 0.04,
+            terrain: vec![(-0.1, Some(0.0)), (0.2, Some(0.0)), (0.25, None)],
+            frames: vec![
+                Pose {
+                    joints: [
+                        [0.0, 0.0, 0.0],
+                        [0.01, 0.0, 0.3],
+                        [0.01, 0.1, 0.3],
+                        [0.02, 0.1, 0.01],
+                    ],
+                    side: 1.0,
+                    step: 0,
+                },
+                Pose {
+                    joints: [
+                        [0.02, 0.1, 0.0],
+                        [0.03, 0.1, 0.3],
+                        [0.03, 0.0, 0.3],
+                        [0.04, 0.0, 0.01],
+                    ],
+                    side: -1.0,
+                    step: 1,
+                },
+            ],
+        }],
     };
     RunRecord {
         manifest: manifest_file::load(None).unwrap(),
@@ -128,10 +166,11 @@ fn a_run_directory_holds_every_file() {
     let summary = read(&dir, "summary.csv");
     assert_eq!(
         summary,
-        "experiment,metric,thesis,measured\n\
-         synthetic,rate,0.4..0.8,0.55\n\
-         synthetic,count,19,17\n\
-         synthetic,zero,0,0.1\n"
+        "experiment,metric,thesis,measured,kind\n\
+         synthetic,rate,0.4..0.8,0.55,thesis\n\
+         synthetic,count,19,17,thesis\n\
+         synthetic,zero,0,0.123456,thesis\n\
+         synthetic,mine.success,,0.6352040816326531,departure\n"
     );
     assert_eq!(
         read(&dir, "synthetic_rows.csv"),
@@ -149,14 +188,16 @@ fn a_run_directory_holds_every_file() {
     let report = read(&dir, "report.md");
     for needle in [
         "`thesis` (`<embedded thesis>`), seed 1991",
-        "| synthetic | rate | 0.4..0.8 | 0.55 | in range |",
+        "| synthetic | rate | 40–80% | 55% (11/20) | in range |",
         "| synthetic | count | 19 | 17 | 0.89× |",
-        "| synthetic | zero | 0 | 0.1 | +0.100 |",
+        "| synthetic | zero | 0 | 0.123 | +0.123 |",
+        "| synthetic | gaitfarm's own way | mine.success | 63.5% (249/392) |",
+        "`synthetic-walk`: A walk of <two> frames",
         "## synthetic (thesis 0.0)",
         "A made-up experiment",
         "Found what was expected.",
         "[synthetic_rows.csv](synthetic_rows.csv)",
-        "| 1 | -0.0000001 | with, comma \\| pipe |",
+        "| 1 | -1e-7 | with, comma \\| pipe |",
         r"![Fig. 0.1: survival \<min/avg/max\>](figures/synthetic_curve.svg)",
     ] {
         assert!(
@@ -294,4 +335,34 @@ fn comparisons_read_as_ratios_differences_or_ranges() {
     assert_eq!(comparison(ThesisValue::Range(30.0, 36.0), 15.0), "0.50× lo");
     assert_eq!(comparison(ThesisValue::Range(30.0, 36.0), 72.0), "2.00× hi");
     assert_eq!(comparison(ThesisValue::Value(1.0), f64::NAN), "n/a");
+}
+
+#[test]
+fn the_html_report_is_self_contained_with_figures_inline_and_walks_as_data() {
+    let tmp = TempDir::new();
+    let dir = tmp.path().join("run");
+    write_run(&dir, &record(0)).unwrap();
+    let html = read(&dir, "report.html");
+    assert!(html.starts_with("<!DOCTYPE html>"));
+    for needle in [
+        "<nav id=\"toc\">",
+        "<a href=\"#s-the-thesis-beside-this-run\">",
+        "<a href=\"#s-synthetic-thesis-0-0\">",
+        "<figure id=\"fig-synthetic_curve\"><svg",
+        "Fig. 0.1: survival &lt;min/avg/max&gt;",
+        "<td class=\"num\">63.5% (249/392)</td>",
+        "data-walk=\"synthetic-walk\"",
+        "<script type=\"application/json\" id=\"walks\">",
+        "\"slice_s\":0.04",
+        "[0,1,0,0,0,10,0,300,10,100,300,20,100,10]",
+        "[200,0],[250,null]",
+    ] {
+        assert!(html.contains(needle), "report.html lacks {needle:?}");
+    }
+    // Nothing is fetched: no external script, style, image or font.
+    for banned in ["src=\"http", "href=\"http", "<link", "@import", "url(http"] {
+        assert!(!html.contains(banned), "report.html holds {banned:?}");
+    }
+    assert!(!html.contains("<?xml"), "an SVG prolog inside the page");
+    assert_eq!(html, read(&dir, "report.html"));
 }
