@@ -161,11 +161,13 @@ fn report_html_animates_the_walks_in_a_real_browser_without_console_errors() {
         &profile,
         &[
             "--virtual-time-budget=1000",
-            "--window-size=1280,1400",
+            // Tall enough to show the headline and the first walks (headless
+            // screenshots do not scroll to a fragment).
+            "--window-size=1280,3400",
             "--hide-scrollbars",
             &format!("--screenshot={}", shot.display()),
         ],
-        &format!("{url}#s-walks-animated"),
+        &url,
     );
     assert!(console.is_empty(), "{}", console.join("\n"));
     let png = std::fs::read(&shot).expect("the screenshot");

@@ -132,7 +132,7 @@ pub fn page(run: &RunRecord, svgs: &BTreeMap<String, String>) -> String {
                     "<figure id=\"fig-{}\">{svg}<figcaption>{} \
                      (<a href=\"figures/{}.svg\">SVG</a>)</figcaption></figure>",
                     attr(name),
-                    text(title),
+                    inline(title),
                     attr(name)
                 );
             }
@@ -142,7 +142,7 @@ pub fn page(run: &RunRecord, svgs: &BTreeMap<String, String>) -> String {
                         h,
                         "<figure class=\"walk\" id=\"walk-{name}\" data-walk=\"{name}\">\
                          <figcaption>{}</figcaption></figure>",
-                        text(&a.title),
+                        inline(&a.title),
                         name = attr(&a.name)
                     );
                 }

@@ -78,8 +78,19 @@
                                    fill: LEGS[f[1] > 0 ? 0 : 1], opacity: 0.5 }, world));
       }
     }
-    el("line", { x1: ROLL_X, y1: GROUND, x2: W, y2: GROUND, stroke: "#7a6a55",
-                 "stroke-width": 2 }, svg);
+    // The roll view's ground: the terrain's height under the support foot.
+    var rollGround = el("line", { x1: ROLL_X, y1: GROUND, x2: W, y2: GROUND, stroke: "#7a6a55",
+                                  "stroke-width": 2 }, svg);
+    function heightAt(x) {
+      var t = walk.terrain;
+      for (var k = 1; k < t.length; k++) {
+        if (x <= t[k][0] && t[k - 1][1] !== null && t[k][1] !== null) {
+          var a = t[k - 1], b = t[k];
+          return b[0] > a[0] ? a[1] + (b[1] - a[1]) * (x - a[0]) / (b[0] - a[0]) : b[1];
+        }
+      }
+      return 0;
+    }
     function limb(parent, colour) {
       return el("polyline", { fill: "none", stroke: colour, "stroke-width": 4,
                               "stroke-linecap": "round", "stroke-linejoin": "round" }, parent);
@@ -105,6 +116,9 @@
         return (ROLL_X + (W - ROLL_X) / 2 + (f[j + 1] - midY) * s) + "," + (GROUND - f[j + 2] * s);
       };
       world.setAttribute("transform", "translate(" + (PITCH_W / 2 - cam * s) + ",0)");
+      var g = GROUND - heightAt(f[2]) * s;
+      rollGround.setAttribute("y1", g);
+      rollGround.setAttribute("y2", g);
       var sup = LEGS[f[1] > 0 ? 0 : 1], fr = LEGS[f[1] > 0 ? 1 : 0];
       [[pitch, px], [roll, rx]].forEach(function (v) {
         v[0].support.setAttribute("points", v[1](2) + " " + v[1](5));
