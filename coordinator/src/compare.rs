@@ -64,24 +64,49 @@ pub struct Compared {
     pub values: Vec<f64>,
 }
 
-/// Statistics of the finite values: (n, mean, sd, min, max, ci95 lo, hi).
-pub fn stats(values: &[f64]) -> (usize, f64, f64, f64, f64, f64, f64) {
+/// Statistics of a metric's finite values over the runs (NaN where there
+/// are too few values).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stats {
+    pub n: usize,
+    pub mean: f64,
+    /// The sample standard deviation.
+    pub sd: f64,
+    pub min: f64,
+    pub max: f64,
+    /// The 95% interval of the mean.
+    pub lo: f64,
+    pub hi: f64,
+}
+
+/// The statistics of the finite `values`.
+pub fn stats(values: &[f64]) -> Stats {
     let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
     let n = v.len();
+    let nan = f64::NAN;
+    let mut st = Stats {
+        n,
+        mean: nan,
+        sd: nan,
+        min: nan,
+        max: nan,
+        lo: nan,
+        hi: nan,
+    };
     if n == 0 {
-        let nan = f64::NAN;
-        return (0, nan, nan, nan, nan, nan, nan);
+        return st;
     }
-    let mean = v.iter().sum::<f64>() / n as f64;
-    let min = v.iter().copied().fold(f64::INFINITY, f64::min);
-    let max = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    if n < 2 {
-        return (n, mean, f64::NAN, min, max, f64::NAN, f64::NAN);
+    st.mean = v.iter().sum::<f64>() / n as f64;
+    st.min = v.iter().copied().fold(f64::INFINITY, f64::min);
+    st.max = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if n >= 2 {
+        let var = v.iter().map(|x| (x - st.mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+        st.sd = var.sqrt();
+        let half = t975(n - 1) * st.sd / (n as f64).sqrt();
+        st.lo = st.mean - half;
+        st.hi = st.mean + half;
     }
-    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
-    let sd = var.sqrt();
-    let half = t975(n - 1) * sd / (n as f64).sqrt();
-    (n, mean, sd, min, max, mean - half, mean + half)
+    st
 }
 
 /// The 97.5% quantile of Student's t with `df` degrees of freedom.
@@ -100,8 +125,17 @@ fn t975(df: usize) -> f64 {
     }
 }
 
-/// Reads one run's summary.csv: (experiment, metric, kind, thesis, measured).
-fn read_summary(dir: &Path) -> Result<Vec<(String, String, String, String, f64)>, CompareError> {
+/// One row of a summary.csv.
+struct SummaryRow {
+    experiment: String,
+    metric: String,
+    kind: String,
+    thesis: String,
+    measured: f64,
+}
+
+/// Reads one run's summary.csv.
+fn read_summary(dir: &Path) -> Result<Vec<SummaryRow>, CompareError> {
     let path = dir.join("summary.csv");
     let shown = path.display().to_string();
     let text = std::fs::read_to_string(&path).map_err(|source| CompareError::Io {
@@ -152,7 +186,13 @@ fn read_summary(dir: &Path) -> Result<Vec<(String, String, String, String, f64)>
             )
         })?;
         let kind = kind_at.map_or_else(|| "thesis".to_owned(), field);
-        rows.push((field(0), field(1), kind, field(2), value));
+        rows.push(SummaryRow {
+            experiment: field(0),
+            metric: field(1),
+            kind,
+            thesis: field(2),
+            measured: value,
+        });
     }
     Ok(rows)
 }
@@ -162,18 +202,18 @@ fn read_summary(dir: &Path) -> Result<Vec<(String, String, String, String, f64)>
 pub fn gather(dirs: &[PathBuf]) -> Result<Vec<Compared>, CompareError> {
     let mut out: Vec<Compared> = Vec::new();
     for dir in dirs {
-        for (experiment, metric, kind, thesis, value) in read_summary(dir)? {
+        for r in read_summary(dir)? {
             match out
                 .iter_mut()
-                .find(|c| c.experiment == experiment && c.metric == metric)
+                .find(|c| c.experiment == r.experiment && c.metric == r.metric)
             {
-                Some(c) => c.values.push(value),
+                Some(c) => c.values.push(r.measured),
                 None => out.push(Compared {
-                    experiment,
-                    metric,
-                    kind,
-                    thesis,
-                    values: vec![value],
+                    experiment: r.experiment,
+                    metric: r.metric,
+                    kind: r.kind,
+                    thesis: r.thesis,
+                    values: vec![r.measured],
                 }),
             }
         }
@@ -202,12 +242,20 @@ pub fn text(compared: &[Compared], runs: usize) -> String {
     let rows: Vec<Vec<String>> = compared
         .iter()
         .map(|c| {
-            let (n, mean, _, min, max, lo, hi) = stats(&c.values);
+            let Stats {
+                n,
+                mean,
+                min,
+                max,
+                lo,
+                hi,
+                ..
+            } = stats(&c.values);
             vec![
                 c.experiment.clone(),
                 c.metric.clone(),
                 c.kind.clone(),
-                c.thesis.clone(),
+                readable_thesis(&c.thesis),
                 n.to_string(),
                 sig3(mean),
                 sig3(min),
@@ -251,6 +299,17 @@ pub fn text(compared: &[Compared], runs: usize) -> String {
     t
 }
 
+/// A summary's thesis cell (`0.35`, `30..36` or empty) to three
+/// significant digits.
+fn readable_thesis(cell: &str) -> String {
+    let one = |v: &str| v.parse::<f64>().map_or_else(|_| v.to_owned(), sig3);
+    match cell.split_once("..") {
+        Some((lo, hi)) => format!("{}–{}", one(lo), one(hi)),
+        None if cell.is_empty() => String::new(),
+        None => one(cell),
+    }
+}
+
 /// The comparison as CSV, at full precision.
 pub fn csv(compared: &[Compared]) -> anyhow::Result<Vec<u8>> {
     let mut w = csv::WriterBuilder::new()
@@ -258,15 +317,15 @@ pub fn csv(compared: &[Compared]) -> anyhow::Result<Vec<u8>> {
         .from_writer(Vec::new());
     w.write_record(COMPARE_HEADER)?;
     for c in compared {
-        let (n, mean, sd, min, max, lo, hi) = stats(&c.values);
+        let st = stats(&c.values);
         let mut row = vec![
             c.experiment.clone(),
             c.metric.clone(),
             c.kind.clone(),
             c.thesis.clone(),
-            n.to_string(),
+            st.n.to_string(),
         ];
-        row.extend([mean, sd, min, max, lo, hi].map(|v| v.to_string()));
+        row.extend([st.mean, st.sd, st.min, st.max, st.lo, st.hi].map(|v| v.to_string()));
         w.write_record(row)?;
     }
     Ok(w.into_inner().map_err(|e| e.into_error())?)
@@ -294,13 +353,13 @@ mod tests {
 
     #[test]
     fn statistics_of_a_sample() {
-        let (n, mean, sd, min, max, lo, hi) = stats(&[1.0, 2.0, 3.0, f64::NAN]);
-        assert_eq!((n, mean, sd, min, max), (3, 2.0, 1.0, 1.0, 3.0));
+        let s = stats(&[1.0, 2.0, 3.0, f64::NAN]);
+        assert_eq!((s.n, s.mean, s.sd, s.min, s.max), (3, 2.0, 1.0, 1.0, 3.0));
         let half = 4.303 / 3f64.sqrt();
-        assert!((lo - (2.0 - half)).abs() < 1e-12 && (hi - (2.0 + half)).abs() < 1e-12);
-        let (n, _, sd, ..) = stats(&[5.0]);
-        assert_eq!(n, 1);
-        assert!(sd.is_nan());
+        assert!((s.lo - (2.0 - half)).abs() < 1e-12 && (s.hi - (2.0 + half)).abs() < 1e-12);
+        let one = stats(&[5.0]);
+        assert_eq!(one.n, 1);
+        assert!(one.sd.is_nan() && one.lo.is_nan());
     }
 
     #[test]
@@ -342,5 +401,8 @@ mod tests {
         let err = gather(&[tmp.path().join("none")]).unwrap_err().to_string();
         assert!(err.contains("none/summary.csv"), "{err}");
         assert!(text(&got, 2).contains("95% interval"));
+        assert_eq!(readable_thesis("0.4..0.8"), "0.4–0.8");
+        assert_eq!(readable_thesis("0.8566666666666667"), "0.857");
+        assert_eq!(readable_thesis(""), "");
     }
 }
