@@ -8,7 +8,7 @@
 use std::ops::Range;
 
 use experiments::Manifest;
-use experiments::pipeline::{Figure, SeriesStyle};
+use experiments::stage::{Figure, SeriesStyle};
 use plotters::prelude::*;
 
 /// The plot's size; a legend adds its own width on the right.
@@ -64,7 +64,7 @@ impl Palette {
     pub fn with_searches(searches: impl Iterator<Item = String>) -> Palette {
         let names = searches
             .chain(
-                experiments::ch6::gait_discovery::NAMES
+                experiments::chapters::ch6::gait_discovery::NAMES
                     .iter()
                     .map(|s| (*s).to_owned()),
             )
@@ -96,7 +96,7 @@ impl Palette {
 
 impl Default for Palette {
     fn default() -> Self {
-        Palette::with_searches(experiments::ch6::step_search::default_searches().into_keys())
+        Palette::with_searches(experiments::skills::search::default_searches().into_keys())
     }
 }
 

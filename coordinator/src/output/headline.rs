@@ -5,8 +5,8 @@
 
 use std::fmt::Write;
 
-use experiments::readout::Count;
-use experiments::thesis::ThesisValue;
+use experiments::stage::Count;
+use experiments::stage::thesis::ThesisValue;
 
 use super::ExperimentResult;
 use super::numbers;

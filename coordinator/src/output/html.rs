@@ -8,7 +8,7 @@
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
-use experiments::readout::Animation;
+use experiments::stage::Animation;
 
 use super::RunRecord;
 use super::report::{Block, blocks};

@@ -2,8 +2,8 @@
 //! the counts behind them. Only what a person reads goes through here
 //! (report.md, report.html, the terminal); the CSVs keep full precision.
 
-use experiments::readout::Count;
-use experiments::thesis::ThesisValue;
+use experiments::stage::Count;
+use experiments::stage::thesis::ThesisValue;
 
 /// `v` to three significant digits, trailing zeros dropped: `0.857`,
 /// `5.96`, `16.3`, `392`, `12300`, `1.2e-5`. Whole numbers below a million

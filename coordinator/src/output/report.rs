@@ -7,8 +7,8 @@
 
 use std::fmt::Write;
 
-use experiments::pipeline::{Table, Value};
-use experiments::thesis::ThesisValue;
+use experiments::stage::thesis::ThesisValue;
+use experiments::stage::{Table, Value};
 
 use super::RunRecord;
 use super::headline::{self, Kind};

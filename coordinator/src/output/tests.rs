@@ -3,9 +3,11 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use experiments::Experiment;
-use experiments::pipeline::{Figure, Metric, Series, SeriesStyle, StageOutput, Table, Value};
-use experiments::readout::{Animation, Count, Departure, Pose};
-use experiments::thesis::ThesisValue;
+use experiments::stage::thesis::ThesisValue;
+use experiments::stage::{
+    Animation, Count, Departure, Figure, Metric, Pose, Series, SeriesStyle, StageOutput, Table,
+    Value,
+};
 
 use super::*;
 use crate::manifest_file;
