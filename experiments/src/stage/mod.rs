@@ -20,12 +20,14 @@ use crate::base::rng::UnitRng;
 pub mod artifacts;
 pub mod diagnostics;
 pub mod output;
+pub mod readout;
 pub mod thesis;
 
 /// Tables are the foundation's (`crate::base::table`); a stage's output holds them.
 pub use crate::base::table::{Table, Value};
 pub use artifacts::Artifacts;
 pub use output::{Document, Figure, Metric, Series, SeriesStyle, StageOutput};
+pub use readout::{Animation, Count, Departure, Pose};
 
 /// Names a stage: `experiment/stage`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]

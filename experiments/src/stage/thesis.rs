@@ -93,5 +93,6 @@ pub fn metric(
         metric,
         thesis: value(experiment, metric),
         measured,
+        count: None,
     }
 }
