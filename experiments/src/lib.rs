@@ -9,6 +9,7 @@
 pub mod ch5;
 pub mod ch6;
 pub mod ch7;
+pub mod ch8;
 pub mod manifest;
 pub mod model;
 pub mod pipeline;

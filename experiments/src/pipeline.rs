@@ -190,6 +190,7 @@ pub fn catalog() -> &'static [Experiment] {
             crate::ch5::EXPERIMENTS,
             crate::ch6::EXPERIMENTS,
             crate::ch7::EXPERIMENTS,
+            crate::ch8::EXPERIMENTS,
         ]
         .concat()
     })

@@ -27,4 +27,6 @@ pub struct Artifacts {
     pub gait_graph: Option<crate::ch6::gait_switching::GaitGraph>,
     /// look_up(position, ±) of 7.2's positional controller.
     pub positional_lookup: Option<crate::ch7::positional_control::PositionalTable>,
+    /// Chapter 8: the strong and weak pairs and the exemplars.
+    pub qualitative: Option<crate::ch8::qualitative::QualitativeArtifacts>,
 }

@@ -102,9 +102,14 @@ fn ablation(m: &Manifest) -> Vec<(String, ModelParams, SearchParams)> {
     out.push(model("ψ equation as printed", &|p| {
         p.psi_reading = PsiReading::AsPrinted
     }));
-    out.push(model("foot may sink 2 mm", &|p| {
-        p.contact.max_sink_m = 0.002
-    }));
+    // The crossing limit of chapters 8-10 (2 mm in the model of record).
+    out.push(model(
+        &format!(
+            "foot may sink {} mm (the crossing limit)",
+            1000.0 * base.contact.crossing_max_sink_m
+        ),
+        &|p| p.contact.max_sink_m = p.contact.crossing_max_sink_m,
+    ));
     out.push(model("foot may sink 5 mm", &|p| {
         p.contact.max_sink_m = 0.005
     }));

@@ -29,7 +29,8 @@ pub mod walker;
 
 pub use dynamics::{Disturbance, Model, Perception};
 pub use params::{
-    ContactParams, FailureParams, Integrator, ModelParams, PsiAtExchange, PsiReading, Torques,
+    ContactParams, FailureParams, Integrator, ModelParams, PsiAtExchange, PsiReading, TorqueCodes,
+    Torques,
 };
 pub use state::{BipedState, Command, Joint};
 pub use terrain::{Obstacle, ObstacleKind, Terrain};

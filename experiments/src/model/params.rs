@@ -64,6 +64,9 @@ pub struct ContactParams {
     /// The free foot may be this far below the ground before it counts as
     /// stepping into it, m (10 mm; the thesis: "1-2 mm below" in plots).
     pub max_sink_m: f64,
+    /// Wherever obstacles are crossed (chapters 8-10) the free foot may
+    /// pass below the ground by at most this, m (the thesis's 2 mm, 9.4).
+    pub crossing_max_sink_m: f64,
 }
 
 impl Default for ContactParams {
@@ -71,6 +74,28 @@ impl Default for ContactParams {
         ContactParams {
             exchange_window_m: 0.005,
             max_sink_m: 0.010,
+            crossing_max_sink_m: 0.002,
+        }
+    }
+}
+
+/// The highest motor code (8.1.2: signals are integers 0 to 9).
+pub const MAX_CODE: u8 = 9;
+
+/// How the motors' integer signals (8.1.2) map to torques.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
+pub struct TorqueCodes {
+    /// The codes of the search's levels -1, 0, +1 (equally spaced): the
+    /// middle one is the search's neutral torque, one code step is the
+    /// torque step divided by the codes between two levels.
+    pub search_codes: [u8; 3],
+}
+
+impl Default for TorqueCodes {
+    fn default() -> Self {
+        TorqueCodes {
+            search_codes: [3, 5, 7],
         }
     }
 }
@@ -113,6 +138,7 @@ pub struct ModelParams {
     pub torques: Torques,
     pub contact: ContactParams,
     pub failure: FailureParams,
+    pub codes: TorqueCodes,
 }
 
 impl Default for ModelParams {
@@ -127,6 +153,7 @@ impl Default for ModelParams {
             torques: Torques::default(),
             contact: ContactParams::default(),
             failure: FailureParams::default(),
+            codes: TorqueCodes::default(),
         }
     }
 }
@@ -149,6 +176,18 @@ impl ModelParams {
             0.1,
         );
         c.real("contact.max-sink-m", self.contact.max_sink_m, 0.0, 0.1);
+        c.real(
+            "contact.crossing-max-sink-m",
+            self.contact.crossing_max_sink_m,
+            0.0,
+            0.1,
+        );
+        let [lo, mid, hi] = self.codes.search_codes;
+        c.custom(
+            "codes.search-codes",
+            lo < mid && mid < hi && hi <= MAX_CODE && mid - lo == hi - mid,
+            "must be three equally spaced codes lo < mid < hi within 0..9",
+        );
         c.real("failure.fall-rad", self.failure.fall_rad, 0.01, 1.5);
         c.real(
             "failure.roll-spread-rad",
@@ -168,7 +207,12 @@ impl ModelParams {
             "model-of-record",
             &["option", "value", "thesis", "reading"],
         );
-        let rows: [(&str, String, &str, &str); 9] = [
+        let [lo, mid, hi] = self.codes.search_codes;
+        let per_code = self
+            .torques
+            .step_nm
+            .map(|s| s / f64::from(mid.saturating_sub(lo).max(1)));
+        let rows: [(&str, String, &str, &str); 12] = [
             (
                 "integrator",
                 format!("{:?}", self.integrator),
@@ -198,6 +242,24 @@ impl ModelParams {
                 format!("{}", self.contact.max_sink_m),
                 "the foot ends 1-2 mm below the surface in plots",
                 "10 mm: random command sequences survive long enough for weights above 1.5 (figures 5.2-5.5)",
+            ),
+            (
+                "contact.crossing-max-sink-m",
+                format!("{}", self.contact.crossing_max_sink_m),
+                "feet end \"slightly (1mm or 2mm) under the surface\" (9.4)",
+                "2 mm: wherever obstacles are crossed (chapters 8-10) the free foot may pass at most this far below the ground",
+            ),
+            (
+                "codes.search-codes",
+                format!("{lo}, {mid}, {hi}"),
+                "signals are integers 0-9 (8.1.2); which codes the search's levels are is not printed",
+                "the thesis's example gait (9.7.3, 7.7.7, ...) uses odd codes only: the levels -1, 0, +1 are 3, 5, 7 and code 5 is the neutral torque of the search that found the gait",
+            ),
+            (
+                "codes.torque-per-code-nm",
+                format!("{per_code:?}"),
+                "\"translated into specific torques\"; \"one unit\" (8.1.1) not printed",
+                "the torque step divided by the codes between two levels: half a search step per code, linear from 0 to 9",
             ),
             (
                 "failure.fall-rad",
