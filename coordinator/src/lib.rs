@@ -4,6 +4,7 @@
 
 pub mod diagnostics;
 pub mod exec;
+pub mod exemplars_file;
 pub mod gaits_file;
 pub mod interrupt;
 pub mod journal;

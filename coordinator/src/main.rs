@@ -47,6 +47,11 @@ enum Command {
         #[command(subcommand)]
         command: GaitsCommand,
     },
+    /// Work with a run's exemplars (`DIR/exemplars.toml`, chapter 8).
+    Exemplars {
+        #[command(subcommand)]
+        command: ExemplarsCommand,
+    },
     /// Walk by a run's controlled gait with search switched off (thesis
     /// 7.4) and report steps per second of wall time.
     Walk(coordinator::walk::WalkArgs),
@@ -77,6 +82,16 @@ enum ManifestCommand {
 enum GaitsCommand {
     /// List a run's gaits: name, direction, step length, duration, how
     /// often they repeat and how they were selected.
+    Show {
+        /// A run directory (the `--out` of `gaitfarm run`).
+        dir: PathBuf,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum ExemplarsCommand {
+    /// List a run's exemplars: each successful crossing's obstacle, steps,
+    /// duration and the gaits (with their modifications) it executed.
     Show {
         /// A run directory (the `--out` of `gaitfarm run`).
         dir: PathBuf,
@@ -271,6 +286,11 @@ fn main() -> ExitCode {
             command: GaitsCommand::Show { dir },
         } => coordinator::gaits_file::load(&dir)
             .map(|lib| print!("{}", coordinator::gaits_file::show(&lib)))
+            .map_err(|e| RunError::Bad(e.into())),
+        Command::Exemplars {
+            command: ExemplarsCommand::Show { dir },
+        } => coordinator::exemplars_file::load(&dir)
+            .map(|lib| print!("{}", coordinator::exemplars_file::show(&lib)))
             .map_err(|e| RunError::Bad(e.into())),
         Command::Walk(args) => coordinator::walk::run(&args)
             .map(|report| print!("{report}"))

@@ -32,6 +32,8 @@ pub enum BadInput {
     #[error(transparent)]
     Gaits(#[from] crate::gaits_file::GaitsError),
     #[error(transparent)]
+    Exemplars(#[from] crate::exemplars_file::ExemplarsError),
+    #[error(transparent)]
     Walk(#[from] crate::walk::WalkError),
     #[error("{origin}: unknown experiment `{name}` (known: {known})")]
     UnknownExperiment {

@@ -52,7 +52,11 @@ impl CodeTable {
 
     pub fn command(&self, c: Codes) -> Command {
         Command {
-            u: [self.torque(0, c[0]), self.torque(1, c[1]), self.torque(2, c[2])],
+            u: [
+                self.torque(0, c[0]),
+                self.torque(1, c[1]),
+                self.torque(2, c[2]),
+            ],
         }
     }
 
@@ -72,7 +76,13 @@ impl CodeTable {
     pub fn codes(&self, torques: &[[f64; 3]]) -> Option<Vec<Codes>> {
         torques
             .iter()
-            .map(|u| Some([self.code(0, u[0])?, self.code(1, u[1])?, self.code(2, u[2])?]))
+            .map(|u| {
+                Some([
+                    self.code(0, u[0])?,
+                    self.code(1, u[1])?,
+                    self.code(2, u[2])?,
+                ])
+            })
             .collect()
     }
 }
@@ -95,7 +105,10 @@ pub fn parse_triplets(text: &str) -> Option<Vec<Codes>> {
     inner
         .split(',')
         .map(|t| {
-            let mut it = t.trim().split('.').map(|d| d.parse::<u8>().ok().filter(|&d| d <= MAX_CODE));
+            let mut it = t
+                .trim()
+                .split('.')
+                .map(|d| d.parse::<u8>().ok().filter(|&d| d <= MAX_CODE));
             let c = [it.next()??, it.next()??, it.next()??];
             it.next().is_none().then_some(c)
         })

@@ -148,7 +148,29 @@ pub struct DepthStat {
     pub best_value_m: f64,
     /// The highest foot clearance any gait at this depth reached, m.
     pub peak_m: f64,
+    /// Why the others were not executable: the foot hit the obstacle,
+    /// the biped fell (or a leg overextended or spread), the foot sank
+    /// into the ground, the step ended where no exchange is feasible.
+    pub failures: [u32; 4],
 }
+
+/// The class of a failure in [`DepthStat::failures`].
+pub fn failure_class(f: &GaitFailure) -> usize {
+    use crate::model::Failure;
+    let posture = |f: &Failure| match f {
+        Failure::HitObstacle(_) => 0,
+        Failure::IntoGround => 2,
+        _ => 1,
+    };
+    match f {
+        GaitFailure::During(f) | GaitFailure::AfterExchange(f) => posture(f),
+        GaitFailure::FootUp | GaitFailure::NoGround | GaitFailure::NotReady => 3,
+    }
+}
+
+/// Names of the classes of [`DepthStat::failures`].
+pub const FAILURE_CLASSES: [&str; 4] =
+    ["hit the obstacle", "fell", "sank", "ended with no exchange"];
 
 /// One search for an executable gait.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -204,8 +226,23 @@ pub fn search_step(
             depth: depth as u32,
             nodes: runs.len() as u32,
             executable: runs.iter().filter(|r| r.executable()).count() as u32,
-            best_value_m: runs.iter().map(|r| r.value).fold(f64::NEG_INFINITY, f64::max),
-            peak_m: runs.iter().map(|r| r.peak_m).fold(f64::NEG_INFINITY, f64::max),
+            best_value_m: runs
+                .iter()
+                .map(|r| r.value)
+                .fold(f64::NEG_INFINITY, f64::max),
+            peak_m: runs
+                .iter()
+                .map(|r| r.peak_m)
+                .fold(f64::NEG_INFINITY, f64::max),
+            failures: {
+                let mut f = [0; 4];
+                for r in &runs {
+                    if let Err(e) = &r.result {
+                        f[failure_class(e)] += 1;
+                    }
+                }
+                f
+            },
         });
         if let Some(i) = best_of(true) {
             let run = runs.into_iter().nth(i).expect("index of runs");
@@ -392,7 +429,10 @@ mod tests {
         let e = execute(&model, &Terrain::flat(), &table, &w, &[[5, 5, 5]; 3]);
         let last = e.trace.last().unwrap();
         assert_eq!(e.value, last.free_foot(&model)[0] - w.foot[0]);
-        assert_eq!(e.trace.len(), 1 + e.result.as_ref().map_or(e.trace.len() - 1, |_| 3));
+        assert_eq!(
+            e.trace.len(),
+            1 + e.result.as_ref().map_or(e.trace.len() - 1, |_| 3)
+        );
         assert!(e.peak_m >= e.low_m);
     }
 

@@ -7,7 +7,8 @@ use serde::{Deserialize, Serialize};
 
 use super::codes::{CodeTable, Codes, triplets};
 use super::crossing::{
-    CrossingParams, DepthStat, Execution, Trial, TrialEnd, TrainingKeeps, trial, usage,
+    CrossingParams, DepthStat, Execution, FAILURE_CLASSES, TrainingKeeps, Trial, TrialEnd, trial,
+    usage,
 };
 use super::exemplars::{EXEMPLARS_FILE, Exemplar, ExemplarLibrary, ExemplarStep};
 use super::lift::{Climb, LiftParams, Lifted, climb, nearest};
@@ -18,9 +19,7 @@ use crate::ch6::search::{SearchParams, Searcher, walk};
 use crate::ch6::step_search::weights_for;
 use crate::manifest::Checker;
 use crate::model::terrain::WALL_WIDTH_M;
-use crate::model::{
-    BipedState, Model, ModelParams, Obstacle, ObstacleKind, Terrain, Walker,
-};
+use crate::model::{BipedState, Model, ModelParams, Obstacle, ObstacleKind, Terrain, Walker};
 use crate::pipeline::{
     Artifacts, Document, Experiment, Figure, Series, SeriesStyle, StageKey, StageOutput, Table,
     TypedStage, erase,
@@ -84,7 +83,11 @@ impl Default for QualitativeParams {
 }
 
 impl QualitativeParams {
-    pub(crate) fn check(&self, c: &mut Checker, searches: &std::collections::BTreeMap<String, SearchParams>) {
+    pub(crate) fn check(
+        &self,
+        c: &mut Checker,
+        searches: &std::collections::BTreeMap<String, SearchParams>,
+    ) {
         c.section("qualitative.lift", |c| self.lift.check(c));
         c.section("qualitative.crossing", |c| self.crossing.check(c));
         c.count("fence-heights-m", self.fence_heights_m.len() as u64, 1, 100);
@@ -254,17 +257,27 @@ impl TypedStage for Lift {
             }
         }
         out.tables.push(t);
-        let pool: Vec<Lifted> = climbs.iter().flat_map(|cl| cl.pool.iter().cloned()).collect();
+        let pool: Vec<Lifted> = climbs
+            .iter()
+            .flat_map(|cl| cl.pool.iter().cloned())
+            .collect();
         let targets = [c.params.lift.strong_m, c.params.lift.weak_m];
         let firsts: Vec<Option<(usize, Lifted)>> = targets
             .iter()
             .map(|&t| nearest(&pool, t).map(|l| (l.base, l.clone())))
             .collect();
-        let highest = pool.iter().map(|l| l.peak_m).fold(f64::NEG_INFINITY, f64::max);
+        let highest = pool
+            .iter()
+            .map(|l| l.peak_m)
+            .fold(f64::NEG_INFINITY, f64::max);
         let base_peaks: Vec<String> = climbs
             .iter()
             .zip(&c.bases)
-            .filter_map(|(cl, b)| cl.path_peaks_m.first().map(|p| format!("{} {:.1}", b.name, 1000.0 * p)))
+            .filter_map(|(cl, b)| {
+                cl.path_peaks_m
+                    .first()
+                    .map(|p| format!("{} {:.1}", b.name, 1000.0 * p))
+            })
             .take(5)
             .collect();
         out.notes.push(format!(
@@ -291,7 +304,12 @@ impl TypedStage for Lift {
 /// The free foot from `start` under `codes` without an exchange, checked
 /// slice by slice on flat ground (figures 8.1-8.5): points (x, z) in mm and
 /// whether every command ran.
-fn example_trace(model: &Model, table: &CodeTable, start: &Walker, codes: &[Codes]) -> (Vec<(f64, f64)>, bool) {
+fn example_trace(
+    model: &Model,
+    table: &CodeTable,
+    start: &Walker,
+    codes: &[Codes],
+) -> (Vec<(f64, f64)>, bool) {
     let flat = Terrain::flat();
     let mut w = *start;
     let f = w.free_foot(model);
@@ -345,10 +363,26 @@ fn example_figures(c: &LiftContext) -> Vec<Figure> {
     }];
     use Modification::*;
     let groups: [(&str, &str, Vec<Modification>); 4] = [
-        ("8-2", "Figure 8.2: stronger and weaker torques at the hip (motor 2) and the leg's pitch (motor 1)", vec![Add(1), Sub(1), Add(0), Sub(0)]),
-        ("8-3", "Figure 8.3: the leg's roll (motor 3) softer and stronger; the leg's pitch amplified", vec![Add(2), Sub(2), AmplifyUp(0), AmplifyDown(0)]),
-        ("8-4", "Figure 8.4: the leg's and the hip's roll amplified (motors 3 and 2)", vec![AmplifyUp(2), AmplifyDown(2), AmplifyUp(1), AmplifyDown(1)]),
-        ("8-5", "Figure 8.5: adding and removing motor commands", vec![Lengthen, Shorten]),
+        (
+            "8-2",
+            "Figure 8.2: stronger and weaker torques at the hip (motor 2) and the leg's pitch (motor 1)",
+            vec![Add(1), Sub(1), Add(0), Sub(0)],
+        ),
+        (
+            "8-3",
+            "Figure 8.3: the leg's roll (motor 3) softer and stronger; the leg's pitch amplified",
+            vec![Add(2), Sub(2), AmplifyUp(0), AmplifyDown(0)],
+        ),
+        (
+            "8-4",
+            "Figure 8.4: the leg's and the hip's roll amplified (motors 3 and 2)",
+            vec![AmplifyUp(2), AmplifyDown(2), AmplifyUp(1), AmplifyDown(1)],
+        ),
+        (
+            "8-5",
+            "Figure 8.5: adding and removing motor commands",
+            vec![Lengthen, Shorten],
+        ),
     ];
     for (n, title, mods) in groups {
         let mut s = vec![series("original".into(), &g, SeriesStyle::Points)];
@@ -408,7 +442,12 @@ impl TypedStage for Pairs {
         let mut pool = Vec::new();
         let n = c.bases.len();
         let mut from: Vec<(usize, &[Codes])> = vec![(n, &first.codes)];
-        from.extend(c.bases.iter().enumerate().map(|(i, b)| (i, b.codes.as_slice())));
+        from.extend(
+            c.bases
+                .iter()
+                .enumerate()
+                .map(|(i, b)| (i, b.codes.as_slice())),
+        );
         for (i, codes) in from {
             let cl = climb(&model, &flat, table, &first.end, (i, codes), &c.params.lift);
             pool.extend(cl.pool);
@@ -416,12 +455,25 @@ impl TypedStage for Pairs {
         let target = [c.params.lift.strong_m, c.params.lift.weak_m][unit as usize];
         nearest(&pool, target).cloned()
     }
-    fn gather(c: &PairsContext, seconds: Vec<Option<Lifted>>, a: &mut Artifacts, out: &mut StageOutput) {
+    fn gather(
+        c: &PairsContext,
+        seconds: Vec<Option<Lifted>>,
+        a: &mut Artifacts,
+        out: &mut StageOutput,
+    ) {
         let mut t = Table::new(
             "qualitative-gaits",
             &[
-                "pair", "leg", "gait", "slices", "peak_clearance_mm", "lowest_clearance_mm",
-                "step_mm", "depth", "base", "modifications",
+                "pair",
+                "leg",
+                "gait",
+                "slices",
+                "peak_clearance_mm",
+                "lowest_clearance_mm",
+                "step_mm",
+                "depth",
+                "base",
+                "modifications",
             ],
         );
         let mut pairs = Vec::new();
@@ -430,7 +482,11 @@ impl TypedStage for Pairs {
             let first = c.firsts[k].as_ref();
             for (leg, l) in [("first", first.map(|f| &f.1)), ("second", second.as_ref())] {
                 let Some(l) = l else { continue };
-                let base = if l.base == n { "the first gait".to_string() } else { c.bases[l.base].name.clone() };
+                let base = if l.base == n {
+                    "the first gait".to_string()
+                } else {
+                    c.bases[l.base].name.clone()
+                };
                 t.push(vec![
                     STRENGTHS[k].into(),
                     leg.into(),
@@ -441,7 +497,12 @@ impl TypedStage for Pairs {
                     (1000.0 * l.step_m).into(),
                     l.path.len().into(),
                     base.into(),
-                    l.path.iter().map(|m| m.name()).collect::<Vec<_>>().join(" ").into(),
+                    l.path
+                        .iter()
+                        .map(|m| m.name())
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                        .into(),
                 ]);
             }
             pairs.push(match (first, second) {
@@ -544,7 +605,11 @@ fn cases(p: &QualitativeParams) -> Vec<Case> {
             kind: ObstacleKind::Step,
             height: h,
             width: 1.0,
-            label: format!("step {} mm {}", fmt_mm(h.abs()), if h >= 0.0 { "up" } else { "down" }),
+            label: format!(
+                "step {} mm {}",
+                fmt_mm(h.abs()),
+                if h >= 0.0 { "up" } else { "down" }
+            ),
             height_mm: f64::NAN,
         })
         .collect();
@@ -562,7 +627,13 @@ fn cases(p: &QualitativeParams) -> Vec<Case> {
         label: format!("slope {g}"),
         height_mm: f64::NAN,
     }));
-    let case = |name: &str, pair, training, gap_m, transfer, obstacles: &Vec<ObstacleSpec>, figure: &str| Case {
+    let case = |name: &str,
+                pair,
+                training,
+                gap_m,
+                transfer,
+                obstacles: &Vec<ObstacleSpec>,
+                figure: &str| Case {
         name: name.into(),
         pair,
         training,
@@ -578,7 +649,15 @@ fn cases(p: &QualitativeParams) -> Vec<Case> {
         case("strong-training", 0, true, g, false, &fences, "8.10"),
         case("weak-training", 1, true, g, false, &fences, "8.11"),
         case("weak-closer-5mm", 1, true, g - s, false, &fences, "8.12"),
-        case("weak-further-5mm", 1, true, g + s, false, &fences, "8.13-8.14"),
+        case(
+            "weak-further-5mm",
+            1,
+            true,
+            g + s,
+            false,
+            &fences,
+            "8.13-8.14",
+        ),
         case("strong-closer-5mm", 0, true, g - s, false, &fences, ""),
         case("strong-further-5mm", 0, true, g + s, false, &fences, ""),
         case("strong-transfer", 0, true, g, true, &fences, "8.16"),
@@ -641,7 +720,12 @@ pub fn place(model: &Model, start: &Walker, o: &ObstacleSpec, gap_m: f64) -> (Te
         ObstacleKind::Ditch => ob.far_x(),
         ObstacleKind::Step | ObstacleKind::Slope => x,
     };
-    (Terrain { obstacles: vec![ob] }, beyond)
+    (
+        Terrain {
+            obstacles: vec![ob],
+        },
+        beyond,
+    )
 }
 
 impl TypedStage for Cross {
@@ -652,7 +736,10 @@ impl TypedStage for Cross {
         stage: "cross",
     };
     fn prepare(m: &Manifest, a: &Artifacts) -> CrossContext {
-        let q = a.qualitative.as_ref().expect("qualitative/pairs runs first");
+        let q = a
+            .qualitative
+            .as_ref()
+            .expect("qualitative/pairs runs first");
         let cases = cases(&m.qualitative);
         let mut units = Vec::new();
         for (i, c) in cases.iter().enumerate() {
@@ -683,13 +770,21 @@ impl TypedStage for Cross {
     fn run_unit(c: &CrossContext, unit: u64, _: &mut UnitRng) -> CrossOutput {
         let (ci, which) = c.units[unit as usize];
         let case = &c.cases[ci];
-        let pair = c.pairs[case.pair].as_ref().expect("units only for pairs that exist");
+        let pair = c.pairs[case.pair]
+            .as_ref()
+            .expect("units only for pairs that exist");
         let model = Model::new(c.model);
         let flat = Terrain::flat();
         let mut start = Walker::at_origin(pair.start);
         let mut approach = Vec::new();
         if case.transfer {
-            let s = Searcher::new(&model, &flat, &c.transfer_search, c.transfer_weights, &start);
+            let s = Searcher::new(
+                &model,
+                &flat,
+                &c.transfer_search,
+                c.transfer_weights,
+                &start,
+            );
             let w = walk(&s, start, c.params.transfer_steps);
             approach = w.steps.iter().map(|s| s.end).collect();
             if let Some(last) = approach.last() {
@@ -728,7 +823,12 @@ impl TypedStage for Cross {
             .collect();
         CrossOutput { approach, attempts }
     }
-    fn gather(c: &CrossContext, outputs: Vec<CrossOutput>, a: &mut Artifacts, out: &mut StageOutput) {
+    fn gather(
+        c: &CrossContext,
+        outputs: Vec<CrossOutput>,
+        a: &mut Artifacts,
+        out: &mut StageOutput,
+    ) {
         gather_cross(c, outputs, a, out);
     }
 }
@@ -756,7 +856,12 @@ fn highest(case: &Case, attempts: &[&Attempt]) -> (f64, f64) {
     (both, one)
 }
 
-fn gather_cross(c: &CrossContext, outputs: Vec<CrossOutput>, a: &mut Artifacts, out: &mut StageOutput) {
+fn gather_cross(
+    c: &CrossContext,
+    outputs: Vec<CrossOutput>,
+    a: &mut Artifacts,
+    out: &mut StageOutput,
+) {
     let model = Model::new(c.model);
     // Attempts per case, in obstacle order.
     let mut by_case: Vec<Vec<&Attempt>> = vec![Vec::new(); c.cases.len()];
@@ -770,27 +875,66 @@ fn gather_cross(c: &CrossContext, outputs: Vec<CrossOutput>, a: &mut Artifacts, 
     let mut trials = Table::new(
         "qualitative",
         &[
-            "case", "pair", "training", "gap_mm", "transfer", "obstacle", "height_mm",
-            "most_feet_across", "crossed", "end", "steps", "nodes", "repertoire",
+            "case",
+            "pair",
+            "training",
+            "gap_mm",
+            "transfer",
+            "obstacle",
+            "height_mm",
+            "most_feet_across",
+            "crossed",
+            "end",
+            "steps",
+            "nodes",
+            "repertoire",
         ],
     );
     let mut steps_t = Table::new(
         "qualitative-steps",
         &[
-            "case", "obstacle", "step", "gait", "origin", "modifications", "depth",
-            "displacement_mm", "peak_clearance_mm", "lowest_clearance_mm", "feet_across", "nodes",
+            "case",
+            "obstacle",
+            "step",
+            "gait",
+            "origin",
+            "modifications",
+            "depth",
+            "displacement_mm",
+            "peak_clearance_mm",
+            "lowest_clearance_mm",
+            "feet_across",
+            "nodes",
         ],
     );
     let mut depths_t = Table::new(
         "qualitative-depths",
         &[
-            "case", "obstacle", "search", "depth", "nodes", "executable", "best_displacement_mm",
+            "case",
+            "obstacle",
+            "search",
+            "depth",
+            "nodes",
+            "executable",
+            "best_displacement_mm",
             "peak_clearance_mm",
+            "hit_obstacle",
+            "fell",
+            "sank",
+            "no_exchange",
         ],
     );
     let mut summary = Table::new(
         "qualitative-summary",
-        &["case", "highest_both_legs_mm", "highest_one_leg_mm", "crossings", "attempts", "nodes", "thesis_mm"],
+        &[
+            "case",
+            "highest_both_legs_mm",
+            "highest_one_leg_mm",
+            "crossings",
+            "attempts",
+            "nodes",
+            "thesis_mm",
+        ],
     );
     let mut use_all = [0u64; 14];
     let mut use_crossed = [0u64; 14];
@@ -806,8 +950,17 @@ fn gather_cross(c: &CrossContext, outputs: Vec<CrossOutput>, a: &mut Artifacts, 
         for at in atts {
             let o = &case.obstacles[at.obstacle];
             let tr = &at.trial;
-            let nodes: u64 = tr.steps.iter().flat_map(|s| &s.depths).map(|d| u64::from(d.nodes)).sum::<u64>()
-                + tr.failed_search.iter().flatten().map(|d| u64::from(d.nodes)).sum::<u64>();
+            let nodes: u64 = tr
+                .steps
+                .iter()
+                .flat_map(|s| &s.depths)
+                .map(|d| u64::from(d.nodes))
+                .sum::<u64>()
+                + tr.failed_search
+                    .iter()
+                    .flatten()
+                    .map(|d| u64::from(d.nodes))
+                    .sum::<u64>();
             case_nodes += nodes;
             trials.push(vec![
                 case.name.as_str().into(),
@@ -842,6 +995,10 @@ fn gather_cross(c: &CrossContext, outputs: Vec<CrossOutput>, a: &mut Artifacts, 
                         u64::from(d.executable).into(),
                         (1000.0 * d.best_value_m).into(),
                         (1000.0 * d.peak_m).into(),
+                        u64::from(d.failures[0]).into(),
+                        u64::from(d.failures[1]).into(),
+                        u64::from(d.failures[2]).into(),
+                        u64::from(d.failures[3]).into(),
                     ]);
                 }
             };
@@ -859,7 +1016,11 @@ fn gather_cross(c: &CrossContext, outputs: Vec<CrossOutput>, a: &mut Artifacts, 
                     (1000.0 * e.peak_m).into(),
                     (1000.0 * e.low_m).into(),
                     u64::from(s.feet_across).into(),
-                    s.depths.iter().map(|d| u64::from(d.nodes)).sum::<u64>().into(),
+                    s.depths
+                        .iter()
+                        .map(|d| u64::from(d.nodes))
+                        .sum::<u64>()
+                        .into(),
                 ]);
                 depth_rows(format!("step {}", k + 1), &s.depths, &mut depths_t);
             }
@@ -883,7 +1044,12 @@ fn gather_cross(c: &CrossContext, outputs: Vec<CrossOutput>, a: &mut Artifacts, 
                             gait: triplets(&s.candidate.codes),
                             origin: s.candidate.origin as u64,
                             modifications: s.candidate.path.iter().map(|m| m.name()).collect(),
-                            commands: p.table.commands(&s.candidate.codes).iter().map(|u| u.u).collect(),
+                            commands: p
+                                .table
+                                .commands(&s.candidate.codes)
+                                .iter()
+                                .map(|u| u.u)
+                                .collect(),
                             states: s.execution.trace.clone(),
                         })
                         .collect(),
@@ -892,8 +1058,14 @@ fn gather_cross(c: &CrossContext, outputs: Vec<CrossOutput>, a: &mut Artifacts, 
         }
         total_nodes += case_nodes;
         let (both, one) = highest(case, atts);
-        let crossings = atts.iter().filter(|a| a.trial.end == TrialEnd::Crossed).count();
-        let metric = METRIC_CASES.iter().find(|(n, _)| *n == case.name).map(|(_, k)| *k);
+        let crossings = atts
+            .iter()
+            .filter(|a| a.trial.end == TrialEnd::Crossed)
+            .count();
+        let metric = METRIC_CASES
+            .iter()
+            .find(|(n, _)| *n == case.name)
+            .map(|(_, k)| *k);
         let thesis = metric.map(|k| crate::thesis::value("qualitative", k));
         summary.push(vec![
             case.name.as_str().into(),
@@ -905,13 +1077,15 @@ fn gather_cross(c: &CrossContext, outputs: Vec<CrossOutput>, a: &mut Artifacts, 
             thesis.map_or(String::new(), |t| t.to_string()).into(),
         ]);
         if let Some(k) = metric {
-            out.metrics.push(crate::thesis::metric("qualitative", k, both));
+            out.metrics
+                .push(crate::thesis::metric("qualitative", k, both));
         }
         out.notes.push(case_note(case, atts, both, one, thesis));
         if !case.figure.is_empty() || case.name.ends_with("obstacles") {
             out.figures.extend(case_figures(&model, case, atts));
         }
-        if case.transfer && case.name.starts_with("strong")
+        if case.transfer
+            && case.name.starts_with("strong")
             && let (Some(ap), Some(first)) = (approach[ci], atts.first())
         {
             out.figures.push(transfer_figure(&model, case, ap, first));
@@ -919,17 +1093,27 @@ fn gather_cross(c: &CrossContext, outputs: Vec<CrossOutput>, a: &mut Artifacts, 
     }
     if let Some((ci, at)) = c.cases.iter().enumerate().find_map(|(ci, case)| {
         (case.name == "strong-no-training")
-            .then(|| by_case[ci].iter().find(|a| a.trial.end == TrialEnd::Crossed).map(|a| (ci, *a)))
+            .then(|| {
+                by_case[ci]
+                    .iter()
+                    .find(|a| a.trial.end == TrialEnd::Crossed)
+                    .map(|a| (ci, *a))
+            })
             .flatten()
     }) {
-        out.figures.push(single_crossing_figure(&model, &c.cases[ci], at));
+        out.figures
+            .push(single_crossing_figure(&model, &c.cases[ci], at));
     }
     let mut usage_t = Table::new(
         "qualitative-usage",
         &["modification", "uses", "uses_in_crossings"],
     );
     for (i, m) in Modification::ALL.iter().enumerate() {
-        usage_t.push(vec![m.name().into(), use_all[i].into(), use_crossed[i].into()]);
+        usage_t.push(vec![
+            m.name().into(),
+            use_all[i].into(),
+            use_crossed[i].into(),
+        ]);
     }
     let used = use_all.iter().filter(|&&u| u > 0).count();
     let used_x = use_crossed.iter().filter(|&&u| u > 0).count();
@@ -952,7 +1136,8 @@ fn gather_cross(c: &CrossContext, outputs: Vec<CrossOutput>, a: &mut Artifacts, 
          (`gaitfarm exemplars show DIR` lists them).",
         exemplars.len()
     ));
-    out.tables.extend([summary, trials, steps_t, depths_t, usage_t]);
+    out.tables
+        .extend([summary, trials, steps_t, depths_t, usage_t]);
     let lib = ExemplarLibrary::new(c.model.dt_s, exemplars);
     out.documents.push(Document {
         name: EXEMPLARS_FILE.into(),
@@ -961,24 +1146,49 @@ fn gather_cross(c: &CrossContext, outputs: Vec<CrossOutput>, a: &mut Artifacts, 
     a.qualitative.get_or_insert_with(Default::default).exemplars = Some(lib);
 }
 
-fn case_note(case: &Case, atts: &[&Attempt], both: f64, one: f64, thesis: Option<crate::thesis::ThesisValue>) -> String {
+fn case_note(
+    case: &Case,
+    atts: &[&Attempt],
+    both: f64,
+    one: f64,
+    thesis: Option<crate::thesis::ThesisValue>,
+) -> String {
     let mut s = format!(
         "`{}` ({} pair, {}, start {} mm before the obstacle{}): ",
         case.name,
         STRENGTHS[case.pair],
-        if case.training { "training" } else { "no training" },
+        if case.training {
+            "training"
+        } else {
+            "no training"
+        },
         fmt_mm(case.gap_m),
-        if case.transfer { ", after walking toward it" } else { "" },
+        if case.transfer {
+            ", after walking toward it"
+        } else {
+            ""
+        },
     );
-    if atts.iter().any(|a| case.obstacles[a.obstacle].height_mm.is_nan()) {
+    if atts
+        .iter()
+        .any(|a| case.obstacles[a.obstacle].height_mm.is_nan())
+    {
         let crossed: Vec<&str> = atts
             .iter()
             .filter(|a| a.trial.end == TrialEnd::Crossed)
             .map(|a| case.obstacles[a.obstacle].label.as_str())
             .collect();
-        s += &format!("crossed {} of {} ({}). ", crossed.len(), atts.len(), crossed.join(", "));
+        s += &format!(
+            "crossed {} of {} ({}). ",
+            crossed.len(),
+            atts.len(),
+            crossed.join(", ")
+        );
     }
-    if atts.iter().any(|a| case.obstacles[a.obstacle].height_mm.is_finite()) {
+    if atts
+        .iter()
+        .any(|a| case.obstacles[a.obstacle].height_mm.is_finite())
+    {
         s += &format!(
             "highest fence crossed with both legs {} mm{}, with at least one leg {} mm. ",
             both,
@@ -989,18 +1199,53 @@ fn case_note(case: &Case, atts: &[&Attempt], both: f64, one: f64, thesis: Option
     // The first obstacle not crossed: why, measured.
     if let Some(at) = atts.iter().find(|a| a.trial.end != TrialEnd::Crossed) {
         let tr = &at.trial;
-        let all: Vec<&DepthStat> = tr.steps.iter().flat_map(|s| &s.depths).chain(tr.failed_search.iter().flatten()).collect();
-        let peak = all.iter().map(|d| d.peak_m).fold(f64::NEG_INFINITY, f64::max);
+        let all: Vec<&DepthStat> = tr
+            .steps
+            .iter()
+            .flat_map(|s| &s.depths)
+            .chain(tr.failed_search.iter().flatten())
+            .collect();
+        let peak = all
+            .iter()
+            .map(|d| d.peak_m)
+            .fold(f64::NEG_INFINITY, f64::max);
         let deepest = all.iter().map(|d| d.depth).max().unwrap_or(0);
         let by_depth: Vec<String> = (0..=deepest)
             .filter_map(|d| {
-                let p = all.iter().filter(|x| x.depth == d).map(|x| x.peak_m).fold(f64::NEG_INFINITY, f64::max);
+                let p = all
+                    .iter()
+                    .filter(|x| x.depth == d)
+                    .map(|x| x.peak_m)
+                    .fold(f64::NEG_INFINITY, f64::max);
                 p.is_finite().then(|| format!("{d}: {:.1}", 1000.0 * p))
             })
             .collect();
+        let mut fails = [0u32; 4];
+        for d in tr.failed_search.iter().flatten() {
+            for (f, n) in fails.iter_mut().zip(d.failures) {
+                *f += n;
+            }
+        }
+        let why = if tr.end == TrialEnd::NoExecutableGait {
+            format!(
+                " Its last search found no executable gait among {} (up to depth {}): {}.",
+                fails.iter().sum::<u32>(),
+                tr.failed_search
+                    .as_ref()
+                    .map_or(0, |d| d.len().saturating_sub(1)),
+                FAILURE_CLASSES
+                    .iter()
+                    .zip(fails)
+                    .map(|(c, n)| format!("{n} {c}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        } else {
+            String::new()
+        };
         s += &format!(
-            "At {} it ended `{}` after {} steps with {} feet across; the highest the swinging \
-             foot rose in any gait its searches evaluated was {:.1} mm (by modification depth, mm: {}).",
+            "At the {} it ended `{}` after {} steps with {} feet across; the highest the swinging \
+             foot rose in any gait its searches evaluated was {:.1} mm (by modification depth, mm: {}).{why}",
             case.obstacles[at.obstacle].label,
             tr.end.name(),
             tr.steps.len(),
@@ -1017,10 +1262,18 @@ const PANEL_MM: f64 = 80.0;
 /// Free-foot dots over the obstacle's profile, one panel per obstacle
 /// (left to right in the case's order), one series per step number.
 fn case_figures(model: &Model, case: &Case, atts: &[&Attempt]) -> Vec<Figure> {
-    let fig = if case.figure.is_empty() { String::new() } else { format!("Figure {}: ", case.figure) };
+    let fig = if case.figure.is_empty() {
+        String::new()
+    } else {
+        format!("Figure {}: ", case.figure)
+    };
     let stem = format!(
         "qualitative-{}{}",
-        if case.figure.is_empty() { String::new() } else { format!("fig{}-", case.figure.replace('.', "-")) },
+        if case.figure.is_empty() {
+            String::new()
+        } else {
+            format!("fig{}-", case.figure.replace('.', "-"))
+        },
         case.name
     );
     let mut out = Vec::new();
@@ -1040,7 +1293,11 @@ fn case_figures(model: &Model, case: &Case, atts: &[&Attempt]) -> Vec<Figure> {
             for (k, s) in at.trial.steps.iter().enumerate() {
                 for w in &s.execution.trace {
                     let f = w.free_foot(model);
-                    let h = if view == "pitch" { 1000.0 * (f[0] - ox) } else { 1000.0 * (f[1] - oy) };
+                    let h = if view == "pitch" {
+                        1000.0 * (f[0] - ox)
+                    } else {
+                        1000.0 * (f[1] - oy)
+                    };
                     series[k].points.push((off + h, 1000.0 * f[2]));
                 }
             }
@@ -1049,7 +1306,10 @@ fn case_figures(model: &Model, case: &Case, atts: &[&Attempt]) -> Vec<Figure> {
                     .map(|i| {
                         let x = ox + f64::from(i) / 1000.0;
                         let s = at.terrain.surface(x);
-                        (off + f64::from(i), if s.solid { 1000.0 * s.height } else { -10.0 })
+                        (
+                            off + f64::from(i),
+                            if s.solid { 1000.0 * s.height } else { -10.0 },
+                        )
                     })
                     .collect()
             } else {
@@ -1058,11 +1318,18 @@ fn case_figures(model: &Model, case: &Case, atts: &[&Attempt]) -> Vec<Figure> {
             };
             series.push(Series {
                 label: String::new(),
-                style: if view == "pitch" { SeriesStyle::Line } else { SeriesStyle::Dashed },
+                style: if view == "pitch" {
+                    SeriesStyle::Line
+                } else {
+                    SeriesStyle::Dashed
+                },
                 points: profile,
             });
         }
-        let labels: Vec<&str> = atts.iter().map(|a| case.obstacles[a.obstacle].label.as_str()).collect();
+        let labels: Vec<&str> = atts
+            .iter()
+            .map(|a| case.obstacles[a.obstacle].label.as_str())
+            .collect();
         out.push(Figure {
             name: format!("{stem}-{view}"),
             title: format!(
@@ -1090,7 +1357,15 @@ fn single_crossing_figure(model: &Model, case: &Case, at: &Attempt) -> Figure {
         .iter()
         .enumerate()
         .map(|(k, s)| Series {
-            label: format!("step {}: {}", k + 1, if s.candidate.path.is_empty() { "gait".into() } else { mods(&s.candidate.path) }),
+            label: format!(
+                "step {}: {}",
+                k + 1,
+                if s.candidate.path.is_empty() {
+                    "gait".into()
+                } else {
+                    mods(&s.candidate.path)
+                }
+            ),
             style: SeriesStyle::Points,
             points: s
                 .execution
@@ -1107,7 +1382,12 @@ fn single_crossing_figure(model: &Model, case: &Case, at: &Attempt) -> Figure {
         label: String::new(),
         style: SeriesStyle::Line,
         points: (-40..=40)
-            .map(|i| (f64::from(i), 1000.0 * at.terrain.surface(ox + f64::from(i) / 1000.0).height))
+            .map(|i| {
+                (
+                    f64::from(i),
+                    1000.0 * at.terrain.surface(ox + f64::from(i) / 1000.0).height,
+                )
+            })
             .collect(),
     });
     Figure {
@@ -1124,7 +1404,12 @@ fn single_crossing_figure(model: &Model, case: &Case, at: &Attempt) -> Figure {
 
 fn transfer_figure(model: &Model, case: &Case, approach: &[Walker], first: &Attempt) -> Figure {
     let ox = first.terrain.obstacles[0].x;
-    let feet = |w: &Walker| [(1000.0 * (w.foot[0] - ox), 0.0), { let f = w.free_foot(model); (1000.0 * (f[0] - ox), 1000.0 * f[2]) }];
+    let feet = |w: &Walker| {
+        [(1000.0 * (w.foot[0] - ox), 0.0), {
+            let f = w.free_foot(model);
+            (1000.0 * (f[0] - ox), 1000.0 * f[2])
+        }]
+    };
     let mut series = vec![Series {
         label: "feet at the approach's step ends".into(),
         style: SeriesStyle::Squares,
@@ -1132,19 +1417,40 @@ fn transfer_figure(model: &Model, case: &Case, approach: &[Walker], first: &Atte
     }];
     for (k, s) in first.trial.steps.iter().enumerate() {
         series.push(Series {
-            label: format!("attempt at the {}: step {}", case.obstacles[first.obstacle].label, k + 1),
+            label: format!(
+                "attempt at the {}: step {}",
+                case.obstacles[first.obstacle].label,
+                k + 1
+            ),
             style: SeriesStyle::Points,
-            points: s.execution.trace.iter().map(|w| { let f = w.free_foot(model); (1000.0 * (f[0] - ox), 1000.0 * f[2]) }).collect(),
+            points: s
+                .execution
+                .trace
+                .iter()
+                .map(|w| {
+                    let f = w.free_foot(model);
+                    (1000.0 * (f[0] - ox), 1000.0 * f[2])
+                })
+                .collect(),
         });
     }
     series.push(Series {
         label: String::new(),
         style: SeriesStyle::Line,
-        points: (-60..=40).map(|i| (f64::from(i), 1000.0 * first.terrain.surface(ox + f64::from(i) / 1000.0).height)).collect(),
+        points: (-60..=40)
+            .map(|i| {
+                (
+                    f64::from(i),
+                    1000.0 * first.terrain.surface(ox + f64::from(i) / 1000.0).height,
+                )
+            })
+            .collect(),
     });
     Figure {
         name: "qualitative-fig8-15-transfer-start".into(),
-        title: "Figure 8.15: the transfer start, reached by walking toward the fence with the search".into(),
+        title:
+            "Figure 8.15: the transfer start, reached by walking toward the fence with the search"
+                .into(),
         x_label: "x from the fence's near edge (mm)".into(),
         y_label: "height (mm)".into(),
         series,
