@@ -474,3 +474,81 @@ mod tests {
         }
     }
 }
+
+#[cfg(test)]
+mod trial_tests {
+    use super::*;
+    use crate::ch6::gaits::tests::gait_from_walk;
+    use crate::model::{ModelParams, Obstacle, ObstacleKind};
+
+    #[test]
+    fn a_trial_keeps_its_rules_with_and_without_training() {
+        let mp = ModelParams::default();
+        let model = Model::new(mp);
+        let table = CodeTable::new(&mp, Some([0.0, 0.657, 0.0]));
+        let g = gait_from_walk(189, 3);
+        let codes = table.codes(&g.recorded).unwrap();
+        let start = g.walker();
+        let x = start.foot[0].max(start.free_foot(&model)[0]) + 0.004;
+        let terrain = Terrain {
+            obstacles: vec![Obstacle {
+                kind: ObstacleKind::Wall,
+                x,
+                height: 0.002,
+                width: 0.0,
+            }],
+        };
+        let beyond = x + crate::model::terrain::WALL_WIDTH_M;
+        let p = CrossingParams {
+            max_steps: 5,
+            max_depth: 4,
+            max_slices: 12,
+        };
+        for train in [None, Some(TrainingKeeps::Executed)] {
+            let initial = vec![codes.clone()];
+            let mut rep = initial.clone();
+            let t = trial(&model, &terrain, &table, &mut rep, start, beyond, &p, train);
+            assert!(t.steps.len() as u64 <= p.max_steps);
+            let mut w = start;
+            for s in &t.steps {
+                // Each step is the chosen gait executed from where the last ended.
+                let e = execute(&model, &terrain, &table, &w, &s.candidate.codes);
+                assert_eq!(e, s.execution);
+                w = e.result.unwrap();
+                assert_eq!(s.feet_across, feet_across(&model, &w, beyond));
+                assert!(s.depths.last().unwrap().executable > 0);
+                assert_eq!(s.depths.len(), s.candidate.path.len() + 1);
+            }
+            match t.end {
+                TrialEnd::Crossed => assert_eq!(feet_across(&model, &w, beyond), 2),
+                TrialEnd::StepLimit => assert_eq!(t.steps.len() as u64, p.max_steps),
+                TrialEnd::NoExecutableGait => {
+                    assert!(
+                        t.failed_search
+                            .as_ref()
+                            .unwrap()
+                            .iter()
+                            .all(|d| d.executable == 0)
+                    )
+                }
+            }
+            let mut expected = initial.clone();
+            if train.is_some() {
+                for s in &t.steps {
+                    if !expected.contains(&s.candidate.codes) {
+                        expected.push(s.candidate.codes.clone());
+                    }
+                }
+            }
+            assert_eq!(rep, expected);
+            let used: u64 = usage(&t).iter().sum();
+            assert_eq!(
+                used,
+                t.steps
+                    .iter()
+                    .map(|s| s.candidate.path.len() as u64)
+                    .sum::<u64>()
+            );
+        }
+    }
+}

@@ -160,3 +160,56 @@ pub fn nearest(pool: &[Lifted], target_m: f64) -> Option<&Lifted> {
         })
         .map(|(_, l)| l)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ch6::gaits::tests::gait_from_walk;
+    use crate::model::ModelParams;
+
+    #[test]
+    fn the_climb_only_rises_and_its_pool_holds_only_forward_executable_gaits() {
+        let mut mp = ModelParams::default();
+        mp.contact.max_sink_m = mp.contact.crossing_max_sink_m;
+        let model = Model::new(mp);
+        let table = CodeTable::new(&mp, Some([0.0, 0.657, 0.0]));
+        let g = gait_from_walk(189, 3);
+        let codes = table
+            .codes(&g.recorded)
+            .expect("the search's torques are codes");
+        let p = LiftParams {
+            min_step_m: -1.0,
+            max_depth: 6,
+            ..LiftParams::default()
+        };
+        let flat = Terrain::flat();
+        let start = g.walker();
+        let cl = climb(&model, &flat, &table, &start, (0, &codes), &p);
+        if cl.pool.is_empty() {
+            // The recorded step is not executable under the crossing limit.
+            assert!(!execute(&model, &flat, &table, &start, &codes).executable());
+            return;
+        }
+        assert!(
+            cl.path_peaks_m.windows(2).all(|w| w[1] > w[0]),
+            "{:?}",
+            cl.path_peaks_m
+        );
+        assert!(cl.path_peaks_m.len() <= 7);
+        for l in &cl.pool {
+            let e = execute(&model, &flat, &table, &start, &l.codes);
+            assert!(e.executable());
+            assert_eq!((e.peak_m, e.value), (l.peak_m, l.step_m));
+            assert!(l.low_m >= -mp.contact.crossing_max_sink_m);
+        }
+        let best = cl.path_peaks_m.last().unwrap();
+        assert!(cl.pool.iter().all(|l| l.peak_m <= *best));
+        let t = 0.004;
+        let n = nearest(&cl.pool, t).unwrap();
+        assert!(
+            cl.pool
+                .iter()
+                .all(|l| (l.peak_m - t).abs() >= (n.peak_m - t).abs())
+        );
+    }
+}

@@ -1136,6 +1136,35 @@ fn gather_cross(
          (`gaitfarm exemplars show DIR` lists them).",
         exemplars.len()
     ));
+    let p = &c.params;
+    out.notes.push(format!(
+        "Readings of what chapter 8 leaves unprinted, each a named option or stated rule: the \
+         code-to-torque mapping is `model.codes` (see the model of record); a gait of odd length \
+         n is amplified with its first ⌊n/2⌋ slices as the first half; `lengthen` appends each \
+         motor's mean code rounded half away from zero; the evaluation (\"displacement toward and \
+         across\") is the swinging foot's forward displacement, to the end of the step or to the \
+         last slice before a failure; ties in the hill climb go to the gait generated first \
+         (repertoire order, then add, sub, shorten, lengthen, amplify-up, amplify-down, motors \
+         1-3), and no gait is evaluated twice in one search; a search gives up after depth {} \
+         (`crossing.max-depth`), a crossing after {} executed gaits (`crossing.max-steps`, the \
+         step limit); a foot is across when it stands beyond a fence's or trench's far edge or a \
+         step's or slope's near edge at a step end, and an obstacle is crossed when both feet are; \
+         the obstacle's near edge is {} mm ahead of the front foot (`gap-m`), closer and further \
+         by {} mm; training keeps `{}` gaits; transfer walks {} steps with the `{}` search first; \
+         a modified gait has at most {} slices; the free foot may sink {} mm (the crossing limit).",
+        p.crossing.max_depth,
+        p.crossing.max_steps,
+        fmt_mm(p.gap_m),
+        fmt_mm(p.shift_m),
+        match p.training_keeps {
+            TrainingKeeps::Executed => "executed",
+            TrainingKeeps::Crossings => "crossings",
+        },
+        p.transfer_steps,
+        p.transfer_search,
+        p.crossing.max_slices,
+        fmt_mm(c.model.contact.max_sink_m),
+    ));
     out.tables
         .extend([summary, trials, steps_t, depths_t, usage_t]);
     let lib = ExemplarLibrary::new(c.model.dt_s, exemplars);
@@ -1333,9 +1362,10 @@ fn case_figures(model: &Model, case: &Case, atts: &[&Attempt]) -> Vec<Figure> {
         out.push(Figure {
             name: format!("{stem}-{view}"),
             title: format!(
-                "{fig}`{}`, {view} view: free foot every 0.04 s, panels {}",
+                "{fig}{}, {view}: free foot every 0.04 s, {} to {}",
                 case.name,
-                labels.join(", ")
+                labels.first().copied().unwrap_or(""),
+                labels.last().copied().unwrap_or("")
             ),
             x_label: if view == "pitch" {
                 format!("x from the obstacle's near edge (mm), panels {PANEL_MM} mm apart")
