@@ -270,23 +270,28 @@ impl TypedStage for Lift {
             .iter()
             .map(|l| l.peak_m)
             .fold(f64::NEG_INFINITY, f64::max);
+        let base_peak = climbs
+            .iter()
+            .filter_map(|cl| cl.path_peaks_m.first().copied())
+            .fold(f64::NEG_INFINITY, f64::max);
         let base_peaks: Vec<String> = climbs
             .iter()
             .zip(&c.bases)
             .filter_map(|(cl, b)| {
                 cl.path_peaks_m
                     .first()
-                    .map(|p| format!("{} {:.1}", b.name, 1000.0 * p))
+                    .map(|p| format!("{} {:.1} mm", b.name, 1000.0 * p))
             })
-            .take(5)
+            .take(2)
             .collect();
         out.notes.push(format!(
             "Lifting gaits: the climb over modified gaits started from {} forward base steps \
              (the named forward gaits and gait discovery's candidates whose recorded commands are \
-             codes); as recorded they lift the swinging foot (mm, peak clearance) {}. It evaluated \
-             {} executable gaits; the highest lifts the foot {:.1} mm. `qualitative-lift.csv` gives \
-             the peak at each depth of each climb.",
+             codes); as recorded they lift the swinging foot at most {:.1} mm (peak clearance; {}). \
+             It evaluated {} executable gaits; the highest lifts the foot {:.1} mm. \
+             `qualitative-lift.csv` gives the peak at each depth of each climb.",
             c.bases.len(),
+            1000.0 * base_peak,
             base_peaks.join(", "),
             pool.len(),
             1000.0 * highest
