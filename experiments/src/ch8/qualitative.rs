@@ -1085,7 +1085,16 @@ fn gather_cross(
             out.metrics
                 .push(crate::thesis::metric("qualitative", k, both));
         }
-        out.notes.push(case_note(case, atts, both, one, thesis));
+        let walked = approach[ci].map_or(0, |a| a.len());
+        out.notes.push(case_note(
+            case,
+            atts,
+            both,
+            one,
+            thesis,
+            walked,
+            &c.params.transfer_search,
+        ));
         if !case.figure.is_empty() || case.name.ends_with("obstacles") {
             out.figures.extend(case_figures(&model, case, atts));
         }
@@ -1186,6 +1195,8 @@ fn case_note(
     both: f64,
     one: f64,
     thesis: Option<crate::thesis::ThesisValue>,
+    walked: usize,
+    search: &str,
 ) -> String {
     let mut s = format!(
         "`{}` ({} pair, {}, start {} mm before the obstacle{}): ",
@@ -1198,9 +1209,13 @@ fn case_note(
         },
         fmt_mm(case.gap_m),
         if case.transfer {
-            ", after walking toward it"
+            format!(
+                ", after walking {walked} steps toward it with the `{search}` search, not with a \
+                 chapter 7 controller: on this model neither controller holds a gait (see \
+                 inertial-control)"
+            )
         } else {
-            ""
+            String::new()
         },
     );
     if atts
