@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use experiments::ch8::exemplars::{EXEMPLARS_FILE, ExemplarLibrary};
+use experiments::skills::exemplars::{EXEMPLARS_FILE, ExemplarLibrary};
 
 use crate::manifest_file::{Located, one_line, position};
 

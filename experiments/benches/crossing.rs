@@ -8,12 +8,12 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use experiments::ch6::start_positions::{StartPositionsParams, find_posture};
-use experiments::ch8::codes::CodeTable;
-use experiments::ch8::crossing::execute;
-use experiments::ch8::modify::{Modification, successors};
-use experiments::ch8::qualitative::EXAMPLE_GAIT;
 use experiments::model::{BipedState, Model, ModelParams, Obstacle, ObstacleKind, Terrain, Walker};
+use experiments::skills::codes::CodeTable;
+use experiments::skills::codes::EXAMPLE_GAIT;
+use experiments::skills::crossing::execute;
+use experiments::skills::modify::{Modification, successors};
+use experiments::skills::starts::{StartPositionsParams, find_posture};
 
 fn node(c: &mut Criterion) {
     let mut p = ModelParams::default();
