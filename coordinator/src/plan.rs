@@ -36,6 +36,8 @@ pub enum BadInput {
     #[error(transparent)]
     Gaits(#[from] crate::gaits_file::GaitsError),
     #[error(transparent)]
+    Exemplars(#[from] crate::exemplars_file::ExemplarsError),
+    #[error(transparent)]
     Walk(#[from] crate::walk::WalkError),
     #[error(transparent)]
     Compare(#[from] crate::compare::CompareError),

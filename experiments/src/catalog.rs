@@ -4,7 +4,7 @@
 
 use std::any::Any;
 
-use crate::chapters::{ch5, ch6, ch7};
+use crate::chapters::{ch5, ch6, ch7, ch8};
 use crate::manifest::Manifest;
 use crate::stage::{Artifacts, Experiment, Prepared, Stage, diagnostics};
 
@@ -39,6 +39,7 @@ inputs! {
     ch6::gait_switching::Inputs { model, searches, gait_switching }
     ch7::study::StudyInputs { model, searches, control }
     ch7::robustness::Inputs { model, control, robustness, inertial_control, positional_control }
+    ch8::qualitative::Inputs { model, searches, qualitative }
 }
 
 impl FromManifest for ch7::inertial_control::Inputs {
@@ -95,6 +96,7 @@ const ENTRIES: &[Entry] = &[
     entry::<ch7::inertial_control::Inputs>(ch7::inertial_control::EXPERIMENT),
     entry::<ch7::positional_control::Inputs>(ch7::positional_control::EXPERIMENT),
     entry::<ch7::robustness::Inputs>(ch7::robustness::EXPERIMENT),
+    entry::<ch8::qualitative::Inputs>(ch8::qualitative::EXPERIMENT),
 ];
 
 /// Every experiment, in pipeline order (prerequisites first).

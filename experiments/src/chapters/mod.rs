@@ -6,3 +6,4 @@
 pub mod ch5;
 pub mod ch6;
 pub mod ch7;
+pub mod ch8;

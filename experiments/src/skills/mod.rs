@@ -12,13 +12,23 @@
 //!   the gait library; [`switching`] (11.3.2): switching between gaits.
 //! * [`control`] (7.1, 7.2): the look-up-table controllers and controlled
 //!   gait execution; [`walk`] (7.4): walking by the controlled gait alone.
+//! * [`codes`] (8.1.2): torque codes 0-9 and the thesis's triplets;
+//!   [`modify`] (8.1.1): the gait modifications; [`crossing`] (8.2): the
+//!   hill-climbing search over modified gaits; [`lift`]: the search over
+//!   gaits for foot height (the strong and weak pairs); [`exemplars`]:
+//!   successful crossings and `exemplars.toml`.
 //! * [`vef`] (9.1): virtual evaluation functions and 9.1.2's successor
 //!   rule; [`obstacle_space`] (9.2): the boxes where each is used, and the
 //!   boundary adjuster as rounds of candidates to score.
 
+pub mod codes;
 pub mod control;
+pub mod crossing;
+pub mod exemplars;
 pub mod gaits;
+pub mod lift;
 pub mod lookup;
+pub mod modify;
 pub mod obstacle_space;
 pub mod search;
 pub mod starts;

@@ -28,4 +28,6 @@ pub struct Artifacts {
     pub gait_graph: Option<crate::skills::switching::GaitGraph>,
     /// look_up(position, ±) of 7.2's positional controller.
     pub positional_lookup: Option<crate::skills::control::positional::PositionalTable>,
+    /// Chapter 8: the strong and weak pairs and the exemplars.
+    pub qualitative: Option<crate::skills::lift::QualitativeArtifacts>,
 }
