@@ -23,6 +23,9 @@ pub enum ControllerChoice {
     Inertial,
     /// 7.2's: foot height, hip y, foot x (`DIR/positional-controller.toml`).
     Positional,
+    /// gaitfarm's step-to-step feedback, a departure
+    /// (`DIR/gaitfarm-controller.toml`).
+    Gaitfarm,
     /// Open loop: the gait's commands as stored.
     None,
 }
@@ -79,10 +82,10 @@ fn load_controller(dir: &Path, name: &str) -> Result<Controller, WalkError> {
     let file = p.display().to_string();
     let text = std::fs::read_to_string(&p).map_err(|error| WalkError::ReadController {
         file: file.clone(),
-        experiment: if name == "inertial" {
-            "inertial-control"
-        } else {
-            "positional-control"
+        experiment: match name {
+            "inertial" => "inertial-control",
+            "positional" => "positional-control",
+            _ => "gaitfarm-control",
         },
         error,
     })?;
@@ -122,6 +125,7 @@ pub fn run(args: &WalkArgs) -> Result<String, WalkError> {
     let controller = match args.controller {
         ControllerChoice::Inertial => Some(load_controller(dir, "inertial")?),
         ControllerChoice::Positional => Some(load_controller(dir, "positional")?),
+        ControllerChoice::Gaitfarm => Some(load_controller(dir, "gaitfarm")?),
         ControllerChoice::None => None,
     };
     let model = Model::new(manifest.model);

@@ -75,6 +75,8 @@ pub struct Manifest {
     pub positional_control: crate::ch7::positional_control::PositionalControlParams,
     #[serde(default)]
     pub robustness: crate::ch7::robustness::RobustnessParams,
+    #[serde(default)]
+    pub gaitfarm_control: crate::ch7::step_feedback::GaitfarmControlParams,
 }
 
 /// How work is spread over workers. None of it changes any result.
@@ -208,6 +210,7 @@ impl Manifest {
         c.section("inertial-control", |c| self.inertial_control.check(c));
         c.section("positional-control", |c| self.positional_control.check(c));
         c.section("robustness", |c| self.robustness.check(c));
+        c.section("gaitfarm-control", |c| self.gaitfarm_control.check(c));
         match c.errors.into_iter().next() {
             Some(e) => Err(e),
             None => Ok(()),

@@ -36,6 +36,8 @@ pub struct LineariseParams {
     pub max_repeats: u64,
     /// Step ends drawn in the strip of figure 6.13 (and the last ones in 6.14).
     pub strip_steps: u64,
+    /// The return map's readings (gaitfarm's analysis).
+    pub return_map: super::return_map::ReturnMapParams,
 }
 
 impl Default for LineariseParams {
@@ -45,6 +47,7 @@ impl Default for LineariseParams {
             max_rounds: 50,
             max_repeats: 200,
             strip_steps: 16,
+            return_map: super::return_map::ReturnMapParams::default(),
         }
     }
 }
@@ -55,6 +58,7 @@ impl LineariseParams {
         c.count("max-rounds", self.max_rounds, 1, 10_000);
         c.count("max-repeats", self.max_repeats, 1, 100_000);
         c.count("strip-steps", self.strip_steps, 0, 200);
+        c.section("linearise.return-map", |c| self.return_map.check(c));
     }
 }
 
@@ -428,7 +432,10 @@ pub const EXPERIMENT: Experiment = Experiment {
     name: "linearise",
     section: "6.3.1",
     requires: &["gait-discovery"],
-    stages: &[erase::<Linearise>()],
+    stages: &[
+        erase::<Linearise>(),
+        erase::<super::return_map::ReturnMapStage>(),
+    ],
     method: "Each named gait and each candidate of the pool is executed again and again from its \
              start as recorded (exchange, then its commands) until it fails, up to `max-repeats` \
              times. Then 6.3.1's search: for each motor in turn all 3^n changes of its torque by \
@@ -439,7 +446,15 @@ pub const EXPERIMENT: Experiment = Experiment {
              thesis reports one gait (36 and 30 executions) and says the recorded gaits fail after \
              about two. Δ is not printed in the thesis: 0.01 N m, a fifth of the step between the \
              commands of u1 and u3, is gaitfarm's choice. Steps longer than \
-             `gait-discovery.max-slices` are not linearised (3^n sequences per motor).",
+             `gait-discovery.max-slices` are not linearised (3^n sequences per motor). The \
+             `return-map` stage (gaitfarm's analysis) linearises each named gait's one-execution \
+             map (angles, rates and the support foot's height before an exchange to the same \
+             before the next) by central differences, reports its eigenvalues and spectral \
+             radius ρ and predicts log(0.5 rad / closure residual) / log ρ executions beside the \
+             measured ones for six readings of the commands: as recorded; linearised with Δ of \
+             record; with a smaller Δ; with a Δ that halves whenever the climb stalls; the exact \
+             least-squares torques for the fixed start; and the fixed point of the return map, \
+             start posture, rates and torques solved together by Gauss-Newton.",
 };
 
 #[cfg(test)]

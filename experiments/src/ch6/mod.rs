@@ -10,6 +10,7 @@
 //! * [`linearise`] (6.3.1): linearised gaits and how often they repeat.
 //! * [`interleave`] (6.3.2, figure 6.15): gait execution interleaved with search.
 //! * [`turning`] (figures 6.9-6.12): turning by searching toward another gait.
+//! * [`return_map`]: the return map of one execution, its spectrum and fixed point.
 //! * [`gait_switching`] (11.3.2): switching between gaits, directly and in chains.
 
 pub mod gait_discovery;
@@ -18,6 +19,7 @@ pub mod gaits;
 pub mod interleave;
 pub mod linearise;
 pub mod model_sweep;
+pub mod return_map;
 pub mod search;
 pub mod start_positions;
 pub mod step_search;

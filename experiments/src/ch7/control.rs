@@ -117,6 +117,12 @@ pub struct Controller {
     pub correction_nm: f64,
     #[serde(rename = "rule")]
     pub rules: Vec<Rule>,
+    /// gaitfarm's step-to-step feedback (a departure; none for the
+    /// thesis's controllers): it replaces the execution's torques.
+    // No `skip_serializing_if`: contexts travel as bincode, which is not
+    // self-describing; TOML leaves a `None` out by itself.
+    #[serde(default)]
+    pub step: Option<super::step_feedback::StepFeedback>,
 }
 
 /// The file a run directory holds a controller in.
@@ -147,6 +153,7 @@ impl Controller {
                     lower: action(p, false),
                 })
                 .collect(),
+            step: None,
         }
     }
 
@@ -179,6 +186,16 @@ impl Controller {
     /// The controller as a TOML file (`<name>-controller.toml`).
     pub fn to_toml(&self) -> String {
         let body = toml::to_string(self).expect("a controller is plain data");
+        if self.step.is_some() {
+            return format!(
+                "# gaitfarm's step-to-step controller `{}` (a departure from thesis 7.1-7.2): before\n\
+                 # each exchange the next execution's torques are `commands` - K (x - start), each\n\
+                 # offset clamped to ± max-offset-nm; x: the 10 angles and rates (rad, rad/s) and the\n\
+                 # support foot's height (m); K (`gain`): one row per torque (slice i, motor m: row\n\
+                 # 3i + m). `gaitfarm walk DIR --controller {}` reads it.\n{body}",
+                self.name, self.name
+            );
+        }
         format!(
             "# gaitfarm's {} bang-bang controller (thesis 7.1, 7.2): for each watched quantity,\n\
              # its tolerance (rad or m) and the motor (0: u1, 1: u2, 2: u3) and direction that\n\
@@ -290,6 +307,20 @@ pub fn run_controlled(
     let p = model.params();
     let disturbance = plant.disturbance();
     let perception = plant.perception();
+    // gaitfarm's feedback holds its own fixed point: its orbit is the
+    // reference.
+    let feedback = controller.and_then(|c| c.step.as_ref());
+    let own;
+    let track = match feedback {
+        Some(f) => {
+            own = Track {
+                commands: f.commands.iter().map(|&u| Command { u }).collect(),
+                states: f.reference(model),
+            };
+            &own
+        }
+        None => track,
+    };
     let references: Vec<Vec<f64>> = controller.map_or(Vec::new(), |c| {
         track.states.iter().map(|s| c.observe(p, s)).collect()
     });
@@ -305,6 +336,14 @@ pub fn run_controlled(
     let mut w = start;
     'executions: while run.repeats < max {
         let mut trace = Vec::with_capacity(track.commands.len());
+        let planned: Option<Vec<Command>> = feedback.map(|f| {
+            let mut seen = w;
+            seen.state = perception.perceive(&w.state);
+            let mut x = crate::ch6::return_map::point_of(&seen);
+            x[crate::ch6::return_map::HEIGHT] -= terrain.surface(w.foot[0]).height;
+            f.commands_for(&x)
+        });
+        let commands = planned.as_deref().unwrap_or(&track.commands);
         let mut cur = match start_step(model, terrain, &w) {
             Ok(n) => n,
             Err(f) => {
@@ -320,9 +359,12 @@ pub fn run_controlled(
                 cur.state.v[i] = r.v[i];
             }
         }
-        for (i, u) in track.commands.iter().enumerate() {
+        for (i, u) in commands.iter().enumerate() {
             if record {
                 trace.push(deviation(p, &cur.state, &track.states[i]));
+            }
+            if *u != track.commands[i] {
+                run.corrected_slices += 1;
             }
             let mut u = *u;
             if let Some(c) = controller {

@@ -4,13 +4,17 @@
 //! * [`study`]: the protocol both controllers are tested with.
 //! * [`inertial_control`] (7.1), [`positional_control`] (7.2): the two
 //!   controllers' experiments.
+//! * [`step_feedback`], [`gaitfarm_control`]: gaitfarm's controller (a
+//!   departure): step-to-step feedback from the return map, in the same protocol.
 //! * [`robustness`] (7.3): a changed robot and faulty perception.
 //! * [`walk`] (7.4): walking by the controlled gait alone (`gaitfarm walk`).
 
 pub mod control;
+pub mod gaitfarm_control;
 pub mod inertial_control;
 pub mod positional_control;
 pub mod robustness;
+pub mod step_feedback;
 pub mod study;
 pub mod walk;
 
@@ -23,5 +27,6 @@ pub(crate) const GAITS_FROM: &str = "linearise";
 pub const EXPERIMENTS: &[Experiment] = &[
     inertial_control::EXPERIMENT,
     positional_control::EXPERIMENT,
+    gaitfarm_control::EXPERIMENT,
     robustness::EXPERIMENT,
 ];

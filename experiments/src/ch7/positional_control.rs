@@ -123,6 +123,7 @@ impl Controller {
                     lower: action(quantity, false),
                 })
                 .collect(),
+            step: None,
         }
     }
 }

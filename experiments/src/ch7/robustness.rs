@@ -168,6 +168,8 @@ impl TypedStage for Sweeps {
                 .ok()
                 .map(Some),
         );
+        // gaitfarm's (a departure), beside the thesis's.
+        controllers.extend(super::gaitfarm_control::controller(m, a).ok().map(Some));
         Context {
             repetitions: m.control.repetitions,
             model: m.model,
@@ -251,6 +253,7 @@ impl TypedStage for Sweeps {
             ],
         );
         let mut tolerated = Vec::new();
+        let mut thesis_controller = Vec::new();
         for (k, controller) in c.controllers.iter().enumerate() {
             let mine = &outputs[k * n..(k + 1) * n];
             let base = mine[0].repeats;
@@ -278,6 +281,7 @@ impl TypedStage for Sweeps {
                 tp.into(),
             ]);
             if controller.is_some() {
+                thesis_controller.push(matches!(label(controller), "inertial" | "positional"));
                 tolerated.push((label(controller).to_owned(), base, tv, tp, hv));
             }
         }
@@ -285,7 +289,11 @@ impl TypedStage for Sweeps {
         // Figures 7.12 (inertial) and 7.13 (positional), each beside open loop.
         for (k, controller) in c.controllers.iter().enumerate().skip(1) {
             let name = label(controller);
-            let figure = if name == "inertial" { "7.12" } else { "7.13" };
+            let figure = match name {
+                "inertial" => "7.12",
+                "positional" => "7.13",
+                other => other,
+            };
             for (part, kind, x_label) in [
                 (
                     "a",
@@ -306,17 +314,28 @@ impl TypedStage for Sweeps {
                         .collect(),
                 };
                 out.figures.push(Figure {
-                    name: format!("robustness-fig{}{part}", figure.replace('.', "-")),
-                    title: format!("Fig. {figure}{part}: {name} control, {kind}"),
+                    name: if figure == name {
+                        format!("robustness-{name}-{part}")
+                    } else {
+                        format!("robustness-fig{}{part}", figure.replace('.', "-"))
+                    },
+                    title: if figure == name {
+                        format!("{name} control (as Fig. 7.13{part}), {kind}")
+                    } else {
+                        format!("Fig. {figure}{part}: {name} control, {kind}")
+                    },
                     x_label: x_label.into(),
                     y_label: "gait executions survived".into(),
                     series: vec![series(k, SeriesStyle::Line), series(0, SeriesStyle::Dashed)],
                 });
             }
         }
+        // The metric is the thesis's controllers'.
         if let Some(min) = tolerated
             .iter()
-            .map(|t| t.4)
+            .zip(&thesis_controller)
+            .filter(|(_, thesis)| **thesis)
+            .map(|(t, _)| t.4)
             .min_by(|a: &f64, b: &f64| a.total_cmp(b))
         {
             out.metrics.push(thesis::metric(
@@ -364,7 +383,7 @@ impl TypedStage for Sweeps {
             "Gait `{}` from its own start, at most {} executions per run. A controller copes \
              with a change of size X when, for every swept change no larger than X (both signs), \
              it still holds the gait for all {} executions; the metric is the smaller tolerated \
-             responsiveness error of the two controllers, and 0 when a controller does not hold \
+             responsiveness error of the thesis's two controllers, and 0 when a controller does not hold \
              the gait even undisturbed. As a relative measure, the table also gives the largest \
              change under which each controller survives no fewer executions than undisturbed: \
              {}. The thesis's controllers coped with speed errors below about 10% and with \
@@ -427,7 +446,7 @@ pub const EXPERIMENT: Experiment = Experiment {
     requires: &["positional-control"],
     stages: &[erase::<Sweeps>()],
     method: "The gait of `[control]` is executed from its own start, open loop and under each \
-             controller, on a robot that differs from the model the controllers were built on: \
+             controller (the thesis's two and gaitfarm's, a departure), on a robot that differs from the model the controllers were built on: \
              (a) X% more responsive — after every 0.04 s slice all five rates are scaled by 1 + X, \
              X from -20% to +20% in steps of 2%; (b) faulty perception — the controller sees every \
              angle offset by a constant, -0.05 to +0.05 rad in steps of 0.005 rad (the thesis does \

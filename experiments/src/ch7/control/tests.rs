@@ -204,6 +204,7 @@ fn requests_of_two_quantities_on_one_motor_add_up() {
         name: "test".into(),
         correction_nm: 0.02,
         rules: vec![rule(Quantity::Psi), rule(Quantity::Phi)],
+        step: None,
     };
     assert_eq!(c.correction(&[0.0, 0.0], &[0.1, 0.1]), [0.04, 0.0, 0.0]);
     assert_eq!(c.correction(&[0.0, 0.0], &[0.1, -0.1]), [0.0; 3]);

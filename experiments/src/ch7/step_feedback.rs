@@ -1,0 +1,292 @@
+//! gaitfarm's controller (a departure from chapter 7): linear step-to-step
+//! feedback on the next execution's torques.
+//!
+//! The thesis's controllers correct torques slice by slice from the angles
+//! alone. θ and η have no motor (4.1, 4.4), but at the exchange the free leg
+//! becomes the support leg: the new θ is -φ and the new η is ζ (4.6-4.9),
+//! and the motors drive both. So where one execution puts the free leg
+//! steers the support leg of the next — the mechanism of foot placement.
+//!
+//! This controller holds a gait's fixed point (the start posture, rates
+//! and torques that close one execution exactly,
+//! [`return_map::fixed_point`]). Before each exchange it perceives the
+//! state and the support foot's height, and offsets all of the execution's
+//! torques at once: δu = -K (x - x̄), clamped to ±`max-offset-nm`. K is the
+//! discrete LQR gain of the return map linearised at the fixed point, with
+//! the support foot's height as an extra state so that the biped does not
+//! sink step by step.
+
+use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
+
+use crate::ch6::gaits::Gait;
+use crate::ch6::return_map::{
+    self, DIM, HEIGHT, Point, fixed_point, inner_block, point_of, spectral_radius,
+};
+use crate::manifest::Checker;
+use crate::model::{BipedState, Command, Model};
+
+/// The feedback a gaitfarm controller applies once per execution.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct StepFeedback {
+    /// The fixed point held: the state before the exchange (θ ψ φ η ζ, their
+    /// rates, the support foot's height in m).
+    pub start: Vec<f64>,
+    /// The fixed point's torques, one triple per slice, N m.
+    pub commands: Vec<[f64; 3]>,
+    /// K, one row per torque (slice i, motor m: row 3i + m), one column per
+    /// state dimension.
+    pub gain: Vec<Vec<f64>>,
+    /// Each offset is clamped to ± this, N m.
+    pub max_offset_nm: f64,
+}
+
+impl StepFeedback {
+    pub fn point(&self) -> Point {
+        let mut x = [0.0; DIM];
+        x.copy_from_slice(&self.start);
+        x
+    }
+
+    /// The torques of the next execution from the (perceived) state before
+    /// its exchange.
+    pub fn commands_for(&self, x: &Point) -> Vec<Command> {
+        let s = self.point();
+        self.commands
+            .iter()
+            .enumerate()
+            .map(|(i, u)| {
+                let mut c = Command { u: *u };
+                for (m, v) in c.u.iter_mut().enumerate() {
+                    let row = &self.gain[3 * i + m];
+                    let d: f64 = row
+                        .iter()
+                        .zip(x)
+                        .zip(&s)
+                        .map(|((k, x), s)| k * (x - s))
+                        .sum();
+                    *v -= d.clamp(-self.max_offset_nm, self.max_offset_nm);
+                }
+                c
+            })
+            .collect()
+    }
+
+    /// The fixed point's orbit: after the exchange, then after each slice
+    /// but the last (the reference the deviations are measured from).
+    pub fn reference(&self, model: &Model) -> Vec<BipedState> {
+        let mut w = return_map::walker_at(&self.point()).exchange(model);
+        let mut out = vec![w.state];
+        for &u in &self.commands[..self.commands.len().saturating_sub(1)] {
+            w.state = model.step(&w.state, Command { u });
+            out.push(w.state);
+        }
+        out
+    }
+}
+
+/// `[gaitfarm-control]`: the design of gaitfarm's controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
+pub struct GaitfarmControlParams {
+    /// LQR state weights: per rad² of each angle, per (rad/s)² of each
+    /// rate, per leg length² of the support foot's height.
+    pub angle_weight: f64,
+    pub rate_weight: f64,
+    pub height_weight: f64,
+    /// LQR weight per (N m)² of each torque offset.
+    pub torque_weight: f64,
+    /// Each offset is clamped to ± this, N m.
+    pub max_offset_nm: f64,
+    /// Gauss-Newton iterations for the fixed point at most.
+    pub fixed_point_iterations: u64,
+    /// Executions from a gait's own start counted at most when a gait is
+    /// held open loop and under each controller.
+    pub hold_repetitions: u64,
+}
+
+impl Default for GaitfarmControlParams {
+    fn default() -> Self {
+        GaitfarmControlParams {
+            angle_weight: 1.0,
+            rate_weight: 0.01,
+            height_weight: 1.0,
+            torque_weight: 1.0,
+            max_offset_nm: 0.15,
+            fixed_point_iterations: 30,
+            hold_repetitions: 1000,
+        }
+    }
+}
+
+impl GaitfarmControlParams {
+    pub(crate) fn check(&self, c: &mut Checker) {
+        c.real("angle-weight", self.angle_weight, 0.0, 1e6);
+        c.real("rate-weight", self.rate_weight, 0.0, 1e6);
+        c.real("height-weight", self.height_weight, 0.0, 1e6);
+        c.real("torque-weight", self.torque_weight, 1e-9, 1e6);
+        c.real("max-offset-nm", self.max_offset_nm, 0.0, 10.0);
+        c.count(
+            "fixed-point-iterations",
+            self.fixed_point_iterations,
+            1,
+            1000,
+        );
+        c.count("hold-repetitions", self.hold_repetitions, 1, 1_000_000);
+    }
+}
+
+/// A designed controller and what its design found.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Design {
+    pub feedback: StepFeedback,
+    /// The fixed point's closure (angles and rates) and Gauss-Newton
+    /// iterations.
+    pub closure: f64,
+    pub iterations: u64,
+    /// ρ of the angles-and-rates return map at the fixed point, open loop,
+    /// and of the whole closed loop (with the height).
+    pub open_loop_radius: f64,
+    pub closed_loop_radius: f64,
+    /// The fixed point's distance from the stored gait: start (angles and
+    /// rates) and the largest torque change, N m.
+    pub start_shift: f64,
+    pub torque_shift_nm: f64,
+}
+
+/// The discrete LQR gain K for x' = A x + B u, cost Σ x'Qx + u'Ru, by
+/// iterating the Riccati equation; `None` when it does not converge.
+pub fn lqr(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Option<DMatrix<f64>> {
+    let mut p = q.clone();
+    for _ in 0..100_000 {
+        let bp = b.transpose() * &p;
+        let s = r + &bp * b;
+        let k = s.clone().lu().solve(&(&bp * a))?;
+        let next = q + a.transpose() * &p * a - a.transpose() * &p * b * &k;
+        let change = (&next - &p).norm();
+        p = next;
+        if change <= 1e-12 * p.norm().max(1.0) {
+            let bp = b.transpose() * &p;
+            return (r + &bp * b).lu().solve(&(&bp * a));
+        }
+        if !p.norm().is_finite() {
+            return None;
+        }
+    }
+    None
+}
+
+/// gaitfarm's controller for `gait`.
+pub fn design(model: &Model, gait: &Gait, p: &GaitfarmControlParams) -> Result<Design, String> {
+    let x0 = point_of(&gait.walker());
+    let f = fixed_point(model, &x0, &gait.commands, p.fixed_point_iterations, 1e-13);
+    if !f.residual.is_finite() || f.residual > 1e-9 {
+        return Err(format!(
+            "gait `{}` has no fixed point near its start (closure {:.1e})",
+            gait.name, f.residual
+        ));
+    }
+    let l = return_map::linearise(model, &f.start, &f.commands);
+    let n = 3 * f.commands.len();
+    let leg = model.params().leg_length_m;
+    let mut q = DMatrix::zeros(DIM, DIM);
+    for i in 0..DIM {
+        q[(i, i)] = match i {
+            0..5 => p.angle_weight,
+            HEIGHT => p.height_weight / (leg * leg),
+            _ => p.rate_weight,
+        };
+    }
+    let r = DMatrix::identity(n, n) * p.torque_weight;
+    let k = lqr(&l.a, &l.b, &q, &r)
+        .ok_or_else(|| format!("gait `{}`: the Riccati iteration diverged", gait.name))?;
+    let closed = &l.a - &l.b * &k;
+    let feedback = StepFeedback {
+        start: f.start.to_vec(),
+        commands: f.commands.clone(),
+        gain: (0..n)
+            .map(|i| (0..DIM).map(|j| k[(i, j)]).collect())
+            .collect(),
+        max_offset_nm: p.max_offset_nm,
+    };
+    Ok(Design {
+        closure: f.residual,
+        iterations: f.iterations,
+        open_loop_radius: spectral_radius(&inner_block(&l.a)),
+        closed_loop_radius: spectral_radius(&closed),
+        start_shift: return_map::closure(&x0, &f.start),
+        torque_shift_nm: f
+            .commands
+            .iter()
+            .zip(&gait.commands)
+            .flat_map(|(a, b)| (0..3).map(move |m| (a[m] - b[m]).abs()))
+            .fold(0.0, f64::max),
+        feedback,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ch6::gaits::tests::gait_from_walk;
+
+    #[test]
+    fn lqr_stabilises_an_unstable_scalar_system_with_the_textbook_gain() {
+        // x' = 2x + u, q = r = 1: P = 2 + sqrt(5) ... K = 2P / (1 + P).
+        let a = DMatrix::from_element(1, 1, 2.0);
+        let b = DMatrix::from_element(1, 1, 1.0);
+        let one = DMatrix::from_element(1, 1, 1.0);
+        let k = lqr(&a, &b, &one, &one).unwrap()[(0, 0)];
+        // Riccati: P = 1 + 4P - 4P²/(1+P)  =>  P² - 4P - 1 = 0.
+        let p = 2.0 + 5f64.sqrt();
+        assert!((k - 2.0 * p / (1.0 + p)).abs() < 1e-9, "{k}");
+        assert!((2.0 - k).abs() < 1.0);
+    }
+
+    #[test]
+    fn the_controller_holds_a_gait_that_fails_open_loop_and_round_trips_its_file() {
+        use crate::ch7::control::{Controller, Plant, Track, run_controlled};
+        use crate::model::Terrain;
+        let model = Model::new(crate::model::ModelParams::default());
+        let g = gait_from_walk(189, 3);
+        let (c, _) =
+            crate::ch7::gaitfarm_control::for_gait(&model, &g, &GaitfarmControlParams::default())
+                .unwrap();
+        let track = Track::of(&model, &g);
+        let run = |c: Option<&Controller>| {
+            run_controlled(
+                &model,
+                &Terrain::flat(),
+                &track,
+                c,
+                &Plant::default(),
+                g.walker(),
+                300,
+                false,
+            )
+        };
+        assert!(run(None).repeats < 50);
+        let held = run(Some(&c));
+        assert_eq!((held.repeats, held.failure), (300, None));
+        assert_eq!(Controller::from_toml(&c.to_toml()).unwrap(), c);
+    }
+
+    #[test]
+    fn the_designed_feedback_is_stable_and_does_nothing_at_its_fixed_point() {
+        let model = Model::new(crate::model::ModelParams::default());
+        let g = gait_from_walk(189, 3);
+        let d = design(&model, &g, &GaitfarmControlParams::default()).unwrap();
+        assert!(d.open_loop_radius > 1.0, "{d:?}");
+        assert!(d.closed_loop_radius < 1.0, "{d:?}");
+        let at = d.feedback.commands_for(&d.feedback.point());
+        for (c, u) in at.iter().zip(&d.feedback.commands) {
+            assert_eq!(c.u, *u);
+        }
+    }
+}
