@@ -33,7 +33,7 @@ fn run_dir() -> &'static Path {
 
 #[test]
 fn a_run_writes_both_controllers_and_their_tables() {
-    for name in ["inertial", "positional"] {
+    for name in ["inertial", "positional", "gaitfarm"] {
         let text =
             std::fs::read_to_string(run_dir().join(format!("{name}-controller.toml"))).unwrap();
         let c = Controller::from_toml(&text).unwrap();
@@ -42,14 +42,18 @@ fn a_run_writes_both_controllers_and_their_tables() {
     let runs = csv_rows(&run_dir().join("inertial-control-trajectory-runs.csv"));
     assert!(runs.len() >= 2, "the gait's own start at least: {runs:?}");
     let sweep = csv_rows(&run_dir().join("robustness.csv"));
-    // Open loop and both controllers, each undisturbed, 5 speeds, 3 offsets.
-    assert_eq!(sweep.len(), 1 + 3 * (1 + 5 + 3));
+    // Open loop, the thesis's two controllers and gaitfarm's, each
+    // undisturbed, 5 speeds, 3 offsets.
+    assert_eq!(sweep.len(), 1 + 4 * (1 + 5 + 3));
+    // gaitfarm's controller holds the gait from its own start.
+    let hold = csv_rows(&run_dir().join("gaitfarm-control-hold.csv"));
+    assert!(hold.len() > 1, "{hold:?}");
 }
 
 #[test]
 fn walk_reports_steps_per_second_with_search_off() {
     let dir = run_dir().to_str().unwrap();
-    for controller in ["inertial", "positional", "none"] {
+    for controller in ["inertial", "positional", "gaitfarm", "none"] {
         let out = run_ok(&["walk", dir, "--controller", controller, "--steps", "100"]);
         let stdout = String::from_utf8(out.stdout).unwrap();
         assert!(stdout.contains("search off:"), "{stdout}");

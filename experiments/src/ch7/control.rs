@@ -333,6 +333,7 @@ pub fn run_controlled(
         deviations: Vec::new(),
         end: start,
     };
+    let mut memory = super::step_feedback::Memory::default();
     let mut w = start;
     'executions: while run.repeats < max {
         let mut trace = Vec::with_capacity(track.commands.len());
@@ -341,7 +342,7 @@ pub fn run_controlled(
             seen.state = perception.perceive(&w.state);
             let mut x = crate::ch6::return_map::point_of(&seen);
             x[crate::ch6::return_map::HEIGHT] -= terrain.surface(w.foot[0]).height;
-            f.commands_for(&x)
+            f.commands_with(&mut memory, &x)
         });
         let commands = planned.as_deref().unwrap_or(&track.commands);
         let mut cur = match start_step(model, terrain, &w) {

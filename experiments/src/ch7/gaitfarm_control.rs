@@ -312,8 +312,15 @@ pub const EXPERIMENT: Experiment = Experiment {
              each clamped to ±`max-offset-nm`, where x is the perceived state before the \
              exchange (angles, rates and the support foot's height) and K the discrete LQR gain \
              of the return map linearised at the fixed point (central differences; the map is \
-             affine in angles, rates and torques). Weights: 1 per rad², 0.01 per (rad/s)², 1 per \
-             leg length² of height, 1 per (N m)² of torque. The deviations in its trajectory \
+             affine in angles, rates and torques). Weights: 1 per rad², 100 per (rad/s)², 1 per \
+             leg length² of height, 1 per (N m)² of torque; the heavy rate weight is a \
+             robustness choice, measured: with 0.01 per (rad/s)² the loop is stable on the model \
+             (ρ 0.88) but not on a robot 10% more responsive (ρ 1.33), with 100 it stays below 1 \
+             (0.985). Offset-free regulation: each execution's prediction error (the linear \
+             return map's one-execution forecast against the perceived state) updates a \
+             constant-disturbance estimate d by half of it (`estimate-gain`), and the held orbit \
+             is shifted by the least-norm (Δx, Δu) with (A - I) Δx + B Δu = -d at ground height, \
+             so a constant error of the model or of perception leaves no offset. The deviations in its trajectory \
              figures are from the fixed point's orbit. `hold` executes every named gait from its \
              own start, open loop and under each controller, up to `hold-repetitions` times, \
              beside the return map's spectral radius ρ and the prediction \

@@ -443,7 +443,7 @@ pub fn tolerance(points: &[(f64, u64)], base: u64) -> f64 {
 pub const EXPERIMENT: Experiment = Experiment {
     name: "robustness",
     section: "7.3",
-    requires: &["positional-control"],
+    requires: &["gaitfarm-control"],
     stages: &[erase::<Sweeps>()],
     method: "The gait of `[control]` is executed from its own start, open loop and under each \
              controller (the thesis's two and gaitfarm's, a departure), on a robot that differs from the model the controllers were built on: \

@@ -40,6 +40,25 @@ pub struct StepFeedback {
     pub gain: Vec<Vec<f64>>,
     /// Each offset is clamped to ± this, N m.
     pub max_offset_nm: f64,
+    /// The return map linearised at the fixed point (A: DIM × DIM, B:
+    /// DIM × 3n), for the one-execution prediction.
+    pub a: Vec<Vec<f64>>,
+    pub b: Vec<Vec<f64>>,
+    /// The least-norm shift of the held orbit (10 angles and rates, then
+    /// the 3n torques) per unit of estimated disturbance: a pseudo-inverse
+    /// of [A - I | B] with the height held at the ground. Rows: 10 + 3n.
+    pub target: Vec<Vec<f64>>,
+    /// How much of each execution's prediction error enters the estimated
+    /// disturbance (0: none, the plain LQR; 1: all of the last one).
+    pub estimate_gain: f64,
+}
+
+/// What gaitfarm's controller remembers from one execution to the next:
+/// the state and offsets it last acted on, and the disturbance estimate.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Memory {
+    last: Option<(Point, Vec<f64>)>,
+    disturbance: [f64; DIM],
 }
 
 impl StepFeedback {
@@ -50,25 +69,63 @@ impl StepFeedback {
     }
 
     /// The torques of the next execution from the (perceived) state before
-    /// its exchange.
+    /// its exchange, without memory (no disturbance estimate).
     pub fn commands_for(&self, x: &Point) -> Vec<Command> {
+        self.commands_with(&mut Memory::default(), x)
+    }
+
+    /// The torques of the next execution from the (perceived) state before
+    /// its exchange. The prediction error of the last execution updates a
+    /// constant-disturbance estimate d; the held orbit is shifted by the
+    /// least-norm (Δx, Δu) with (A - I) Δx + B Δu = -d, so that a constant
+    /// error of the model or of perception leaves no offset (offset-free
+    /// regulation); then δu = Δu - K (x - x̄ - Δx).
+    pub fn commands_with(&self, memory: &mut Memory, x: &Point) -> Vec<Command> {
         let s = self.point();
+        let n = 3 * self.commands.len();
+        if let Some((last, du)) = &memory.last {
+            for i in 0..DIM {
+                let mut predicted = s[i] + memory.disturbance[i];
+                for j in 0..DIM {
+                    predicted += self.a[i][j] * (last[j] - s[j]);
+                }
+                for (j, d) in du.iter().enumerate() {
+                    predicted += self.b[i][j] * d;
+                }
+                memory.disturbance[i] += self.estimate_gain * (x[i] - predicted);
+            }
+        }
+        let shift: Vec<f64> = self
+            .target
+            .iter()
+            .map(|row| {
+                -row.iter()
+                    .zip(&memory.disturbance)
+                    .map(|(m, d)| m * d)
+                    .sum::<f64>()
+            })
+            .collect();
+        let mut goal = s;
+        for i in 0..10 {
+            goal[i] += shift[i];
+        }
+        let du: Vec<f64> = (0..n)
+            .map(|r| {
+                let k: f64 = self.gain[r]
+                    .iter()
+                    .zip(x)
+                    .zip(&goal)
+                    .map(|((k, x), g)| k * (x - g))
+                    .sum();
+                (shift[10 + r] - k).clamp(-self.max_offset_nm, self.max_offset_nm)
+            })
+            .collect();
+        memory.last = Some((*x, du.clone()));
         self.commands
             .iter()
             .enumerate()
-            .map(|(i, u)| {
-                let mut c = Command { u: *u };
-                for (m, v) in c.u.iter_mut().enumerate() {
-                    let row = &self.gain[3 * i + m];
-                    let d: f64 = row
-                        .iter()
-                        .zip(x)
-                        .zip(&s)
-                        .map(|((k, x), s)| k * (x - s))
-                        .sum();
-                    *v -= d.clamp(-self.max_offset_nm, self.max_offset_nm);
-                }
-                c
+            .map(|(i, u)| Command {
+                u: [u[0] + du[3 * i], u[1] + du[3 * i + 1], u[2] + du[3 * i + 2]],
             })
             .collect()
     }
@@ -99,6 +156,9 @@ pub struct GaitfarmControlParams {
     pub torque_weight: f64,
     /// Each offset is clamped to ± this, N m.
     pub max_offset_nm: f64,
+    /// The share of each execution's prediction error taken into the
+    /// disturbance estimate (0: plain LQR).
+    pub estimate_gain: f64,
     /// Gauss-Newton iterations for the fixed point at most.
     pub fixed_point_iterations: u64,
     /// Executions from a gait's own start counted at most when a gait is
@@ -110,10 +170,11 @@ impl Default for GaitfarmControlParams {
     fn default() -> Self {
         GaitfarmControlParams {
             angle_weight: 1.0,
-            rate_weight: 0.01,
+            rate_weight: 100.0,
             height_weight: 1.0,
             torque_weight: 1.0,
             max_offset_nm: 0.15,
+            estimate_gain: 0.5,
             fixed_point_iterations: 30,
             hold_repetitions: 1000,
         }
@@ -127,6 +188,7 @@ impl GaitfarmControlParams {
         c.real("height-weight", self.height_weight, 0.0, 1e6);
         c.real("torque-weight", self.torque_weight, 1e-9, 1e6);
         c.real("max-offset-nm", self.max_offset_nm, 0.0, 10.0);
+        c.real("estimate-gain", self.estimate_gain, 0.0, 1.0);
         c.count(
             "fixed-point-iterations",
             self.fixed_point_iterations,
@@ -207,13 +269,32 @@ pub fn design(model: &Model, gait: &Gait, p: &GaitfarmControlParams) -> Result<D
     let k = lqr(&l.a, &l.b, &q, &r)
         .ok_or_else(|| format!("gait `{}`: the Riccati iteration diverged", gait.name))?;
     let closed = &l.a - &l.b * &k;
+    let mut j = DMatrix::zeros(DIM, 10 + n);
+    for r in 0..DIM {
+        for c in 0..10 {
+            j[(r, c)] = l.a[(r, c)] - if r == c { 1.0 } else { 0.0 };
+        }
+        for c in 0..n {
+            j[(r, 10 + c)] = l.b[(r, c)];
+        }
+    }
+    let target = j
+        .pseudo_inverse(1e-12)
+        .map_err(|e| format!("gait `{}`: {e}", gait.name))?;
+    let rows = |m: &DMatrix<f64>| -> Vec<Vec<f64>> {
+        (0..m.nrows())
+            .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+            .collect()
+    };
     let feedback = StepFeedback {
         start: f.start.to_vec(),
         commands: f.commands.clone(),
-        gain: (0..n)
-            .map(|i| (0..DIM).map(|j| k[(i, j)]).collect())
-            .collect(),
+        gain: rows(&k),
         max_offset_nm: p.max_offset_nm,
+        a: rows(&l.a),
+        b: rows(&l.b),
+        target: rows(&target),
+        estimate_gain: p.estimate_gain,
     };
     Ok(Design {
         closure: f.residual,
