@@ -568,6 +568,28 @@ impl TypedStage for ReturnMapStage {
                 .collect::<Vec<_>>()
                 .join(", ")
         };
+        let fixed: Vec<u64> = outputs
+            .iter()
+            .filter_map(|o| o.readings.iter().find(|r| r.name == "fixed-point"))
+            .map(|r| r.repeats)
+            .collect();
+        let rho = outputs.iter().map(|o| o.rho);
+        out.notes.push(format!(
+            "In one sentence: no torque of a step moves the support leg's θ, η, θ' or η' at its \
+             end (largest derivative {}), so a linearisation that changes only torques cannot \
+             close a gait whose error grows ρ = {:.2}-{:.2} times per execution, while solving \
+             the start posture and rates with the torques closes it to rounding and the gait \
+             then repeats {}-{} times open loop.",
+            if gain == 0.0 {
+                "exactly 0".to_owned()
+            } else {
+                format!("{gain:e}")
+            },
+            rho.clone().fold(f64::INFINITY, f64::min),
+            rho.fold(0.0, f64::max),
+            fixed.iter().min().unwrap_or(&0),
+            fixed.iter().max().unwrap_or(&0),
+        ));
         out.notes.push(format!(
             "The return map, measured (`linearise-return-map.csv`): the one-execution map from \
              the angles and rates before an exchange to those before the next, linearised by \
@@ -575,7 +597,7 @@ impl TypedStage for ReturnMapStage {
              spectral radius ρ = {} per gait, so an error grows about ρ-fold per execution and a \
              gait lasts about log(0.5 rad / r) / log ρ executions from a closure residual r. \
              The hypothesis holds: the largest derivative of θ, η, θ' or η' at a step's end with \
-             respect to any torque of the step is {gain:e} — equations 4.1 and 4.4 contain no \
+             respect to any torque of the step is {gain:e} (zero to the last bit) — equations 4.1 and 4.4 contain no \
              torque — so 6.3.1's linearisation, which changes only torques, cannot touch the \
              support leg's part of the residual, and solving for the torques exactly (least \
              squares) leaves it: residual (carried angles and rates), predicted and measured \

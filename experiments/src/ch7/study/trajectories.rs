@@ -406,6 +406,23 @@ fn trajectory_note<K: Kind>(c: &StudyContext, s: &Setup, o: &[TrajectoryOutput])
             },
         ));
     }
+    if s.controller.step.is_none() {
+        // The return map says why (linearise's return-map stage).
+        let model = Model::new(c.model);
+        let x = crate::ch6::return_map::point_of(&g.walker());
+        let l = crate::ch6::return_map::linearise(&model, &x, &g.commands);
+        let rho =
+            crate::ch6::return_map::spectral_radius(&crate::ch6::return_map::inner_block(&l.a));
+        let r = crate::ch6::return_map::closure(&x, &l.end);
+        text.push_str(&format!(
+            " In one sentence: one execution of this gait multiplies an error of its start by \
+             ρ = {rho:.2} (the return map's spectral radius), and a bang-bang controller \
+             corrects nothing while the deviations are inside its tolerances, so from a closure \
+             residual of {r:.3} the return map predicts {:.1} executions, open loop or \
+             controlled; gaitfarm-control's step-to-step feedback brings ρ below 1.",
+            crate::ch6::return_map::predicted_repeats(rho, r, c.model.failure.fall_rad),
+        ));
+    }
     if o.len() > 1 {
         let parts: Vec<String> = o[1..]
             .iter()
