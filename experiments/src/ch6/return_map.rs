@@ -671,13 +671,9 @@ mod tests {
         let mut u = g.commands.clone();
         u[1][2] += 0.02;
         let end = execute_free(model, &y, &u);
-        for i in 0..10 {
+        for (i, e) in end.iter().enumerate().take(10) {
             let predicted = l.end[i] + 0.01 * l.a[(i, 0)] - 0.05 * l.a[(i, 8)] + 0.02 * l.b[(i, 5)];
-            assert!(
-                (end[i] - predicted).abs() < 1e-8,
-                "{i}: {} vs {predicted}",
-                end[i]
-            );
+            assert!((e - predicted).abs() < 1e-8, "{i}: {e} vs {predicted}");
         }
     }
 

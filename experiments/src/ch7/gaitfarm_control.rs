@@ -61,6 +61,11 @@ pub struct HoldContext {
     gaits: Vec<Gait>,
     /// The thesis's controllers the run has (inertial, positional).
     thesis: Vec<Controller>,
+    /// 7.3's sweeps, run on gaitfarm's controller for every named gait.
+    responsiveness: Vec<f64>,
+    perception_offset_rad: Vec<f64>,
+    /// Executions that count as holding the gait under a fault (7.3's).
+    repetitions: u64,
 }
 
 /// One gait under one controller, from the gait's own start.
@@ -76,6 +81,10 @@ pub struct HoldOutcome {
     pub residual: f64,
     /// gaitfarm's design, or why there is none.
     pub design: Option<Result<Design, String>>,
+    /// gaitfarm's controller only: executions under each responsiveness
+    /// error and each perception offset of 7.3's sweeps.
+    pub responsiveness: Vec<(f64, u64)>,
+    pub perception: Vec<(f64, u64)>,
 }
 
 #[derive(Debug)]
@@ -105,6 +114,9 @@ impl TypedStage for Hold {
             params: m.gaitfarm_control.clone(),
             gaits: a.gaits.as_ref().map_or(Vec::new(), |l| l.gaits.clone()),
             thesis,
+            responsiveness: m.robustness.responsiveness.values(),
+            perception_offset_rad: m.robustness.perception_offset_rad.values(),
+            repetitions: m.control.repetitions,
         }
     }
     fn units(c: &HoldContext) -> u64 {
@@ -133,6 +145,8 @@ impl TypedStage for Hold {
                         rho: f64::NAN,
                         residual,
                         design: Some(Err(e)),
+                        responsiveness: Vec::new(),
+                        perception: Vec::new(),
                     };
                 }
             }
@@ -151,6 +165,45 @@ impl TypedStage for Hold {
             c.params.hold_repetitions,
             false,
         );
+        let faulty = |plant: Plant| {
+            run_controlled(
+                &model,
+                &terrain,
+                &Track::of(&model, g),
+                controller.as_ref(),
+                &plant,
+                g.walker(),
+                c.repetitions,
+                false,
+            )
+            .repeats
+        };
+        let (responsiveness, perception) = if design.is_some() {
+            (
+                c.responsiveness
+                    .iter()
+                    .map(|&x| {
+                        let p = Plant {
+                            responsiveness: x,
+                            ..Plant::default()
+                        };
+                        (x, faulty(p))
+                    })
+                    .collect(),
+                c.perception_offset_rad
+                    .iter()
+                    .map(|&o| {
+                        let p = Plant {
+                            perception_offset_rad: o,
+                            ..Plant::default()
+                        };
+                        (o, faulty(p))
+                    })
+                    .collect(),
+            )
+        } else {
+            (Vec::new(), Vec::new())
+        };
         HoldOutcome {
             repeats: r.repeats,
             failure: r.failure.map(|f| f.name()),
@@ -158,6 +211,8 @@ impl TypedStage for Hold {
             rho,
             residual,
             design,
+            responsiveness,
+            perception,
         }
     }
     fn gather(
@@ -224,8 +279,38 @@ impl TypedStage for Hold {
                 ]);
             }
         }
+        let mut faults = Table::new(
+            "gaitfarm-control-faults",
+            &[
+                "gait",
+                "repeats_undisturbed",
+                "tolerated_velocity_error",
+                "tolerated_perception_offset_rad",
+                "capped_at",
+            ],
+        );
+        let mut coped = Vec::new();
+        for (u, o) in outputs.iter().enumerate().skip(per - 1).step_by(per) {
+            if o.responsiveness.is_empty() {
+                continue;
+            }
+            let g = &c.gaits[u / per];
+            let (tv, tp) = (
+                super::robustness::tolerance(&o.responsiveness, c.repetitions),
+                super::robustness::tolerance(&o.perception, c.repetitions),
+            );
+            coped.push(format!("{} ±{:.0}% and ±{tp:.3} rad", g.name, 100.0 * tv));
+            faults.push(vec![
+                g.name.as_str().into(),
+                o.repeats.min(c.repetitions).into(),
+                tv.into(),
+                tp.into(),
+                c.repetitions.into(),
+            ]);
+        }
         out.tables.push(t);
         out.tables.push(designs);
+        out.tables.push(faults);
         if c.gaits.is_empty() {
             out.notes.push("Not run: the run has no gaits.".into());
             return;
@@ -287,6 +372,16 @@ impl TypedStage for Hold {
             rhos.join(", "),
             closed.join(", "),
         ));
+        if !coped.is_empty() {
+            out.notes.push(format!(
+                "7.3's faults on every named gait under gaitfarm's controller \
+                 (`gaitfarm-control-faults.csv`; robustness sweeps only `[control] gait`): it held \
+                 all {} executions for every swept responsiveness error and perception offset up \
+                 to {}.",
+                c.repetitions,
+                coped.join(", ")
+            ));
+        }
     }
 }
 
