@@ -1,0 +1,392 @@
+//! gaitfarm's controller (a departure from chapter 7): linear step-to-step
+//! feedback on the next execution's torques.
+//!
+//! The thesis's controllers correct torques slice by slice from the angles
+//! alone. θ and η have no motor (4.1, 4.4), but at the exchange the free leg
+//! becomes the support leg: the new θ is -φ and the new η is ζ (4.6-4.9),
+//! and the motors drive both. So where one execution puts the free leg
+//! steers the support leg of the next — the mechanism of foot placement.
+//!
+//! This controller holds a gait's fixed point (the start posture, rates
+//! and torques that close one execution exactly,
+//! [`return_map::fixed_point`]). Before each exchange it perceives the
+//! state and the support foot's height, and offsets all of the execution's
+//! torques at once: δu = -K (x - x̄), clamped to ±`max-offset-nm`. K is the
+//! discrete LQR gain of the return map linearised at the fixed point, with
+//! the support foot's height as an extra state so that the biped does not
+//! sink step by step.
+
+use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
+
+use crate::base::check::Checker;
+use crate::model::{BipedState, Command, Model};
+use crate::skills::gaits::Gait;
+use crate::skills::return_map::{
+    self, DIM, HEIGHT, Point, fixed_point, inner_block, point_of, spectral_radius,
+};
+
+/// The feedback a gaitfarm controller applies once per execution.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct StepFeedback {
+    /// The fixed point held: the state before the exchange (θ ψ φ η ζ, their
+    /// rates, the support foot's height in m).
+    pub start: Vec<f64>,
+    /// The fixed point's torques, one triple per slice, N m.
+    pub commands: Vec<[f64; 3]>,
+    /// K, one row per torque (slice i, motor m: row 3i + m), one column per
+    /// state dimension.
+    pub gain: Vec<Vec<f64>>,
+    /// Each offset is clamped to ± this, N m.
+    pub max_offset_nm: f64,
+    /// The return map linearised at the fixed point (A: DIM × DIM, B:
+    /// DIM × 3n), for the one-execution prediction.
+    pub a: Vec<Vec<f64>>,
+    pub b: Vec<Vec<f64>>,
+    /// The least-norm shift of the held orbit (10 angles and rates, then
+    /// the 3n torques) per unit of estimated disturbance: a pseudo-inverse
+    /// of [A - I | B] with the height held at the ground. Rows: 10 + 3n.
+    pub target: Vec<Vec<f64>>,
+    /// How much of each execution's prediction error enters the estimated
+    /// disturbance (0: none, the plain LQR; 1: all of the last one).
+    pub estimate_gain: f64,
+}
+
+/// What gaitfarm's controller remembers from one execution to the next:
+/// the state and offsets it last acted on, and the disturbance estimate.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Memory {
+    last: Option<(Point, Vec<f64>)>,
+    disturbance: [f64; DIM],
+}
+
+impl StepFeedback {
+    pub fn point(&self) -> Point {
+        let mut x = [0.0; DIM];
+        x.copy_from_slice(&self.start);
+        x
+    }
+
+    /// The torques of the next execution from the (perceived) state before
+    /// its exchange, without memory (no disturbance estimate).
+    pub fn commands_for(&self, x: &Point) -> Vec<Command> {
+        self.commands_with(&mut Memory::default(), x)
+    }
+
+    /// The torques of the next execution from the (perceived) state before
+    /// its exchange. The prediction error of the last execution updates a
+    /// constant-disturbance estimate d; the held orbit is shifted by the
+    /// least-norm (Δx, Δu) with (A - I) Δx + B Δu = -d, so that a constant
+    /// error of the model or of perception leaves no offset (offset-free
+    /// regulation); then δu = Δu - K (x - x̄ - Δx).
+    pub fn commands_with(&self, memory: &mut Memory, x: &Point) -> Vec<Command> {
+        let s = self.point();
+        let n = 3 * self.commands.len();
+        if let Some((last, du)) = &memory.last {
+            for i in 0..DIM {
+                let mut predicted = s[i] + memory.disturbance[i];
+                for j in 0..DIM {
+                    predicted += self.a[i][j] * (last[j] - s[j]);
+                }
+                for (j, d) in du.iter().enumerate() {
+                    predicted += self.b[i][j] * d;
+                }
+                memory.disturbance[i] += self.estimate_gain * (x[i] - predicted);
+            }
+        }
+        let shift: Vec<f64> = self
+            .target
+            .iter()
+            .map(|row| {
+                -row.iter()
+                    .zip(&memory.disturbance)
+                    .map(|(m, d)| m * d)
+                    .sum::<f64>()
+            })
+            .collect();
+        let mut goal = s;
+        for i in 0..10 {
+            goal[i] += shift[i];
+        }
+        let du: Vec<f64> = (0..n)
+            .map(|r| {
+                let k: f64 = self.gain[r]
+                    .iter()
+                    .zip(x)
+                    .zip(&goal)
+                    .map(|((k, x), g)| k * (x - g))
+                    .sum();
+                (shift[10 + r] - k).clamp(-self.max_offset_nm, self.max_offset_nm)
+            })
+            .collect();
+        memory.last = Some((*x, du.clone()));
+        self.commands
+            .iter()
+            .enumerate()
+            .map(|(i, u)| Command {
+                u: [u[0] + du[3 * i], u[1] + du[3 * i + 1], u[2] + du[3 * i + 2]],
+            })
+            .collect()
+    }
+
+    /// The fixed point's orbit: after the exchange, then after each slice
+    /// but the last (the reference the deviations are measured from).
+    pub fn reference(&self, model: &Model) -> Vec<BipedState> {
+        let mut w = return_map::walker_at(&self.point()).exchange(model);
+        let mut out = vec![w.state];
+        for &u in &self.commands[..self.commands.len().saturating_sub(1)] {
+            w.state = model.step(&w.state, Command { u });
+            out.push(w.state);
+        }
+        out
+    }
+}
+
+/// `[gaitfarm-control]`: the design of gaitfarm's controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
+pub struct GaitfarmControlParams {
+    /// LQR state weights: per rad² of each angle, per (rad/s)² of each
+    /// rate, per leg length² of the support foot's height.
+    pub angle_weight: f64,
+    pub rate_weight: f64,
+    pub height_weight: f64,
+    /// LQR weight per (N m)² of each torque offset.
+    pub torque_weight: f64,
+    /// Each offset is clamped to ± this, N m.
+    pub max_offset_nm: f64,
+    /// The share of each execution's prediction error taken into the
+    /// disturbance estimate (0: plain LQR).
+    pub estimate_gain: f64,
+    /// Gauss-Newton iterations for the fixed point at most.
+    pub fixed_point_iterations: u64,
+    /// Executions from a gait's own start counted at most when a gait is
+    /// held open loop and under each controller.
+    pub hold_repetitions: u64,
+}
+
+impl Default for GaitfarmControlParams {
+    fn default() -> Self {
+        GaitfarmControlParams {
+            angle_weight: 1.0,
+            rate_weight: 100.0,
+            height_weight: 1.0,
+            torque_weight: 1.0,
+            max_offset_nm: 0.15,
+            estimate_gain: 0.5,
+            fixed_point_iterations: 30,
+            hold_repetitions: 1000,
+        }
+    }
+}
+
+impl GaitfarmControlParams {
+    pub(crate) fn check(&self, c: &mut Checker) {
+        c.real("angle-weight", self.angle_weight, 0.0, 1e6);
+        c.real("rate-weight", self.rate_weight, 0.0, 1e6);
+        c.real("height-weight", self.height_weight, 0.0, 1e6);
+        c.real("torque-weight", self.torque_weight, 1e-9, 1e6);
+        c.real("max-offset-nm", self.max_offset_nm, 0.0, 10.0);
+        c.real("estimate-gain", self.estimate_gain, 0.0, 1.0);
+        c.count(
+            "fixed-point-iterations",
+            self.fixed_point_iterations,
+            1,
+            1000,
+        );
+        c.count("hold-repetitions", self.hold_repetitions, 1, 1_000_000);
+    }
+}
+
+/// A designed controller and what its design found.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Design {
+    pub feedback: StepFeedback,
+    /// The fixed point's closure (angles and rates) and Gauss-Newton
+    /// iterations.
+    pub closure: f64,
+    pub iterations: u64,
+    /// ρ of the angles-and-rates return map at the fixed point, open loop,
+    /// and of the whole closed loop (with the height).
+    pub open_loop_radius: f64,
+    pub closed_loop_radius: f64,
+    /// The fixed point's distance from the stored gait: start (angles and
+    /// rates) and the largest torque change, N m.
+    pub start_shift: f64,
+    pub torque_shift_nm: f64,
+}
+
+/// The name of gaitfarm's controller (and its file's stem).
+pub const NAME: &str = "gaitfarm";
+
+/// gaitfarm's controller for a gait, and its design.
+pub fn controller(
+    model: &Model,
+    gait: &Gait,
+    p: &GaitfarmControlParams,
+) -> Result<(crate::skills::control::Controller, Design), String> {
+    let d = design(model, gait, p)?;
+    Ok((
+        crate::skills::control::Controller {
+            name: NAME.into(),
+            correction_nm: 0.0,
+            rules: Vec::new(),
+            step: Some(d.feedback.clone()),
+        },
+        d,
+    ))
+}
+
+/// The discrete LQR gain K for x' = A x + B u, cost Σ x'Qx + u'Ru, by
+/// iterating the Riccati equation; `None` when it does not converge.
+pub fn lqr(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Option<DMatrix<f64>> {
+    let mut p = q.clone();
+    for _ in 0..100_000 {
+        let bp = b.transpose() * &p;
+        let s = r + &bp * b;
+        let k = s.clone().lu().solve(&(&bp * a))?;
+        let next = q + a.transpose() * &p * a - a.transpose() * &p * b * &k;
+        let change = (&next - &p).norm();
+        p = next;
+        if change <= 1e-12 * p.norm().max(1.0) {
+            let bp = b.transpose() * &p;
+            return (r + &bp * b).lu().solve(&(&bp * a));
+        }
+        if !p.norm().is_finite() {
+            return None;
+        }
+    }
+    None
+}
+
+/// gaitfarm's controller for `gait`.
+pub fn design(model: &Model, gait: &Gait, p: &GaitfarmControlParams) -> Result<Design, String> {
+    let x0 = point_of(&gait.walker());
+    let f = fixed_point(model, &x0, &gait.commands, p.fixed_point_iterations, 1e-13);
+    if !f.residual.is_finite() || f.residual > 1e-9 {
+        return Err(format!(
+            "gait `{}` has no fixed point near its start (closure {:.1e})",
+            gait.name, f.residual
+        ));
+    }
+    let l = return_map::linearise(model, &f.start, &f.commands);
+    let n = 3 * f.commands.len();
+    let leg = model.params().leg_length_m;
+    let mut q = DMatrix::zeros(DIM, DIM);
+    for i in 0..DIM {
+        q[(i, i)] = match i {
+            0..5 => p.angle_weight,
+            HEIGHT => p.height_weight / (leg * leg),
+            _ => p.rate_weight,
+        };
+    }
+    let r = DMatrix::identity(n, n) * p.torque_weight;
+    let k = lqr(&l.a, &l.b, &q, &r)
+        .ok_or_else(|| format!("gait `{}`: the Riccati iteration diverged", gait.name))?;
+    let closed = &l.a - &l.b * &k;
+    let mut j = DMatrix::zeros(DIM, 10 + n);
+    for r in 0..DIM {
+        for c in 0..10 {
+            j[(r, c)] = l.a[(r, c)] - if r == c { 1.0 } else { 0.0 };
+        }
+        for c in 0..n {
+            j[(r, 10 + c)] = l.b[(r, c)];
+        }
+    }
+    let target = j
+        .pseudo_inverse(1e-12)
+        .map_err(|e| format!("gait `{}`: {e}", gait.name))?;
+    let rows = |m: &DMatrix<f64>| -> Vec<Vec<f64>> {
+        (0..m.nrows())
+            .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+            .collect()
+    };
+    let feedback = StepFeedback {
+        start: f.start.to_vec(),
+        commands: f.commands.clone(),
+        gain: rows(&k),
+        max_offset_nm: p.max_offset_nm,
+        a: rows(&l.a),
+        b: rows(&l.b),
+        target: rows(&target),
+        estimate_gain: p.estimate_gain,
+    };
+    Ok(Design {
+        closure: f.residual,
+        iterations: f.iterations,
+        open_loop_radius: spectral_radius(&inner_block(&l.a)),
+        closed_loop_radius: spectral_radius(&closed),
+        start_shift: return_map::closure(&x0, &f.start),
+        torque_shift_nm: f
+            .commands
+            .iter()
+            .zip(&gait.commands)
+            .flat_map(|(a, b)| (0..3).map(move |m| (a[m] - b[m]).abs()))
+            .fold(0.0, f64::max),
+        feedback,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::skills::gaits::testing::gait_from_walk;
+
+    #[test]
+    fn lqr_stabilises_an_unstable_scalar_system_with_the_textbook_gain() {
+        // x' = 2x + u, q = r = 1: P = 2 + sqrt(5) ... K = 2P / (1 + P).
+        let a = DMatrix::from_element(1, 1, 2.0);
+        let b = DMatrix::from_element(1, 1, 1.0);
+        let one = DMatrix::from_element(1, 1, 1.0);
+        let k = lqr(&a, &b, &one, &one).unwrap()[(0, 0)];
+        // Riccati: P = 1 + 4P - 4P²/(1+P)  =>  P² - 4P - 1 = 0.
+        let p = 2.0 + 5f64.sqrt();
+        assert!((k - 2.0 * p / (1.0 + p)).abs() < 1e-9, "{k}");
+        assert!((2.0 - k).abs() < 1.0);
+    }
+
+    #[test]
+    fn the_controller_holds_a_gait_that_fails_open_loop_and_round_trips_its_file() {
+        use crate::model::Terrain;
+        use crate::skills::control::{Controller, Plant, Track, run_controlled};
+        let model = Model::new(crate::model::ModelParams::default());
+        let g = gait_from_walk(189, 3);
+        let (c, _) = controller(&model, &g, &GaitfarmControlParams::default()).unwrap();
+        let track = Track::of(&model, &g);
+        let run = |c: Option<&Controller>| {
+            run_controlled(
+                &model,
+                &Terrain::flat(),
+                &track,
+                c,
+                &Plant::default(),
+                g.walker(),
+                300,
+                false,
+            )
+        };
+        assert!(run(None).repeats < 50);
+        let held = run(Some(&c));
+        assert_eq!((held.repeats, held.failure), (300, None));
+        assert_eq!(Controller::from_toml(&c.to_toml()).unwrap(), c);
+    }
+
+    #[test]
+    fn the_designed_feedback_is_stable_and_does_nothing_at_its_fixed_point() {
+        let model = Model::new(crate::model::ModelParams::default());
+        let g = gait_from_walk(189, 3);
+        let d = design(&model, &g, &GaitfarmControlParams::default()).unwrap();
+        assert!(d.open_loop_radius > 1.0, "{d:?}");
+        assert!(d.closed_loop_radius < 1.0, "{d:?}");
+        let at = d.feedback.commands_for(&d.feedback.point());
+        for (c, u) in at.iter().zip(&d.feedback.commands) {
+            assert_eq!(c.u, *u);
+        }
+    }
+}
