@@ -38,7 +38,7 @@ inputs! {
     ch6::turning::Inputs { model, searches, turning }
     ch6::gait_switching::Inputs { model, searches, gait_switching }
     ch7::study::StudyInputs { model, searches, control }
-    ch7::robustness::Inputs { model, control, robustness, inertial_control, positional_control }
+    ch7::robustness::Inputs { model, control, robustness, inertial_control, positional_control, gaitfarm_control }
     ch8::qualitative::Inputs { model, searches, qualitative }
 }
 
@@ -58,6 +58,18 @@ impl FromManifest for ch7::positional_control::Inputs {
             random_states: m.random_states.clone(),
             environment: m.environment.clone(),
             positional_control: m.positional_control.clone(),
+        }
+    }
+}
+
+impl FromManifest for ch7::gaitfarm_control::Inputs {
+    fn from_manifest(m: &Manifest) -> Self {
+        Self {
+            study: FromManifest::from_manifest(m),
+            gaitfarm_control: m.gaitfarm_control.clone(),
+            inertial_control: m.inertial_control.clone(),
+            positional_control: m.positional_control.clone(),
+            robustness: m.robustness.clone(),
         }
     }
 }
@@ -95,6 +107,7 @@ const ENTRIES: &[Entry] = &[
     entry::<ch6::gait_switching::Inputs>(ch6::gait_switching::EXPERIMENT),
     entry::<ch7::inertial_control::Inputs>(ch7::inertial_control::EXPERIMENT),
     entry::<ch7::positional_control::Inputs>(ch7::positional_control::EXPERIMENT),
+    entry::<ch7::gaitfarm_control::Inputs>(ch7::gaitfarm_control::EXPERIMENT),
     entry::<ch7::robustness::Inputs>(ch7::robustness::EXPERIMENT),
     entry::<ch8::qualitative::Inputs>(ch8::qualitative::EXPERIMENT),
 ];

@@ -77,6 +77,7 @@ pub struct Manifest {
     pub robustness: crate::chapters::ch7::robustness::RobustnessParams,
     #[serde(default)]
     pub qualitative: crate::chapters::ch8::qualitative::QualitativeParams,
+    pub gaitfarm_control: crate::skills::step_feedback::GaitfarmControlParams,
 }
 
 /// How work is spread over workers. None of it changes any result.
@@ -146,6 +147,7 @@ impl Manifest {
         c.section("positional-control", |c| self.positional_control.check(c));
         c.section("robustness", |c| self.robustness.check(c));
         c.section("qualitative", |c| self.qualitative.check(c, &self.searches));
+        c.section("gaitfarm-control", |c| self.gaitfarm_control.check(c));
         match c.into_errors().into_iter().next() {
             Some(e) => Err(e),
             None => Ok(()),

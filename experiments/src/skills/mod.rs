@@ -20,6 +20,10 @@
 //! * [`vef`] (9.1): virtual evaluation functions and 9.1.2's successor
 //!   rule; [`obstacle_space`] (9.2): the boxes where each is used, and the
 //!   boundary adjuster as rounds of candidates to score.
+//! * [`return_map`]: a gait's one-execution map, its spectrum, the
+//!   torque-free support leg and the gait's fixed point (gaitfarm's
+//!   analysis of 6.3.1); [`step_feedback`]: gaitfarm's step-to-step
+//!   controller built on it (a departure from chapter 7).
 
 pub mod codes;
 pub mod control;
@@ -30,8 +34,10 @@ pub mod lift;
 pub mod lookup;
 pub mod modify;
 pub mod obstacle_space;
+pub mod return_map;
 pub mod search;
 pub mod starts;
+pub mod step_feedback;
 pub mod subspaces;
 pub mod switching;
 pub mod vef;

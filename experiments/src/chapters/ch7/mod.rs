@@ -4,8 +4,11 @@
 //! * [`study`]: the protocol both controllers are tested with.
 //! * [`inertial_control`] (7.1), [`positional_control`] (7.2): the two
 //!   controllers' experiments.
+//! * [`gaitfarm_control`]: gaitfarm's controller (a departure,
+//!   `crate::skills::step_feedback`) in the same protocol.
 //! * [`robustness`] (7.3): a changed robot and faulty perception.
 
+pub mod gaitfarm_control;
 pub mod inertial_control;
 pub mod positional_control;
 pub mod robustness;

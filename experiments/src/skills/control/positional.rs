@@ -117,6 +117,7 @@ impl Controller {
                     lower: action(quantity, false),
                 })
                 .collect(),
+            step: None,
         }
     }
 }
