@@ -77,6 +77,7 @@ pub struct Manifest {
     pub robustness: crate::chapters::ch7::robustness::RobustnessParams,
     #[serde(default)]
     pub qualitative: crate::chapters::ch8::qualitative::QualitativeParams,
+    #[serde(default)]
     pub gaitfarm_control: crate::skills::step_feedback::GaitfarmControlParams,
 }
 
