@@ -88,7 +88,10 @@ fn the_report_compares_the_inner_state_space_with_the_thesis_angles() {
 #[test]
 fn summary_holds_the_chapter_5_metrics_beside_the_thesis() {
     let rows = csv_rows(&run_dir().join("summary.csv"));
-    assert_eq!(rows[0], ["experiment", "metric", "thesis", "measured"]);
+    assert_eq!(
+        rows[0],
+        ["experiment", "metric", "thesis", "measured", "kind"]
+    );
     let keys: Vec<String> = rows[1..]
         .iter()
         .map(|r| format!("{}/{}", r[0], r[1]))
