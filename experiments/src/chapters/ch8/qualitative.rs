@@ -21,6 +21,7 @@ use crate::skills::lift::{
 };
 use crate::skills::modify::Modification;
 use crate::skills::search::{SearchParams, Searcher, walk, weights_for};
+use crate::stage::readout::{Animation, Departure};
 use crate::stage::{
     Artifacts, Document, Experiment, Figure, Series, SeriesStyle, StageKey, StageOutput, Table,
     TypedStage, erase,
@@ -494,6 +495,14 @@ impl TypedStage for Pairs {
                         c.bases[*bi].name,
                         1000.0 * f.low_m.min(s.low_m),
                     ));
+                    for (leg, l) in [("first", f), ("second", &s)] {
+                        out.departures.push(Departure::new(
+                            "qualitative",
+                            format!("{}_pair.{leg}_peak_clearance_mm", STRENGTHS[k]),
+                            "gaitfarm's climb over modified gaits for foot height".into(),
+                            1000.0 * l.peak_m,
+                        ));
+                    }
                     Some(Pair {
                         strength: STRENGTHS[k].into(),
                         base: c.bases[*bi].name.clone(),
@@ -1063,6 +1072,40 @@ fn gather_cross(
             walked,
             &c.params.transfer_search,
         ));
+        if atts
+            .iter()
+            .any(|a| case.obstacles[a.obstacle].height_mm.is_finite())
+        {
+            out.departures.push(Departure::new(
+                "qualitative",
+                format!("{}.highest_one_leg_mm", case.name),
+                "chapter 8's crossing search, at least one leg across".into(),
+                one,
+            ));
+        }
+        // The highest crossing (or, for the other obstacle kinds, the first
+        // one) as an animation.
+        if let Some(at) = atts
+            .iter()
+            .filter(|a| a.trial.end == TrialEnd::Crossed)
+            .max_by(|a, b| {
+                let h = |x: &Attempt| case.obstacles[x.obstacle].height_mm;
+                h(a).total_cmp(&h(b)).then(b.obstacle.cmp(&a.obstacle))
+            })
+        {
+            let mut frames = vec![at.trial.start];
+            for s in &at.trial.steps {
+                frames.extend(s.execution.trace.iter().copied());
+            }
+            let label = &case.obstacles[at.obstacle].label;
+            out.animations.push(Animation::of_walk(
+                &model,
+                &at.terrain,
+                format!("qualitative-{}-{}", case.name, label.replace(' ', "-")),
+                format!("`{}` crosses the {label} with modified gaits", case.name),
+                &frames,
+            ));
+        }
         if !case.figure.is_empty() || case.name.ends_with("obstacles") {
             out.figures.extend(case_figures(&model, case, atts));
         }
@@ -1336,7 +1379,7 @@ fn case_figures(model: &Model, case: &Case, atts: &[&Attempt]) -> Vec<Figure> {
             series.push(Series {
                 label: String::new(),
                 style: if view == "pitch" {
-                    SeriesStyle::Line
+                    SeriesStyle::Terrain
                 } else {
                     SeriesStyle::Dashed
                 },
@@ -1398,7 +1441,7 @@ fn single_crossing_figure(model: &Model, case: &Case, at: &Attempt) -> Figure {
         .collect();
     series.push(Series {
         label: String::new(),
-        style: SeriesStyle::Line,
+        style: SeriesStyle::Terrain,
         points: (-40..=40)
             .map(|i| {
                 (
@@ -1454,7 +1497,7 @@ fn transfer_figure(model: &Model, case: &Case, approach: &[Walker], first: &Atte
     }
     series.push(Series {
         label: String::new(),
-        style: SeriesStyle::Line,
+        style: SeriesStyle::Terrain,
         points: (-60..=40)
             .map(|i| {
                 (
