@@ -1439,18 +1439,7 @@ fn single_crossing_figure(model: &Model, case: &Case, at: &Attempt) -> Figure {
                 .collect(),
         })
         .collect();
-    series.push(Series {
-        label: String::new(),
-        style: SeriesStyle::Terrain,
-        points: (-40..=40)
-            .map(|i| {
-                (
-                    f64::from(i),
-                    1000.0 * at.terrain.surface(ox + f64::from(i) / 1000.0).height,
-                )
-            })
-            .collect(),
-    });
+    series.push(ground(&at.terrain, ox, -40..=40));
     Figure {
         name: "qualitative-fig8-6-8-7-small-fence".into(),
         title: format!(
@@ -1495,18 +1484,7 @@ fn transfer_figure(model: &Model, case: &Case, approach: &[Walker], first: &Atte
                 .collect(),
         });
     }
-    series.push(Series {
-        label: String::new(),
-        style: SeriesStyle::Terrain,
-        points: (-60..=40)
-            .map(|i| {
-                (
-                    f64::from(i),
-                    1000.0 * first.terrain.surface(ox + f64::from(i) / 1000.0).height,
-                )
-            })
-            .collect(),
-    });
+    series.push(ground(&first.terrain, ox, -60..=40));
     Figure {
         name: "qualitative-fig8-15-transfer-start".into(),
         title:
@@ -1543,3 +1521,18 @@ pub const EXPERIMENT: Experiment = Experiment {
              there. Departures: the thesis's 16 modifications are 14 here (it does not list them); the \
              pairs are found by this project's climb, not taken from the thesis's gaits.",
 };
+
+/// The ground's profile around `ox` (m), `mm` millimetres either way, in
+/// mm from `ox` and mm of height.
+fn ground(terrain: &crate::model::Terrain, ox: f64, mm: std::ops::RangeInclusive<i32>) -> Series {
+    Series {
+        label: String::new(),
+        style: SeriesStyle::Terrain,
+        points: mm
+            .map(|i| {
+                let dx = f64::from(i);
+                (dx, 1000.0 * terrain.surface(ox + dx / 1000.0).height)
+            })
+            .collect(),
+    }
+}
