@@ -40,6 +40,7 @@ impl Probe {
     /// Measures the machine now.
     pub fn now(state_dir: &Path) -> Probe {
         let shm = rustix::fs::statvfs(SHM_DIR).ok();
+        let file_limit = rustix::process::getrlimit(rustix::process::Resource::Nofile).current;
         let writable = |p: &Path| {
             rustix::fs::access(
                 p,
@@ -55,14 +56,24 @@ impl Probe {
         Probe {
             shm_free: shm.as_ref().map(|s| s.f_bavail.saturating_mul(s.f_frsize)),
             shm_size: shm.as_ref().map(|s| s.f_blocks.saturating_mul(s.f_frsize)),
-            open_files: std::fs::read_dir("/proc/self/fd")
-                .ok()
-                .map(|d| (d.count() as u64).saturating_sub(1)),
-            file_limit: rustix::process::getrlimit(rustix::process::Resource::Nofile).current,
+            open_files: open_files(file_limit),
+            file_limit,
             state_dir: state_dir.to_owned(),
             state_writable: writable(state_dir),
             shm_writable: writable(Path::new(SHM_DIR)),
         }
+    }
+}
+
+/// This process's open file descriptors. Counting them opens
+/// `/proc/self/fd`, which fails with `EMFILE` exactly when the process is
+/// at its `limit`: that failure is the count.
+fn open_files(limit: Option<u64>) -> Option<u64> {
+    match std::fs::read_dir("/proc/self/fd") {
+        // The directory's own descriptor is among those listed.
+        Ok(dir) => Some((dir.count() as u64).saturating_sub(1)),
+        Err(e) if e.raw_os_error() == Some(rustix::io::Errno::MFILE.raw_os_error()) => limit,
+        Err(_) => None,
     }
 }
 
@@ -216,10 +227,10 @@ pub fn explain(detail: &str, state_dir: &Path) -> String {
 }
 
 /// The least free space in `/dev/shm` a farm of `workers` starts with:
-/// 4 MiB, and 1 MiB per worker (a run of the default manifest on two
-/// workers allocates about 0.5 MiB there; large contexts take more).
+/// 4 MiB, and 2 MiB per worker (a run of the default manifest on two
+/// workers allocated at most 6 MiB there; larger outputs take more).
 pub fn shm_needed(workers: usize) -> u64 {
-    (4 << 20) + (workers as u64) * (1 << 20)
+    (4 << 20) + (workers as u64) * (2 << 20)
 }
 
 /// Refuses to start a farm of `workers` on a `/dev/shm` without room for

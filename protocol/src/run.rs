@@ -359,3 +359,77 @@ fn run_prefixes(dir: &std::path::Path, user: &str) -> BTreeSet<String> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::state::current_uid;
+
+    fn shm_file(name: &str) -> PathBuf {
+        let path = PathBuf::from(SHM_DIR).join(name);
+        std::fs::write(&path, b"").unwrap();
+        path
+    }
+
+    #[test]
+    fn cleanup_removes_only_the_users_own_files_of_dead_runs() {
+        let dir = std::env::temp_dir().join(format!("gf-run-test-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir(&dir).unwrap();
+        let state = StateDir::prepare(&dir.join("state"), current_uid()).unwrap();
+        let user = user_prefix(current_uid());
+        // A run whose coordinator (pid 0xfffffff, above any pid_max) is gone.
+        let dead = shm_file(&format!("{user}fffffffg{:x}_x", std::process::id()));
+        // A run whose coordinator is alive (this process) but has no node
+        // yet: it may be starting, so it stays.
+        let live_id = format!("{:x}g1", std::process::id());
+        let live = shm_file(&format!("{user}{live_id}_x"));
+        // Another user's file under our prefix: never touched.
+        let foreign = (current_uid() == 0).then(|| {
+            let path = shm_file(&format!("{user}fffffffg{:x}f_x", std::process::id()));
+            std::os::unix::fs::chown(&path, Some(65534), Some(65534)).unwrap();
+            path
+        });
+        // Another user's prefix: not even looked at.
+        let other_user = shm_file(&format!(
+            "{}fffffffg{:x}_x",
+            user_prefix(current_uid().wrapping_add(1)),
+            std::process::id()
+        ));
+
+        cleanup_dead_runs(&state);
+        assert!(!dead.exists(), "{} was kept", dead.display());
+        assert!(live.exists(), "{} was removed", live.display());
+        assert!(other_user.exists(), "{} was removed", other_user.display());
+        if let Some(foreign) = &foreign {
+            assert!(foreign.exists(), "{} was removed", foreign.display());
+        }
+        for path in [Some(live), Some(other_user), foreign]
+            .into_iter()
+            .flatten()
+        {
+            std::fs::remove_file(path).unwrap();
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn the_configuration_puts_the_root_in_the_state_dir_and_the_uid_in_names() {
+        let dir = std::env::temp_dir().join(format!("gf-config-test-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir(&dir).unwrap();
+        let state = StateDir::prepare(&dir.join("state"), current_uid()).unwrap();
+        let run = Run::new(RunId::parse("abc").unwrap(), state.clone());
+        let config = run.config();
+        assert_eq!(
+            path_buf(config.global.root_path()),
+            PathBuf::from(format!("{}/", state.path().display()))
+        );
+        assert_eq!(run.file_prefix(), format!("gf_{}_abc_", current_uid()));
+        assert_eq!(
+            config.global.prefix.as_bytes(),
+            run.file_prefix().as_bytes()
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

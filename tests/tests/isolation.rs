@@ -155,13 +155,18 @@ fn two_users_at_once_each_get_the_bytes_of_a_single_run() {
             })
             .collect()
     };
+    // Once a channel's segment exists, the node that made the node counter
+    // owner-only (right after creating it) has been created.
     let deadline = Instant::now() + Duration::from_secs(30);
-    let mut seen = Vec::new();
-    while seen.is_empty() && Instant::now() < deadline {
-        seen = shm(uid);
+    let channel = |seen: &[(String, u32, u32)]| seen.iter().any(|(n, ..)| n.ends_with(".data"));
+    while !channel(&shm(uid)) && Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(20));
     }
-    assert!(!seen.is_empty(), "no /dev/shm segment of uid {uid} seen");
+    let seen = shm(uid);
+    assert!(
+        channel(&seen),
+        "no /dev/shm segment of uid {uid} seen: {seen:?}"
+    );
     for (name, owner, mode) in &seen {
         assert_eq!(*owner, uid, "{name}");
         assert_eq!(mode & 0o077, 0, "{name} is mode {mode:o}");
