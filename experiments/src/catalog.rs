@@ -4,7 +4,7 @@
 
 use std::any::Any;
 
-use crate::chapters::{ch5, ch6, ch7, ch8};
+use crate::chapters::{ch5, ch6, ch7, ch8, ch9};
 use crate::manifest::Manifest;
 use crate::stage::{Artifacts, Experiment, Prepared, Stage, diagnostics};
 
@@ -40,6 +40,7 @@ inputs! {
     ch7::study::StudyInputs { model, searches, control }
     ch7::robustness::Inputs { model, control, robustness, inertial_control, positional_control, gaitfarm_control }
     ch8::qualitative::Inputs { model, searches, qualitative }
+    ch9::virtual_evaluation::Inputs { model, searches, virtual_evaluation }
 }
 
 impl FromManifest for ch7::inertial_control::Inputs {
@@ -110,6 +111,7 @@ const ENTRIES: &[Entry] = &[
     entry::<ch7::gaitfarm_control::Inputs>(ch7::gaitfarm_control::EXPERIMENT),
     entry::<ch7::robustness::Inputs>(ch7::robustness::EXPERIMENT),
     entry::<ch8::qualitative::Inputs>(ch8::qualitative::EXPERIMENT),
+    entry::<ch9::virtual_evaluation::Inputs>(ch9::virtual_evaluation::EXPERIMENT),
 ];
 
 /// Every experiment, in pipeline order (prerequisites first).
@@ -198,5 +200,6 @@ mod tests {
         thesis::<ch5::survival_time::Inputs>(&m);
         thesis::<ch7::inertial_control::Inputs>(&m);
         thesis::<ch7::positional_control::Inputs>(&m);
+        thesis::<ch9::virtual_evaluation::Inputs>(&m);
     }
 }

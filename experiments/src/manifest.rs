@@ -79,6 +79,8 @@ pub struct Manifest {
     pub qualitative: crate::chapters::ch8::qualitative::QualitativeParams,
     #[serde(default)]
     pub gaitfarm_control: crate::skills::step_feedback::GaitfarmControlParams,
+    #[serde(default)]
+    pub virtual_evaluation: crate::chapters::ch9::virtual_evaluation::VirtualEvaluationParams,
 }
 
 /// How work is spread over workers. None of it changes any result.
@@ -149,6 +151,9 @@ impl Manifest {
         c.section("robustness", |c| self.robustness.check(c));
         c.section("qualitative", |c| self.qualitative.check(c, &self.searches));
         c.section("gaitfarm-control", |c| self.gaitfarm_control.check(c));
+        c.section("virtual-evaluation", |c| {
+            self.virtual_evaluation.check(c, &self.searches)
+        });
         match c.into_errors().into_iter().next() {
             Some(e) => Err(e),
             None => Ok(()),

@@ -62,6 +62,17 @@ impl Obstacle {
     }
 }
 
+impl Obstacle {
+    /// A foot standing beyond this world x has crossed the obstacle: a
+    /// fence's or trench's far edge, a step's or slope's near edge.
+    pub fn beyond_x(&self) -> f64 {
+        match self.kind {
+            ObstacleKind::Wall | ObstacleKind::Ditch => self.far_x(),
+            ObstacleKind::Step | ObstacleKind::Slope => self.x,
+        }
+    }
+}
+
 /// The ground under a point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Surface {

@@ -34,6 +34,7 @@ pub mod lift;
 pub mod lookup;
 pub mod modify;
 pub mod obstacle_space;
+pub mod obstacle_walk;
 pub mod return_map;
 pub mod search;
 pub mod starts;

@@ -103,51 +103,71 @@ impl ObstacleBox {
     }
 }
 
-/// Which bound of which box is being adjusted.
+/// What the adjuster does next.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-struct Cursor {
-    boxed: usize,
-    bound: usize,
+enum Phase {
+    /// Cutting overlapping boxes apart (9.2.4), one pair per round.
+    Overlaps,
+    /// Hill-climbing the bounds of box `boxed`; `unchanged` boxes in a row
+    /// have kept their bounds.
+    Bounds { boxed: usize, unchanged: usize },
 }
 
-/// The boundary adjuster (9.2.3) as rounds of candidates to score.
+/// The boundary adjuster (9.2.3, 9.2.4) as rounds of candidates to score.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Adjuster {
     pub boxes: Vec<ObstacleBox>,
     /// The current boxes' score (successful test crossings), once known.
     pub score: Option<u64>,
-    /// The step of each dimension, by dimension index.
-    steps: Vec<f64>,
-    cursor: Cursor,
-    /// Bounds visited since the last change.
-    unchanged: usize,
+    /// The narrowest move of a bound, by dimension index.
+    min_steps: Vec<f64>,
+    phase: Phase,
     pub rounds: u64,
 }
 
+/// Whether box `i` of `set` overlaps another box of it.
+fn overlaps_another(set: &[ObstacleBox], i: usize) -> bool {
+    set.iter()
+        .enumerate()
+        .any(|(j, b)| j != i && set[i].overlaps(b))
+}
+
+fn first_overlap(set: &[ObstacleBox]) -> Option<(usize, usize)> {
+    (0..set.len())
+        .flat_map(|i| (i + 1..set.len()).map(move |j| (i, j)))
+        .find(|&(i, j)| set[i].overlaps(&set[j]))
+}
+
 impl Adjuster {
-    /// `steps[d]` is how far one move shifts a bound of dimension d.
-    pub fn new(boxes: Vec<ObstacleBox>, steps: Vec<f64>) -> Adjuster {
+    /// `min_steps[d]`: a bound of dimension d never moves by less.
+    pub fn new(boxes: Vec<ObstacleBox>, min_steps: Vec<f64>) -> Adjuster {
         Adjuster {
             boxes,
             score: None,
-            steps,
-            cursor: Cursor { boxed: 0, bound: 0 },
-            unchanged: 0,
+            min_steps,
+            phase: Phase::Overlaps,
             rounds: 0,
         }
     }
 
-    fn bounds_total(&self) -> usize {
-        self.boxes.iter().map(|b| b.bounds.len()).sum()
-    }
-
-    /// Whether the adjuster has finished: a full pass changed nothing.
+    /// Whether the adjuster has finished: every box kept its bounds for a
+    /// whole round of its own, or no box is left.
     pub fn done(&self) -> bool {
-        self.score.is_some() && self.unchanged >= self.bounds_total()
+        self.score.is_some()
+            && match self.phase {
+                Phase::Overlaps => false,
+                Phase::Bounds { unchanged, .. } => {
+                    self.boxes.is_empty() || unchanged >= self.boxes.len()
+                }
+            }
     }
 
-    /// The box sets to score this round. The first round scores the
-    /// current boxes alone; later rounds the moves of one bound.
+    /// The box sets to score this round: the current boxes alone first;
+    /// then the ways of cutting apart the first overlapping pair; then
+    /// every move of one box: removing it, dropping one of its bounds, or
+    /// moving one bound a quarter of its width inward (never by less than
+    /// the dimension's least step). A move that makes two boxes overlap
+    /// is not a candidate.
     pub fn candidates(&self) -> Vec<Vec<ObstacleBox>> {
         if self.score.is_none() {
             return vec![self.boxes.clone()];
@@ -155,91 +175,205 @@ impl Adjuster {
         if self.done() {
             return Vec::new();
         }
-        let Cursor { boxed, bound } = self.cursor;
-        let b = self.boxes[boxed].bounds[bound];
-        let step = self.steps[b.dim];
-        let mut out = Vec::new();
-        let mut with = |f: &dyn Fn(&mut ObstacleBox)| {
+        let replace = |i: usize, b: Option<ObstacleBox>| {
             let mut set = self.boxes.clone();
-            f(&mut set[boxed]);
-            out.push(set);
+            match b {
+                Some(b) => set[i] = b,
+                None => {
+                    set.remove(i);
+                }
+            }
+            set
         };
-        with(&|x| {
-            x.bounds.remove(bound);
-        });
-        for (dlo, dhi) in [(step, 0.0), (-step, 0.0), (0.0, -step), (0.0, step)] {
-            if b.lo + dlo <= b.hi + dhi {
-                with(&|x| {
-                    x.bounds[bound].lo += dlo;
-                    x.bounds[bound].hi += dhi;
-                });
+        match self.phase {
+            Phase::Overlaps => {
+                let Some((i, j)) = first_overlap(&self.boxes) else {
+                    return Vec::new();
+                };
+                let mut out: Vec<Vec<ObstacleBox>> = Vec::new();
+                out.extend(
+                    self.boxes[i]
+                        .without(&self.boxes[j])
+                        .into_iter()
+                        .map(|c| replace(i, Some(c))),
+                );
+                out.extend(
+                    self.boxes[j]
+                        .without(&self.boxes[i])
+                        .into_iter()
+                        .map(|c| replace(j, Some(c))),
+                );
+                if out.is_empty() {
+                    // No bounded dimension to cut along: one box goes.
+                    out.push(replace(i, None));
+                    out.push(replace(j, None));
+                }
+                out
+            }
+            Phase::Bounds { boxed, .. } => {
+                let b = &self.boxes[boxed];
+                let mut out = vec![replace(boxed, None)];
+                for (k, bound) in b.bounds.iter().enumerate() {
+                    let mut dropped = b.clone();
+                    dropped.bounds.remove(k);
+                    out.push(replace(boxed, Some(dropped)));
+                    let step = ((bound.hi - bound.lo) / 4.0).max(self.min_steps[bound.dim]);
+                    if bound.lo + step <= bound.hi {
+                        for up in [true, false] {
+                            let mut moved = b.clone();
+                            if up {
+                                moved.bounds[k].lo += step;
+                            } else {
+                                moved.bounds[k].hi -= step;
+                            }
+                            out.push(replace(boxed, Some(moved)));
+                        }
+                    }
+                }
+                out.retain(|set| set.len() < self.boxes.len() || !overlaps_another(set, boxed));
+                out
             }
         }
-        out
+    }
+
+    /// (more successes, fewer bounding planes, narrower): smaller is better.
+    fn key(&self, set: &[ObstacleBox], score: u64) -> (std::cmp::Reverse<u64>, usize, f64) {
+        let steps = &self.min_steps;
+        let step = |d: usize| steps[d];
+        let planes: usize = set.iter().map(|b| 2 * b.bounds.len()).sum();
+        let width: f64 = set.iter().map(|b| b.width(&step)).sum();
+        (std::cmp::Reverse(score), planes, width)
     }
 
     /// Takes the scores of [`Self::candidates`], in order, and moves on.
     pub fn advance(&mut self, scores: &[u64]) {
+        let candidates = self.candidates();
+        assert_eq!(scores.len(), candidates.len(), "one score per candidate");
         self.rounds += 1;
         let Some(current) = self.score else {
             self.score = Some(scores[0]);
+            self.settle_overlaps();
             return;
         };
-        let candidates = self.candidates();
-        assert_eq!(scores.len(), candidates.len(), "one score per candidate");
-        let steps = &self.steps;
-        let step = |d: usize| steps[d];
-        let key = |set: &[ObstacleBox], score: u64| {
-            let planes: usize = set.iter().map(|b| 2 * b.bounds.len()).sum();
-            let width: f64 = set.iter().map(|b| b.width(&step)).sum();
-            (std::cmp::Reverse(score), planes, width)
-        };
-        let mut best: Option<(usize, _)> = None;
-        for (i, (set, &s)) in candidates.iter().zip(scores).enumerate() {
-            if s < current {
-                continue;
+        let phase = self.phase;
+        let best = (0..candidates.len())
+            .filter(|&i| phase == Phase::Overlaps || scores[i] >= current)
+            .min_by(|&a, &b| {
+                self.key(&candidates[a], scores[a])
+                    .partial_cmp(&self.key(&candidates[b], scores[b]))
+                    .unwrap_or(std::cmp::Ordering::Equal)
+            });
+        match self.phase {
+            Phase::Overlaps => {
+                if let Some(i) = best {
+                    self.boxes = candidates[i].clone();
+                    self.score = Some(scores[i]);
+                }
+                self.settle_overlaps();
             }
-            let k = key(set, s);
-            if best
-                .as_ref()
-                .is_none_or(|(_, b)| k.partial_cmp(b).is_some_and(|o| o.is_lt()))
-            {
-                best = Some((i, k));
-            }
-        }
-        let here = key(&self.boxes, current);
-        match best {
-            Some((i, k)) if k.partial_cmp(&here).is_some_and(|o| o.is_lt()) => {
-                let dropped = candidates[i][self.cursor.boxed].bounds.len()
-                    < self.boxes[self.cursor.boxed].bounds.len();
-                self.boxes = candidates[i].clone();
-                self.score = Some(scores[i]);
-                self.unchanged = 0;
-                if dropped {
-                    self.normalise_cursor();
+            Phase::Bounds { boxed, unchanged } => {
+                let better = best.filter(|&i| {
+                    self.key(&candidates[i], scores[i]) < self.key(&self.boxes, current)
+                });
+                match better {
+                    Some(i) => {
+                        self.boxes = candidates[i].clone();
+                        self.score = Some(scores[i]);
+                        let boxed = if self.boxes.is_empty() {
+                            0
+                        } else {
+                            boxed % self.boxes.len()
+                        };
+                        self.phase = Phase::Bounds {
+                            boxed,
+                            unchanged: 0,
+                        };
+                    }
+                    None => {
+                        self.phase = Phase::Bounds {
+                            boxed: (boxed + 1) % self.boxes.len(),
+                            unchanged: unchanged + 1,
+                        };
+                    }
                 }
             }
-            _ => {
-                self.unchanged += 1;
-                self.next_bound();
-            }
         }
     }
 
-    fn next_bound(&mut self) {
-        self.cursor.bound += 1;
-        self.normalise_cursor();
+    fn settle_overlaps(&mut self) {
+        if first_overlap(&self.boxes).is_none() {
+            self.phase = Phase::Bounds {
+                boxed: 0,
+                unchanged: 0,
+            };
+        }
+    }
+}
+
+/// The file a run writes its learned obstacle spaces to.
+pub const OBSTACLE_SPACES_FILE: &str = "obstacle-spaces.toml";
+
+/// The version of `obstacle-spaces.toml` this build writes and reads.
+pub const OBSTACLE_SPACES_FORMAT: u32 = 1;
+
+/// `obstacle-spaces.toml`: the learned boxes with their VEFs and bounds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct ObstacleSpaces {
+    pub format: u32,
+    /// The dimensions' names, in the order of the state's coordinates.
+    pub dimensions: Vec<String>,
+    pub threshold_rad: f64,
+    pub rounds: u64,
+    pub converged: bool,
+    #[serde(default, rename = "box")]
+    pub boxes: Vec<BoxEntry>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct BoxEntry {
+    /// The VEF as the thesis writes it, over η ζ θ ψ φ, e.g. `(000+0)`.
+    pub vef: String,
+    #[serde(default, rename = "bound")]
+    pub bounds: Vec<BoundEntry>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct BoundEntry {
+    pub dimension: String,
+    pub min: f64,
+    pub max: f64,
+}
+
+impl ObstacleSpaces {
+    pub fn to_toml(&self) -> String {
+        format!(
+            "# The obstacle spaces learned by chapter 9's boundary adjuster: one box per\n\
+             # virtual evaluation function (over eta zeta theta psi phi), bounds inclusive.\n\
+             # Angles in rad, heights and distances in m.\n{}",
+            toml::to_string(self).expect("obstacle spaces serialise")
+        )
     }
 
-    /// Moves the cursor onto an existing bound (wrapping over the boxes).
-    fn normalise_cursor(&mut self) {
-        if self.bounds_total() == 0 {
-            return;
+    /// Parses `obstacle-spaces.toml`; the error names the byte range.
+    pub fn from_toml(text: &str) -> Result<Self, super::exemplars::ExemplarsError> {
+        let spaces: ObstacleSpaces =
+            toml::from_str(text).map_err(|e| super::exemplars::ExemplarsError {
+                span: e.span(),
+                message: e.message().to_owned(),
+            })?;
+        if spaces.format != OBSTACLE_SPACES_FORMAT {
+            return Err(super::exemplars::ExemplarsError {
+                span: None,
+                message: format!(
+                    "field `format`: {} is not the format this build reads ({OBSTACLE_SPACES_FORMAT})",
+                    spaces.format
+                ),
+            });
         }
-        while self.cursor.bound >= self.boxes[self.cursor.boxed].bounds.len() {
-            self.cursor.bound = 0;
-            self.cursor.boxed = (self.cursor.boxed + 1) % self.boxes.len();
-        }
+        Ok(spaces)
     }
 }
 
@@ -305,7 +439,9 @@ mod tests {
             ],
         };
         let score = |set: &[ObstacleBox]| {
-            let b = &set[0];
+            let Some(b) = set.first() else {
+                return 2; // no box: nothing crossed, nothing harmed
+            };
             let covers = |x0: f64| (0..=10).all(|k| b.contains(&[x0, f64::from(k) / 10.0]));
             let needed = [2.0, 3.0, 4.0].iter().filter(|&&x| covers(x)).count();
             let harm = [6.0, 7.0]

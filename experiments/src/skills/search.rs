@@ -395,6 +395,12 @@ impl<'a> Searcher<'a> {
         self.eval.eval(self.model, self.terrain, w)
     }
 
+    /// The successor of `w` with the least E among those that have not
+    /// failed, with its command index.
+    pub fn best_successor(&self, w: &Walker) -> Option<(u8, Walker)> {
+        self.successors(w).0.first().map(|&(_, u, n)| (u, n))
+    }
+
     /// Successors of `w` that have not failed, sorted by E (stable, so ties
     /// keep command order).
     fn successors(&self, w: &Walker) -> (Vec<Successor>, Option<Failure>) {
@@ -435,6 +441,13 @@ impl<'a> Searcher<'a> {
         if let Some(f) = w.posture_failure(self.model, self.terrain) {
             return Err(WalkFailure::AfterExchange(f));
         }
+        self.plan(w)
+    }
+
+    /// The rest of a step from `w`, a walker after its exchange or in the
+    /// middle of a step: the commands the search chooses from here to the
+    /// step's end.
+    pub fn plan(&self, w: Walker) -> Result<Step, WalkFailure> {
         let p = self.params;
         match p.algorithm {
             Algorithm::Greedy => self.greedy(w, p.backtrack),

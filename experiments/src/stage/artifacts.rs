@@ -30,4 +30,6 @@ pub struct Artifacts {
     pub positional_lookup: Option<crate::skills::control::positional::PositionalTable>,
     /// Chapter 8: the strong and weak pairs and the exemplars.
     pub qualitative: Option<crate::skills::lift::QualitativeArtifacts>,
+    /// Chapter 9: the obstacle space, its boxes and their adjuster.
+    pub virtual_evaluation: Option<crate::skills::obstacle_walk::VirtualEvaluationArtifacts>,
 }

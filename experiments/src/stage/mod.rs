@@ -74,6 +74,10 @@ pub trait Stage: Send + Sync {
     fn prepare(&self, inputs: &dyn Any, artifacts: &Artifacts) -> Prepared;
     /// The type of the inputs `prepare` expects.
     fn inputs_type(&self) -> std::any::TypeId;
+    /// Whether the stage runs in data-dependent rounds ([`TypedStage::REPEATS`]).
+    fn repeats(&self) -> bool;
+    /// Whether another round follows the one just gathered.
+    fn again(&self, artifacts: &Artifacts) -> bool;
     /// Decodes a context once; the runner then computes any of its units.
     fn load(&self, context: &[u8], seed: u64) -> Result<Box<dyn UnitRunner>, DecodeError>;
     /// Gathers the outputs (indexed by unit) into results and artifacts.
@@ -94,6 +98,15 @@ pub trait TypedStage: Send + Sync + 'static {
     type Context: Serialize + DeserializeOwned + Send + Sync + 'static;
     type Output: Serialize + DeserializeOwned + Send + 'static;
     const KEY: StageKey;
+    /// Whether the stage runs in rounds: after each round is gathered, the
+    /// pipeline asks `again` and, while it answers true, prepares and runs
+    /// the stage once more from the updated artifacts (a data-dependent
+    /// loop, like a Snakemake checkpoint). A stage that repeats must bound
+    /// its own rounds (e.g. a manifest limit it keeps in its artifacts).
+    const REPEATS: bool = false;
+    fn again(_artifacts: &Artifacts) -> bool {
+        false
+    }
     fn prepare(inputs: &Self::Inputs, artifacts: &Artifacts) -> Self::Context;
     fn units(context: &Self::Context) -> u64;
     fn run_unit(context: &Self::Context, unit: u64, rng: &mut UnitRng) -> Self::Output;
@@ -148,6 +161,12 @@ impl<T: TypedStage> Stage for Erased<T> {
     }
     fn inputs_type(&self) -> std::any::TypeId {
         std::any::TypeId::of::<T::Inputs>()
+    }
+    fn repeats(&self) -> bool {
+        T::REPEATS
+    }
+    fn again(&self, artifacts: &Artifacts) -> bool {
+        T::REPEATS && T::again(artifacts)
     }
     fn prepare(&self, inputs: &dyn Any, artifacts: &Artifacts) -> Prepared {
         let inputs = inputs

@@ -7,7 +7,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::base::check::Checker;
 use crate::base::rng::UnitRng;
-use crate::model::terrain::WALL_WIDTH_M;
 use crate::model::{BipedState, Model, ModelParams, Obstacle, ObstacleKind, Terrain, Walker};
 use crate::skills::codes::{CodeTable, Codes, EXAMPLE_GAIT, triplets};
 use crate::skills::crossing::{
@@ -696,11 +695,7 @@ pub fn place(model: &Model, start: &Walker, o: &ObstacleSpec, gap_m: f64) -> (Te
         height: o.height,
         width: o.width,
     };
-    let beyond = match o.kind {
-        ObstacleKind::Wall => x + WALL_WIDTH_M,
-        ObstacleKind::Ditch => ob.far_x(),
-        ObstacleKind::Step | ObstacleKind::Slope => x,
-    };
+    let beyond = ob.beyond_x();
     (
         Terrain {
             obstacles: vec![ob],

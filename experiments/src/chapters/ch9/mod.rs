@@ -1,0 +1,10 @@
+//! Chapter 9: learning from examples. The virtual evaluation functions,
+//! obstacle spaces, the boundary adjuster and the walker that uses them
+//! are skills (`crate::skills::vef`, `obstacle_space`, `obstacle_walk`).
+//!
+//! * [`virtual_evaluation`] (9.1-9.4): chapter 8's exemplars annotated
+//!   with their VEFs, the obstacle space's dimensions, its boxes adjusted
+//!   in rounds of test crossings on the farm, and the crossings of 9.4;
+//!   figures 9.4-9.12.
+
+pub mod virtual_evaluation;

@@ -1,0 +1,485 @@
+//! Walking over obstacles with everything chapter 9 learns: the normal
+//! search outside the obstacle spaces, a box's virtual evaluation function
+//! inside it, and step-length adjustment by backtracking (9.3).
+//!
+//! The biped sees an obstacle when the ground between its feet and
+//! `look-ahead-m` ahead of the front one differs from the ground under its
+//! support foot by more than `detect-m` (10.2's 2 mm), or has no ground.
+//! Until then the obstacle dimensions of its state read "no obstacle".
+//!
+//! Readings of what the thesis leaves open (named in the report):
+//! * **The normal search** is gaitfarm's beam search on the real terrain
+//!   (the thesis's greedy search walks from no start cell). It plans a
+//!   whole step at its start and follows it; after a stretch under a VEF
+//!   it plans the rest of the step from where the biped is.
+//! * **The standard transition** of a state (9.1) is the first slice of
+//!   the step the same search plans from that state on flat ground (at the
+//!   support foot's height), with the walk's goal; when the beam finds no
+//!   step end from there, the successor of least evaluation.
+//! * **No candidate matches the VEF** (9.1.2 leaves it open): the
+//!   candidates whose difference from the standard successor differs from
+//!   the VEF in the fewest parameters, then the furthest of them.
+//! * **Step-length adjustment** (9.3): skipping the first local minimum has
+//!   no analogue in a beam, which looks at every step end at once. A
+//!   backtrack returns to the start of the last step planned by the normal
+//!   search (before the biped met the obstacle) and plans it again with a
+//!   different length: first at least `length-change` slices longer (the
+//!   thesis's longer step), then at least as many shorter; when both were
+//!   tried it goes back one more normal step.
+
+use serde::{Deserialize, Serialize};
+
+use super::obstacle_space::{Adjuster, ObstacleBox};
+use super::search::{Goal, SearchParams, Searcher};
+use super::vef::{Qual, Vef};
+use crate::base::check::Checker;
+use crate::model::terrain::WALL_WIDTH_M;
+use crate::model::{Model, ObstacleKind, Terrain, Walker};
+
+/// The dimensions of the obstacle space, in order: the inner state in the
+/// thesis's order of 9.4 (η ζ θ ψ φ, rad), the free foot's height above
+/// the ground under it (m), and the seen obstacle's distance ahead of the
+/// support foot (m), height (m; a slope's gradient) and width (m).
+pub const DIMS: [&str; 9] = [
+    "eta",
+    "zeta",
+    "theta",
+    "psi",
+    "phi",
+    "foot-height",
+    "distance",
+    "obstacle-height",
+    "obstacle-width",
+];
+
+/// The inner state's dimensions among [`DIMS`].
+pub const INNER: [usize; 5] = [0, 1, 2, 3, 4];
+pub const FOOT_HEIGHT: usize = 5;
+pub const DISTANCE: usize = 6;
+pub const OBSTACLE_HEIGHT: usize = 7;
+pub const OBSTACLE_WIDTH: usize = 8;
+
+/// The distance read when no obstacle is seen, m.
+pub const NO_OBSTACLE_M: f64 = 1.0;
+
+/// The inner state of `w` in the thesis's order (η ζ θ ψ φ).
+pub fn inner(w: &Walker) -> [f64; 5] {
+    let q = w.state.q;
+    [q[3], q[4], q[0], q[1], q[2]]
+}
+
+/// What the walker sees and how it walks (`[virtual-evaluation.walk]`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
+pub struct WalkParams {
+    /// A difference of the ground ahead that counts as an obstacle, m.
+    pub detect_m: f64,
+    /// How far ahead of the front foot the biped looks, m.
+    pub look_ahead_m: f64,
+    /// Backtracks allowed in one walk (9.4: 5).
+    pub max_backtracks: u64,
+    /// Steps a walk may take before it counts as stuck.
+    pub max_steps: u64,
+    /// Slices one step may take (under VEFs a step has no planned end).
+    pub max_step_slices: u64,
+    /// How many slices longer (or shorter) an adjusted step is at least.
+    pub length_change: u64,
+}
+
+impl Default for WalkParams {
+    fn default() -> Self {
+        WalkParams {
+            detect_m: 0.002,
+            look_ahead_m: 0.05,
+            max_backtracks: 5,
+            max_steps: 40,
+            max_step_slices: 30,
+            length_change: 2,
+        }
+    }
+}
+
+impl WalkParams {
+    pub(crate) fn check(&self, c: &mut Checker) {
+        c.real("detect-m", self.detect_m, 0.0, 0.1);
+        c.real("look-ahead-m", self.look_ahead_m, 0.0, 1.0);
+        c.count("max-backtracks", self.max_backtracks, 0, 1000);
+        c.count("max-steps", self.max_steps, 1, 10_000);
+        c.count("max-step-slices", self.max_step_slices, 1, 1000);
+        c.count("length-change", self.length_change, 1, 50);
+    }
+}
+
+/// The obstacle-space coordinates of `w` on `terrain` (see [`DIMS`]).
+pub fn coordinates(model: &Model, terrain: &Terrain, w: &Walker, p: &WalkParams) -> [f64; 9] {
+    let mut c = [0.0; 9];
+    c[..5].copy_from_slice(&inner(w));
+    c[FOOT_HEIGHT] = w.clearance(model, terrain);
+    let (d, h, wd) = seen(model, terrain, w, p).unwrap_or((NO_OBSTACLE_M, 0.0, 0.0));
+    c[DISTANCE] = d;
+    c[OBSTACLE_HEIGHT] = h;
+    c[OBSTACLE_WIDTH] = wd;
+    c
+}
+
+/// The obstacle the biped sees: distance of its near edge ahead of the
+/// support foot, its height and width; `None` when the ground ahead is
+/// level within `detect-m`.
+fn seen(model: &Model, terrain: &Terrain, w: &Walker, p: &WalkParams) -> Option<(f64, f64, f64)> {
+    let support = w.foot[0];
+    let free = w.free_foot(model)[0];
+    let (rear, front) = (support.min(free), support.max(free));
+    let ground = terrain.surface(support).height;
+    let mm = ((front + p.look_ahead_m - rear) / 0.001).ceil().max(0.0) as u64;
+    let differs = (0..=mm).any(|k| {
+        let s = terrain.surface(rear + k as f64 * 0.001);
+        !s.solid || (s.height - ground).abs() > p.detect_m
+    });
+    if !differs {
+        return None;
+    }
+    let o = terrain
+        .obstacles
+        .iter()
+        .filter(|o| o.beyond_x() > rear)
+        .min_by(|a, b| a.x.total_cmp(&b.x))?;
+    let width = match o.kind {
+        ObstacleKind::Wall => WALL_WIDTH_M,
+        ObstacleKind::Slope => 0.0,
+        ObstacleKind::Ditch | ObstacleKind::Step => o.width,
+    };
+    Some((o.x - support, o.height, width))
+}
+
+/// The standard transition of `w` (9.1): the successor the normal search
+/// chooses on flat ground. `flat` searches on [`Terrain::flat`].
+pub fn standard_successor(flat: &Searcher<'_>, w: &Walker) -> Option<Walker> {
+    let mut at = *w;
+    at.foot[2] = 0.0;
+    let first = match flat.plan(at) {
+        Ok(step) => step.commands[0],
+        Err(_) => flat.best_successor(&at)?.0,
+    };
+    Some(Walker {
+        state: flat.model.step(&w.state, flat.commands[first as usize]),
+        ..*w
+    })
+}
+
+/// 9.1.2's successor under `vef`: among the commands whose successors
+/// (on the real terrain) have not failed, the one whose difference from the
+/// standard successor is `vef` and furthest from it; when none matches,
+/// the fewest mismatched parameters first. Returns the command index and
+/// whether it matched.
+pub fn vef_successor(
+    real: &Searcher<'_>,
+    flat: &Searcher<'_>,
+    w: &Walker,
+    vef: &Vef,
+    theta: f64,
+) -> Option<(u8, Walker, bool)> {
+    let standard = inner(&standard_successor(flat, w)?);
+    let mut best: Option<(usize, f64, u8, Walker)> = None;
+    for (i, &u) in real.commands.iter().enumerate() {
+        let Ok(n) = w.advance(real.model, real.terrain, u) else {
+            continue;
+        };
+        let x = inner(&n);
+        let diff = Vef::difference(&x, &standard, theta);
+        let mismatched = diff.0.iter().zip(&vef.0).filter(|(a, b)| a != b).count();
+        let d: f64 = x
+            .iter()
+            .zip(&standard)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        if best
+            .as_ref()
+            .is_none_or(|&(m, bd, ..)| mismatched < m || (mismatched == m && d > bd))
+        {
+            best = Some((mismatched, d, i as u8, n));
+        }
+    }
+    best.map(|(m, _, u, n)| (u, n, m == 0))
+}
+
+/// Where the free and support feet were after one slice, and under which
+/// box's VEF it was chosen (figures 9.2-9.12).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Dot {
+    pub free: [f64; 3],
+    pub support: [f64; 3],
+    /// The box whose VEF chose the slice; `None`: the normal search.
+    pub boxed: Option<u16>,
+}
+
+/// How a walk over a course ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum WalkEnd {
+    /// Both feet beyond the goal.
+    Crossed,
+    /// The last failure when no backtrack was left.
+    Fell,
+    NoStep,
+    Stuck,
+}
+
+impl WalkEnd {
+    pub fn name(self) -> &'static str {
+        match self {
+            WalkEnd::Crossed => "crossed",
+            WalkEnd::Fell => "fell",
+            WalkEnd::NoStep => "no-step",
+            WalkEnd::Stuck => "stuck",
+        }
+    }
+}
+
+/// One walk over a course.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CourseWalk {
+    pub end: WalkEnd,
+    pub backtracks: u64,
+    /// Steps of the final attempt.
+    pub steps: u64,
+    /// Slices chosen under a VEF, and how many of them found no command
+    /// matching it.
+    pub vef_slices: u64,
+    pub unmatched: u64,
+    /// The final attempt, slice by slice.
+    pub dots: Vec<Dot>,
+}
+
+impl CourseWalk {
+    pub fn crossed(&self) -> bool {
+        self.end == WalkEnd::Crossed
+    }
+}
+
+/// A normal step start the walk may come back to.
+struct Decision {
+    before: Walker,
+    dots: usize,
+    steps: u64,
+    /// 0: as planned; 1: longer; 2: shorter.
+    variant: u8,
+    /// Slices of the step as first planned.
+    planned: u64,
+}
+
+/// What a walk needs.
+#[derive(Debug)]
+pub struct Walking<'a> {
+    pub model: &'a Model,
+    pub terrain: &'a Terrain,
+    pub search: &'a SearchParams,
+    pub weights: [f64; 7],
+    pub boxes: &'a [ObstacleBox],
+    pub theta: f64,
+    pub params: &'a WalkParams,
+}
+
+impl Walking<'_> {
+    /// Walks from `start` (a walker before its exchange) until both feet
+    /// stand beyond `goal_x`.
+    pub fn walk(&self, start: Walker, goal_x: f64) -> CourseWalk {
+        let flat_terrain = Terrain::flat();
+        let goal: Goal = super::search::goal(self.search, self.model, &flat_terrain, &start);
+        let real = Searcher::with_goal(self.model, self.terrain, self.search, self.weights, goal);
+        let flat = Searcher::with_goal(self.model, &flat_terrain, self.search, self.weights, goal);
+        let p = self.params;
+        let mut stack: Vec<Decision> = Vec::new();
+        let mut dots: Vec<Dot> = Vec::new();
+        let (mut vef_slices, mut unmatched, mut backtracks) = (0, 0, 0);
+        let mut w = start;
+        let mut steps = 0;
+        // The variant of the next normal step (set by a backtrack).
+        let mut redo: Option<Decision> = None;
+        'walk: loop {
+            let failure = 'attempt: {
+                let rear = w.foot[0].min(w.free_foot(self.model)[0]);
+                if rear > goal_x {
+                    return CourseWalk {
+                        end: WalkEnd::Crossed,
+                        backtracks,
+                        steps,
+                        vef_slices,
+                        unmatched,
+                        dots,
+                    };
+                }
+                if steps >= p.max_steps {
+                    break 'attempt WalkEnd::Stuck;
+                }
+                if w.can_exchange(self.model, self.terrain).is_err() {
+                    break 'attempt WalkEnd::NoStep;
+                }
+                let before = w;
+                let mut cur = w.exchange(self.model);
+                if cur.posture_failure(self.model, self.terrain).is_some() {
+                    break 'attempt WalkEnd::Fell;
+                }
+                let boxed = |x: &Walker| {
+                    let c = coordinates(self.model, self.terrain, x, p);
+                    self.boxes.iter().position(|b| b.contains(&c))
+                };
+                // The step's plan: commands still to run, when the normal
+                // search plans the step.
+                let mut plan: Option<std::collections::VecDeque<u8>> = None;
+                if boxed(&cur).is_none() {
+                    let (variant, planned) = match redo.take() {
+                        Some(d) => (d.variant, d.planned),
+                        None => (0, 0),
+                    };
+                    let step = match variant {
+                        0 => real.plan(cur).ok(),
+                        v => {
+                            let mut sp = self.search.clone();
+                            if v == 1 {
+                                sp.min_slices = planned + p.length_change;
+                                sp.max_slices = sp.max_slices.max(sp.min_slices);
+                            } else if planned > p.length_change {
+                                sp.max_slices = planned - p.length_change;
+                                sp.min_slices = sp.min_slices.min(sp.max_slices);
+                            } else {
+                                break 'attempt WalkEnd::NoStep;
+                            }
+                            Searcher::with_goal(self.model, self.terrain, &sp, self.weights, goal)
+                                .plan(cur)
+                                .ok()
+                        }
+                    };
+                    let Some(step) = step else {
+                        break 'attempt WalkEnd::NoStep;
+                    };
+                    stack.push(Decision {
+                        before,
+                        dots: dots.len(),
+                        steps,
+                        variant,
+                        planned: if variant == 0 {
+                            step.commands.len() as u64
+                        } else {
+                            planned
+                        },
+                    });
+                    plan = Some(step.commands.into_iter().collect());
+                }
+                let mut slices = 0;
+                loop {
+                    if slices >= p.max_step_slices {
+                        break 'attempt WalkEnd::Stuck;
+                    }
+                    let (next, in_box) = match boxed(&cur) {
+                        Some(b) => {
+                            plan = None;
+                            let Some((_, n, matched)) =
+                                vef_successor(&real, &flat, &cur, &self.boxes[b].vef, self.theta)
+                            else {
+                                break 'attempt WalkEnd::Fell;
+                            };
+                            vef_slices += 1;
+                            unmatched += u64::from(!matched);
+                            (n, Some(b as u16))
+                        }
+                        None => {
+                            if plan.is_none() {
+                                match real.plan(cur) {
+                                    Ok(s) => plan = Some(s.commands.into_iter().collect()),
+                                    Err(_) => break 'attempt WalkEnd::NoStep,
+                                }
+                            }
+                            let u = plan.as_mut().and_then(|q| q.pop_front()).unwrap_or(0);
+                            match cur.advance(self.model, self.terrain, real.commands[u as usize]) {
+                                Ok(n) => (n, None),
+                                Err(_) => break 'attempt WalkEnd::Fell,
+                            }
+                        }
+                    };
+                    cur = next;
+                    slices += 1;
+                    dots.push(Dot {
+                        free: cur.free_foot(self.model),
+                        support: cur.foot,
+                        boxed: in_box,
+                    });
+                    if plan.as_ref().is_some_and(|q| q.is_empty()) {
+                        break;
+                    }
+                }
+                w = cur;
+                steps += 1;
+                continue 'walk;
+            };
+            // Backtrack: the last normal step with a length not yet tried.
+            let mut resumed = false;
+            if backtracks < p.max_backtracks {
+                while let Some(d) = stack.pop() {
+                    if d.variant < 2 {
+                        w = d.before;
+                        dots.truncate(d.dots);
+                        steps = d.steps;
+                        redo = Some(Decision {
+                            variant: d.variant + 1,
+                            ..d
+                        });
+                        backtracks += 1;
+                        resumed = true;
+                        break;
+                    }
+                }
+            }
+            if !resumed {
+                return CourseWalk {
+                    end: failure,
+                    backtracks,
+                    steps,
+                    vef_slices,
+                    unmatched,
+                    dots,
+                };
+            }
+        }
+    }
+}
+
+/// Whether two VEFs name the same parameter changes (for tables).
+pub fn vef_name(v: &Vef) -> String {
+    v.to_string()
+}
+
+/// The VEF with every parameter `0` (the normal evaluation function).
+pub fn normal_vef() -> Vef {
+    Vef(vec![Qual::Zero; 5])
+}
+
+/// One walk over one obstacle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Course {
+    /// e.g. `step up 10 mm at 27.5 mm`.
+    pub name: String,
+    /// `fence`, `step-up`, `step-down`, `trench` or `slope`.
+    pub kind: String,
+    pub terrain: Terrain,
+    pub goal_x: f64,
+}
+
+/// What chapter 9 hands on: the start of its walks, the obstacle space and
+/// the boundary adjuster with its test crossings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VirtualEvaluationArtifacts {
+    /// Where every walk of this experiment starts (before its exchange).
+    pub start: Walker,
+    /// The obstacle space's dimensions (indices into [`DIMS`]).
+    pub dims: Vec<usize>,
+    /// The boxes as spanned by the annotated states (9.2.2).
+    pub initial: Vec<ObstacleBox>,
+    pub adjuster: Adjuster,
+    pub max_rounds: u64,
+    /// θ of the VEFs, rad.
+    pub threshold: f64,
+    /// The adjuster's test crossings.
+    pub tests: Vec<Course>,
+    /// Per round: candidates, the best score among them, boxes after it.
+    pub history: Vec<[u64; 3]>,
+}
