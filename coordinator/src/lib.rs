@@ -10,6 +10,7 @@ pub mod gaits_file;
 pub mod interrupt;
 pub mod journal;
 pub mod manifest_file;
+pub mod obstacles_file;
 pub mod output;
 pub mod plan;
 pub mod run;

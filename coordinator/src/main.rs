@@ -52,6 +52,12 @@ enum Command {
         #[command(subcommand)]
         command: ExemplarsCommand,
     },
+    /// Work with a run's learned obstacle spaces (`DIR/obstacle-spaces.toml`,
+    /// chapter 9).
+    Obstacles {
+        #[command(subcommand)]
+        command: ObstaclesCommand,
+    },
     /// Walk by a run's controlled gait with search switched off (thesis
     /// 7.4) and report steps per second of wall time.
     Walk(coordinator::walk::WalkArgs),
@@ -96,6 +102,16 @@ enum GaitsCommand {
 enum ExemplarsCommand {
     /// List a run's exemplars: each successful crossing's obstacle, steps,
     /// duration and the gaits (with their modifications) it executed.
+    Show {
+        /// A run directory (the `--out` of `gaitfarm run`).
+        dir: PathBuf,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum ObstaclesCommand {
+    /// List a run's obstacle spaces: each box's virtual evaluation function
+    /// and its bounds per dimension.
     Show {
         /// A run directory (the `--out` of `gaitfarm run`).
         dir: PathBuf,
@@ -315,6 +331,11 @@ fn main() -> ExitCode {
             command: ExemplarsCommand::Show { dir },
         } => coordinator::exemplars_file::load(&dir)
             .map(|lib| print!("{}", coordinator::exemplars_file::show(&lib)))
+            .map_err(|e| RunError::Bad(e.into())),
+        Command::Obstacles {
+            command: ObstaclesCommand::Show { dir },
+        } => coordinator::obstacles_file::load(&dir)
+            .map(|s| print!("{}", coordinator::obstacles_file::show(&s)))
             .map_err(|e| RunError::Bad(e.into())),
         Command::Walk(args) => coordinator::walk::run(&args)
             .map(|report| print!("{report}"))

@@ -38,6 +38,8 @@ pub enum BadInput {
     #[error(transparent)]
     Exemplars(#[from] crate::exemplars_file::ExemplarsError),
     #[error(transparent)]
+    Obstacles(#[from] crate::obstacles_file::ObstaclesError),
+    #[error(transparent)]
     Walk(#[from] crate::walk::WalkError),
     #[error(transparent)]
     Compare(#[from] crate::compare::CompareError),
