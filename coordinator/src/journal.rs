@@ -3,7 +3,10 @@
 //! is missing.
 //!
 //! One file per stage (`<experiment>__<stage>.log`) or per shard of a stage
-//! (`<experiment>__<stage>.shard-K-of-N.log`), in `DIR/.gaitfarm/journal/`.
+//! (`<experiment>__<stage>.shard-K-of-N.log`), in `DIR/.gaitfarm/journal/`;
+//! a stage that runs in rounds has them per round
+//! (`<experiment>__<stage>.round-R.log`, `….round-R.shard-K-of-N.log`,
+//! header `stage <experiment>/<stage> round R`; see [`crate::rounds`]).
 //! A file is a text header, then binary records:
 //!
 //! ```text
@@ -42,6 +45,7 @@ use std::io::{self, BufWriter, Seek, Write};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use crate::rounds::Round;
 use crate::shard::Shard;
 
 /// The longest time a journaled output stays unsynced.
@@ -77,7 +81,7 @@ fn checksum(len: &[u8; 4], payload: &[&[u8]]) -> u32 {
 pub struct Header {
     /// [`digest`] of the resolved manifest.
     pub manifest: String,
-    /// `experiment/stage`.
+    /// `experiment/stage`, or `experiment/stage round R` ([`Round::label`]).
     pub stage: String,
     /// `None` for a whole-stage file.
     pub shard: Option<Shard>,
@@ -358,9 +362,9 @@ impl Drop for Writer {
     }
 }
 
-/// The file name of a stage's (or a shard's) journal.
-pub fn file_name(stage: &experiments::StageKey, shard: Option<Shard>) -> String {
-    let base = format!("{}__{}", stage.experiment, stage.stage);
+/// The file name of a stage's (or a round's, or a shard's) journal.
+pub fn file_name(stage: &Round, shard: Option<Shard>) -> String {
+    let base = stage.stem();
     match shard {
         None => format!("{base}.log"),
         Some(s) => format!("{base}.shard-{}-of-{}.log", s.index, s.count),
@@ -386,19 +390,21 @@ pub struct StageRecords {
 /// `header.units` are ignored.
 pub fn read_stage(
     dir: &Path,
-    stage: &experiments::StageKey,
+    stage: &Round,
     header: &Header,
 ) -> Result<StageRecords, JournalError> {
-    let prefix = format!("{}__{}.", stage.experiment, stage.stage);
+    let prefix = format!("{}.", stage.stem());
+    // `<stem>.log` or `<stem>.shard-K-of-N.log`: never another round's.
+    let ours = |name: &str| {
+        name.strip_prefix(&prefix).is_some_and(|rest| {
+            rest == "log" || (rest.starts_with("shard-") && rest.ends_with(".log"))
+        })
+    };
     let mut files: Vec<PathBuf> = match fs::read_dir(dir) {
         Ok(entries) => entries
             .filter_map(Result::ok)
             .map(|e| e.path())
-            .filter(|p| {
-                p.file_name()
-                    .and_then(|n| n.to_str())
-                    .is_some_and(|n| n.starts_with(&prefix) && n.ends_with(".log"))
-            })
+            .filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(ours))
             .collect(),
         Err(e) if e.kind() == io::ErrorKind::NotFound => Vec::new(),
         Err(error) => {

@@ -12,6 +12,7 @@ pub mod journal;
 pub mod manifest_file;
 pub mod output;
 pub mod plan;
+pub mod rounds;
 pub mod run;
 pub mod shard;
 pub mod shell;

@@ -59,13 +59,19 @@ enum Command {
     /// their summary.csv the mean, min, max and 95% interval of the mean,
     /// beside the thesis's value.
     Compare(coordinator::compare::CompareArgs),
-    /// Print the stages a manifest runs, in order, one per line.
+    /// Print the stages a manifest runs, in order, one per line; a stage
+    /// that runs in rounds is marked `(rounds: until it converges)`, and
+    /// with --out, how many rounds it took in that run.
     Stages {
         /// A manifest file; the embedded `thesis` manifest when omitted.
         manifest: Option<PathBuf>,
         /// Only these experiments (and their prerequisites), comma-separated.
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
+        /// The stages of the run in DIR (its manifest and selection), with
+        /// the rounds its repeating stages took so far.
+        #[arg(long, short = 'o', value_name = "DIR", conflicts_with_all = ["manifest", "only"])]
+        out: Option<PathBuf>,
     },
     /// Test the farm's fault handling (for the end-to-end tests).
     #[command(hide = true)]
@@ -129,6 +135,10 @@ struct RunArgs {
     /// see `gaitfarm stages`); earlier stages must have been gathered.
     #[arg(long, requires = "shard")]
     stage: Option<String>,
+    /// The round of a --stage that runs in rounds (from 1): rounds before
+    /// it must have been gathered and asked for another.
+    #[arg(long, value_name = "R", requires = "stage")]
+    round: Option<u32>,
     /// Shard K of N (0-based): the units u with u % N == K.
     #[arg(long, value_name = "K/N", requires = "stage")]
     shard: Option<Shard>,
@@ -150,6 +160,9 @@ struct GatherArgs {
     /// The stage to gather (`experiment/stage`).
     #[arg(long)]
     stage: String,
+    /// The round to gather, for a stage that runs in rounds (from 1).
+    #[arg(long, value_name = "R")]
+    round: Option<u32>,
     /// No progress output.
     #[arg(long, short = 'q')]
     quiet: bool,
@@ -213,8 +226,10 @@ fn run(args: RunArgs) -> Result<(), RunError> {
     plan.force = args.force;
     plan.quiet = args.quiet;
     if let (Some(stage), Some(shard)) = (args.stage, args.shard) {
+        let stage = plan.stage_index(&stage)?;
         plan.target = Target::Shard {
-            stage: plan.stage_index(&stage)?,
+            stage,
+            round: plan.round(stage, args.round)?,
             shard,
         };
     }
@@ -281,16 +296,44 @@ fn gather(args: GatherArgs) -> Result<(), RunError> {
     let (manifest, only) = RunState::stored(&args.out).map_err(BadInput::from)?;
     let mut plan = RunPlan::new(manifest, &only, args.out, 0)?;
     plan.quiet = args.quiet;
+    let stage = plan.stage_index(&args.stage)?;
     plan.target = Target::Gather {
-        stage: plan.stage_index(&args.stage)?,
+        stage,
+        round: plan.round(stage, args.round)?,
     };
     run::gather(plan)
 }
 
-fn stages(manifest: Option<PathBuf>, only: Vec<String>) -> Result<(), RunError> {
-    let plan = RunPlan::new(load(manifest.as_deref())?, &only, PathBuf::new(), 0)?;
+fn stages(
+    manifest: Option<PathBuf>,
+    only: Vec<String>,
+    out: Option<PathBuf>,
+) -> Result<(), RunError> {
+    let (manifest, only) = match &out {
+        Some(dir) => RunState::stored(dir).map_err(BadInput::from)?,
+        None => (load(manifest.as_deref())?, only),
+    };
+    let state = out.as_deref().map(|dir| RunState::existing(dir, &manifest));
+    let plan = RunPlan::new(manifest, &only, PathBuf::new(), 0)?;
     for (_, s) in plan.stages() {
-        println!("{}", s.key());
+        let key = s.key();
+        if !s.repeats() {
+            println!("{key}");
+            continue;
+        }
+        let taken = state.as_ref().map(|state| {
+            match (state.rounds_taken(&key), state.rounds_gathered(&key)) {
+                (Some(1), _) => "; this run: 1 round".to_owned(),
+                (Some(n), _) => format!("; this run: {n} rounds"),
+                (None, 0) => "; this run: no round gathered yet".to_owned(),
+                (None, n) => format!("; this run: {n} gathered so far, round {} next", n + 1),
+            }
+        });
+        println!(
+            "{key} ({}{})",
+            coordinator::rounds::MARKER,
+            taken.unwrap_or_default()
+        );
     }
     Ok(())
 }
@@ -322,7 +365,11 @@ fn main() -> ExitCode {
         Command::Compare(args) => coordinator::compare::run(&args)
             .map(|table| print!("{table}"))
             .map_err(|e| RunError::Bad(e.into())),
-        Command::Stages { manifest, only } => stages(manifest, only),
+        Command::Stages {
+            manifest,
+            only,
+            out,
+        } => stages(manifest, only, out),
         Command::Diagnostics(args) => {
             coordinator::diagnostics::run(&args).map_err(RunError::Failed)
         }

@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use experiments::catalog;
-use experiments::stage::Stage;
+use experiments::stage::{Artifacts, Prepared, Stage, diagnostics};
 
 use crate::exec::WorkerNotFound;
 use crate::manifest_file::{LoadedManifest, ManifestError};
@@ -51,6 +51,13 @@ pub enum BadInput {
     NoExperiment { origin: String },
     #[error("--stage {stage}: not a stage of this run (its stages: {known})")]
     UnknownStage { stage: String, known: String },
+    #[error(
+        "--stage {stage}: it runs in rounds; name the round with --round R (rounds start at 1; \
+         `gaitfarm stages --out DIR` shows how many were gathered)"
+    )]
+    RoundNeeded { stage: String },
+    #[error("--round {round}: stage {stage} does not run in rounds")]
+    NotInRounds { stage: String, round: u32 },
     #[error("--submit: `sbatch` is not on PATH (is this a Slurm login node?)")]
     NoSbatch,
     #[error("--workers {workers}: at most {MAX_WORKERS}")]
@@ -62,12 +69,18 @@ pub enum BadInput {
 pub enum Target {
     /// Every stage, then the run directory's files.
     Whole,
-    /// One shard of one stage (the plan's stage `stage`), after checking
-    /// that every earlier stage was gathered.
-    Shard { stage: usize, shard: Shard },
-    /// Check and gather stage `stage`; after the last stage, write the run
-    /// directory's files.
-    Gather { stage: usize },
+    /// One shard of one stage (the plan's stage `stage`; of its round
+    /// `round` if it runs in rounds, else `round` is 1), after checking
+    /// that every earlier stage (and round) was gathered.
+    Shard {
+        stage: usize,
+        round: u32,
+        shard: Shard,
+    },
+    /// Check and gather stage `stage` (its round `round`; 1 for a stage
+    /// that does not repeat); after the last round of the last stage,
+    /// write the run directory's files.
+    Gather { stage: usize, round: u32 },
 }
 
 /// What the user asked for, validated.
@@ -102,14 +115,25 @@ impl RunPlan {
         } else {
             (only.to_vec(), "--only".to_owned())
         };
-        let experiments = catalog::select(&names).map_err(|name| {
-            let known: Vec<&str> = catalog::catalog().iter().map(|e| e.name).collect();
-            BadInput::UnknownExperiment {
-                origin: origin.clone(),
-                name,
-                known: known.join(", "),
-            }
-        })?;
+        // The hidden `diagnostics` experiment runs only when named.
+        let hidden = &diagnostics::EXPERIMENT;
+        let (diagnostic, names): (Vec<String>, Vec<String>) =
+            names.into_iter().partition(|n| n == hidden.name);
+        let mut experiments = if names.is_empty() && !diagnostic.is_empty() {
+            Vec::new()
+        } else {
+            catalog::select(&names).map_err(|name| {
+                let known: Vec<&str> = catalog::catalog().iter().map(|e| e.name).collect();
+                BadInput::UnknownExperiment {
+                    origin: origin.clone(),
+                    name,
+                    known: known.join(", "),
+                }
+            })?
+        };
+        if !diagnostic.is_empty() {
+            experiments.push(hidden);
+        }
         if experiments.is_empty() {
             return Err(BadInput::NoExperiment { origin });
         }
@@ -134,6 +158,35 @@ impl RunPlan {
             .iter()
             .flat_map(|&e| e.stages.iter().map(move |&s| (e, s)))
             .collect()
+    }
+
+    /// Prepares `stage` of `experiment` (a round of it, for a stage that
+    /// runs in rounds) from the manifest and the artifacts so far.
+    pub fn prepare(
+        &self,
+        experiment: &experiments::Experiment,
+        stage: &dyn Stage,
+        artifacts: &Artifacts,
+    ) -> Prepared {
+        let manifest = &self.manifest.manifest;
+        if experiment.name == diagnostics::EXPERIMENT.name {
+            return stage.prepare(&manifest.diagnostics.converge, artifacts);
+        }
+        catalog::prepare(experiment, stage, manifest, artifacts)
+    }
+
+    /// The round `--round` names for the plan's stage `index`: required
+    /// for a stage that runs in rounds, refused for one that does not
+    /// (which has the one round 1).
+    pub fn round(&self, index: usize, round: Option<u32>) -> Result<u32, BadInput> {
+        let stage = self.stages()[index].1;
+        let name = stage.key().to_string();
+        match (stage.repeats(), round) {
+            (true, Some(r)) => Ok(r),
+            (true, None) => Err(BadInput::RoundNeeded { stage: name }),
+            (false, None) => Ok(1),
+            (false, Some(round)) => Err(BadInput::NotInRounds { stage: name, round }),
+        }
     }
 
     /// The index of the stage named `name` (`experiment/stage`).

@@ -4,12 +4,17 @@
 //! artifacts of the next. Gathering only ever reads the journal, so a run
 //! that was resumed, or computed in shards on many machines, writes the
 //! same bytes as one that ran straight through.
+//!
+//! A stage that runs in rounds is walked round by round: each round is
+//! prepared from the artifacts the round before left, computed into its
+//! own journal, gathered and marked; the stage's `again` then decides
+//! whether another follows (see [`crate::rounds`]).
 
 use std::collections::BTreeMap;
 use std::fs;
 
 use anyhow::{Context, bail};
-use experiments::stage::{Artifacts, Prepared, Stage, StageOutput};
+use experiments::stage::{Artifacts, Prepared, Stage, StageOutput, round_seed};
 
 use crate::exec::farm::{Farm, UnitsFailed, failures_csv};
 use crate::exec::{self, Executor, inprocess::InProcess};
@@ -17,6 +22,7 @@ use crate::interrupt::{self, Interrupted};
 use crate::journal::{self, Header, StageRecords};
 use crate::output::{self, ExperimentResult, Progress, RunRecord};
 use crate::plan::{BadInput, RunPlan, Target};
+use crate::rounds::Round;
 use crate::shard::Shard;
 use crate::shell;
 use crate::state::{Opened, RunState, StateError};
@@ -61,8 +67,13 @@ pub fn run(plan: RunPlan) -> Result<(), RunError> {
         .map_err(BadInput::from)?;
     output::check_out_dir(&plan.out, plan.force).map_err(BadInput::from)?;
     RunState::check(&plan.out, &plan.manifest, plan.force)?;
-    if let Target::Shard { stage, .. } = plan.target {
-        require_gathered_before(&plan, &RunState::existing(&plan.out, &plan.manifest), stage)?;
+    if let Target::Shard { stage, round, .. } = plan.target {
+        require_gathered_before(
+            &plan,
+            &RunState::existing(&plan.out, &plan.manifest),
+            stage,
+            round,
+        )?;
     }
 
     let hint = match plan.target {
@@ -100,9 +111,15 @@ pub fn run(plan: RunPlan) -> Result<(), RunError> {
         r => r?,
     };
     stopped.context("stopping the workers")?;
-    if let Target::Shard { stage, shard } = plan.target {
+    if let Target::Shard {
+        stage,
+        round,
+        shard,
+    } = plan.target
+    {
         if !plan.quiet {
-            eprintln!("stage {} shard {shard}: done", plan.stages()[stage].1.key());
+            let label = round_of(plan.stages()[stage].1, round).label();
+            eprintln!("stage {label} shard {shard}: done");
         }
         return Ok(());
     }
@@ -147,20 +164,33 @@ fn print_end(
     }
 }
 
-/// Checks and gathers one stage (`Target::Gather`) from its journals; after
-/// the run's last stage, writes the run directory's files.
+/// Checks and gathers one stage, or one round of one (`Target::Gather`),
+/// from its journals; after the run's last stage (its last round), writes
+/// the run directory's files.
 pub fn gather(plan: RunPlan) -> Result<(), RunError> {
-    let Target::Gather { stage } = plan.target else {
+    let Target::Gather { stage, round } = plan.target else {
         unreachable!("gather needs Target::Gather");
     };
     let state = RunState::existing(&plan.out, &plan.manifest);
-    require_gathered_before(&plan, &state, stage)?;
+    require_gathered_before(&plan, &state, stage, round)?;
     let results = drive(&plan, &state, None)?;
     let stages = plan.stages();
-    let key = stages[stage].1.key();
+    let s = stages[stage].1;
+    let label = round_of(s, round).label();
+    if s.repeats() && !state.is_gathered(&s.key()) {
+        if !plan.quiet {
+            eprintln!("stage {label}: gathered; round {} comes next", round + 1);
+        }
+        return Ok(());
+    }
+    let done = if s.repeats() {
+        format!("{label}: gathered, the stage's last round")
+    } else {
+        format!("{label}: gathered")
+    };
     if stage + 1 < stages.len() {
         if !plan.quiet {
-            eprintln!("stage {key}: gathered");
+            eprintln!("stage {done}");
         }
         return Ok(());
     }
@@ -172,20 +202,38 @@ pub fn gather(plan: RunPlan) -> Result<(), RunError> {
     output::write_run(&plan.out, &record)
         .with_context(|| format!("writing results to {}", plan.out.display()))?;
     if !plan.quiet {
-        eprintln!("stage {key}: gathered; results in {}", plan.out.display());
+        eprintln!("stage {done}; results in {}", plan.out.display());
     }
     print_end(&plan.out, plan.quiet, &record, None);
     Ok(())
 }
 
+/// Refuses unless every stage before `stage` was gathered and, for a
+/// stage that runs in rounds, `round` may run now.
 fn require_gathered_before(
     plan: &RunPlan,
     state: &RunState,
     stage: usize,
+    round: u32,
 ) -> Result<(), StateError> {
-    plan.stages()[..stage]
+    let stages = plan.stages();
+    stages[..stage]
         .iter()
-        .try_for_each(|(_, s)| state.require_gathered(&s.key()))
+        .try_for_each(|(_, s)| state.require_gathered(&s.key(), s.repeats()))?;
+    let s = stages[stage].1;
+    if s.repeats() {
+        state.require_round(&s.key(), round)?;
+    }
+    Ok(())
+}
+
+/// Round `round` of `stage`, or the whole stage if it does not repeat.
+fn round_of(stage: &dyn Stage, round: u32) -> Round {
+    if stage.repeats() {
+        Round::nth(stage.key(), round)
+    } else {
+        Round::whole(stage.key())
+    }
 }
 
 /// What a run does with one stage.
@@ -197,78 +245,106 @@ enum Role {
     Gather,
 }
 
-/// Walks the plan's stages up to its target; returns the results of the
-/// experiments whose stages were all gathered.
+/// Walks the plan's stages (and rounds) up to its target; returns the
+/// results of the experiments whose stages were all gathered.
 fn drive(
     plan: &RunPlan,
     state: &RunState,
     mut exec: Option<&mut dyn Executor>,
 ) -> anyhow::Result<Vec<ExperimentResult>> {
-    let manifest = &plan.manifest.manifest;
     let progress = Progress::new(plan.quiet);
     let stages = plan.stages();
     let mut artifacts = Artifacts::default();
     let mut results = Vec::new();
     let mut output = StageOutput::default();
+    let mut rounds = Vec::new();
     for (i, &(experiment, stage)) in stages.iter().enumerate() {
         let key = stage.key();
-        let role = match plan.target {
-            Target::Whole => Role::Compute(None),
-            Target::Shard { stage, shard } if stage == i => Role::Compute(Some(shard)),
-            Target::Shard { .. } | Target::Gather { .. } => Role::Gather,
-        };
-        let prepared = experiments::catalog::prepare(experiment, stage, manifest, &artifacts);
-        let header = Header {
-            manifest: state.digest.clone(),
-            stage: key.to_string(),
-            shard: None,
-            units: prepared.units,
-            // The science's build is part of what a result depends on.
-            context: journal::digest(
-                &[
-                    prepared.context.as_slice(),
-                    experiments::BUILD_FINGERPRINT.as_bytes(),
-                ]
-                .concat(),
-            ),
-        };
-        let mut records = journal::read_stage(&state.journal_dir(), &key, &header)?;
-        if !plan.quiet {
-            for (path, bytes) in &records.torn {
-                eprintln!(
-                    "{}: ignoring a torn or corrupt tail of {bytes} bytes; its units are computed again",
-                    path.display()
-                );
+        let mut round = 1;
+        // Rounds of a repeating stage; a stage that does not repeat has one.
+        let stop = loop {
+            let this = round_of(stage, round);
+            let role = match plan.target {
+                Target::Whole => Role::Compute(None),
+                Target::Shard {
+                    stage,
+                    round: r,
+                    shard,
+                } if stage == i && r == round => Role::Compute(Some(shard)),
+                Target::Shard { .. } | Target::Gather { .. } => Role::Gather,
+            };
+            let target = plan.target == (Target::Gather { stage: i, round });
+            let prepared = plan.prepare(experiment, stage, &artifacts);
+            let header = Header {
+                manifest: state.digest.clone(),
+                stage: this.label(),
+                shard: None,
+                units: prepared.units,
+                // The science's build is part of what a result depends on.
+                context: journal::digest(
+                    &[
+                        prepared.context.as_slice(),
+                        experiments::BUILD_FINGERPRINT.as_bytes(),
+                    ]
+                    .concat(),
+                ),
+            };
+            let mut records = journal::read_stage(&state.journal_dir(), &this, &header)?;
+            if !plan.quiet {
+                for (path, bytes) in &records.torn {
+                    eprintln!(
+                        "{}: ignoring a torn or corrupt tail of {bytes} bytes; its units are computed again",
+                        path.display()
+                    );
+                }
             }
-        }
-        check_doubled(&key, &records)?;
-        if let Role::Compute(shard) = role {
-            let exec = exec
-                .as_deref_mut()
-                .context("no executor to compute units")?;
-            compute(
-                plan,
-                state,
-                exec,
-                stage,
-                &prepared,
-                Header { shard, ..header },
-                &mut records.outputs,
-                &progress,
-            )
-            .with_context(|| format!("running stage {key}"))?;
-            if shard.is_some() {
-                // A shard computes and journals; the gather job merges.
+            check_doubled(&this, &records)?;
+            if let Role::Compute(shard) = role {
+                let exec = exec
+                    .as_deref_mut()
+                    .context("no executor to compute units")?;
+                compute(
+                    plan,
+                    state,
+                    exec,
+                    stage,
+                    &this,
+                    &prepared,
+                    Header { shard, ..header },
+                    &mut records.outputs,
+                    &progress,
+                )
+                .with_context(|| format!("running stage {}", this.label()))?;
+                if shard.is_some() {
+                    // A shard computes and journals; the gather job merges.
+                    return Ok(results);
+                }
+            }
+            let outputs = complete(plan, &this, prepared.units, records)?;
+            stage
+                .gather(&prepared.context, &outputs, &mut artifacts, &mut output)
+                .with_context(|| format!("gathering stage {}", this.label()))?;
+            let mark = role == Role::Compute(None) || target;
+            let again = stage.again(&artifacts);
+            if mark && this.number.is_some() {
+                state.mark_round_gathered(&this)?;
+            }
+            if !again {
+                if mark {
+                    state.mark_gathered(&key, this.number)?;
+                }
+                if let Some(n) = this.number {
+                    rounds.push((key, n));
+                }
+                break target;
+            }
+            if target {
+                // The next round is the next gather's.
+                progress.finish();
                 return Ok(results);
             }
-        }
-        let outputs = complete(plan, &key, prepared.units, records)?;
-        stage
-            .gather(&prepared.context, &outputs, &mut artifacts, &mut output)
-            .with_context(|| format!("gathering stage {key}"))?;
-        if role == Role::Compute(None) || plan.target == (Target::Gather { stage: i }) {
-            state.mark_gathered(&key)?;
-        }
+            round += 1;
+        };
         if stages
             .get(i + 1)
             .is_none_or(|(e, _)| e.name != experiment.name)
@@ -276,9 +352,10 @@ fn drive(
             results.push(ExperimentResult {
                 experiment,
                 output: std::mem::take(&mut output),
+                rounds: std::mem::take(&mut rounds),
             });
         }
-        if plan.target == (Target::Gather { stage: i }) {
+        if stop {
             break;
         }
     }
@@ -294,12 +371,12 @@ fn compute(
     state: &RunState,
     exec: &mut dyn Executor,
     stage: &'static dyn Stage,
+    this: &Round,
     prepared: &Prepared,
     header: Header,
     outputs: &mut BTreeMap<u64, Vec<u8>>,
     progress: &Progress,
 ) -> anyhow::Result<()> {
-    let key = stage.key();
     let wanted: Vec<u64> = match header.shard {
         None => (0..prepared.units).collect(),
         Some(s) => s.units(prepared.units).collect(),
@@ -310,8 +387,8 @@ fn compute(
         .filter(|u| !outputs.contains_key(u))
         .collect();
     let label = match header.shard {
-        None => key.to_string(),
-        Some(s) => format!("{key} [{s}]"),
+        None => this.label(),
+        Some(s) => format!("{} [{s}]", this.label()),
     };
     let bar = progress.stage(&label, wanted.len() as u64);
     let mut done = (wanted.len() - missing.len()) as u64;
@@ -319,7 +396,7 @@ fn compute(
     if !missing.is_empty() {
         let path = state
             .journal_dir()
-            .join(journal::file_name(&key, header.shard));
+            .join(journal::file_name(this, header.shard));
         let mut writer = journal::Writer::open(&path, &header)?;
         // A journal that cannot be written fails the stage (the executor
         // cannot be stopped from here; outputs after the error are dropped).
@@ -327,7 +404,8 @@ fn compute(
         let result = exec.run_units(
             stage,
             prepared,
-            plan.manifest.manifest.seed,
+            // Round r's units draw from their own streams (round 1: the seed).
+            round_seed(plan.manifest.manifest.seed, this.number.unwrap_or(1)),
             &missing,
             &mut |unit, output| {
                 if failed.is_some() {
@@ -373,7 +451,8 @@ fn record_failures(plan: &RunPlan, units: UnitsFailed) -> anyhow::Error {
     )
 }
 
-fn check_doubled(key: &experiments::StageKey, records: &StageRecords) -> anyhow::Result<()> {
+fn check_doubled(this: &Round, records: &StageRecords) -> anyhow::Result<()> {
+    let key = this.label();
     if records.doubled.is_empty() {
         return Ok(());
     }
@@ -395,10 +474,11 @@ fn check_doubled(key: &experiments::StageKey, records: &StageRecords) -> anyhow:
 /// shards (of the splits seen) that hold them.
 fn complete(
     plan: &RunPlan,
-    key: &experiments::StageKey,
+    this: &Round,
     units: u64,
     records: StageRecords,
 ) -> anyhow::Result<Vec<Vec<u8>>> {
+    let key = this.label();
     let missing: Vec<u64> = (0..units)
         .filter(|u| !records.outputs.contains_key(u))
         .collect();
@@ -416,9 +496,13 @@ fn complete(
         rerun.extend(lacking.into_iter().map(|index| Shard { index, count }));
     }
     let hint = if rerun.is_empty() {
+        let round = this
+            .number
+            .map_or_else(String::new, |r| format!(" --round {r}"));
         format!(
-            "run its shards (`gaitfarm run ... --out {} --stage {key} --shard K/N`)",
-            shell::quote(&plan.out.to_string_lossy())
+            "run its shards (`gaitfarm run ... --out {} --stage {}{round} --shard K/N`)",
+            shell::quote(&plan.out.to_string_lossy()),
+            this.key
         )
     } else {
         let shards: Vec<String> = rerun.iter().map(ToString::to_string).collect();

@@ -12,8 +12,20 @@
 //!                   the previous, the first after job AFTER if given
 //!   logs/           one log per task and per gather
 //!   failed.log      one line per failed task, with the command to rerun it
-//!   jobs.txt        `step script job-id` per submitted job (--submit)
+//!   jobs.txt        `step script job-id` per submitted job (appended by
+//!                   submit.sh, whoever runs it)
 //! ```
+//!
+//! **A stage that runs in rounds** has as many rounds as its data asks
+//! for, unknown when the chain is submitted, so the chain extends itself:
+//! its two scripts take the round as their argument (`--round R`; logs
+//! `….round-R.shard-K.log` and `….round-R.log`), `submit.sh` stops after
+//! submitting a round's gather, and that gather job, once it succeeded,
+//! runs `submit.sh` again: for round R+1's array and gather when the stage
+//! asked for another round, else for the steps after the stage, each time
+//! after itself (`afterok` on the running gather job). The chain after a
+//! repeating stage is therefore submitted by its last round's gather and
+//! waits for it.
 //!
 //! A shard task computes only its shard's units that are not journaled yet,
 //! so rerunning a task, or the whole chain, repeats no finished work.
@@ -26,6 +38,7 @@ use std::process::Command;
 use anyhow::{Context, bail};
 
 use crate::plan::RunPlan;
+use crate::rounds::stage_stem;
 use crate::shell::{join, quote};
 
 /// What to write (and submit).
@@ -46,6 +59,19 @@ pub struct SlurmPlan {
 struct Step {
     file: String,
     text: String,
+    /// A step of a stage that runs in rounds (its script takes the round).
+    repeats: bool,
+}
+
+/// The steps of a stage that runs in rounds: what its gather submits.
+#[derive(Debug, Clone, Copy)]
+struct Repeat<'a> {
+    /// The step of the stage's array (the next round's first step).
+    array_step: usize,
+    /// The first step after the stage.
+    after_step: usize,
+    /// The stage's marker, which exists once its last round is gathered.
+    done_marker: &'a Path,
 }
 
 /// Writes the chain's scripts for `plan`'s stages into `DIR/slurm/`;
@@ -59,17 +85,28 @@ pub fn write(run: &RunPlan, slurm: &SlurmPlan) -> anyhow::Result<PathBuf> {
     let mut steps = Vec::new();
     for (_, stage) in &stages {
         let key = stage.key();
-        let name = format!("{}__{}", key.experiment, key.stage);
+        let name = stage_stem(&key);
         let n = steps.len();
         let array = format!("{n:0width$}-{name}.array.sbatch");
         let gather = format!("{:0width$}-{name}.gather.sbatch", n + 1);
-        steps.push(Step {
-            text: array_script(slurm, &here, &key.to_string(), &array, n + 1),
-            file: array,
+        let repeats = stage.repeats();
+        let marker = crate::state::RunState::path(&slurm.dir)
+            .join("gathered")
+            .join(&name);
+        let repeat = repeats.then_some(Repeat {
+            array_step: n,
+            after_step: n + 2,
+            done_marker: &marker,
         });
         steps.push(Step {
-            text: gather_script(slurm, &here, &key.to_string(), &gather),
+            text: array_script(slurm, &here, &key.to_string(), &array, n + 1, repeats),
+            file: array,
+            repeats,
+        });
+        steps.push(Step {
+            text: gather_script(slurm, &here, &key.to_string(), &gather, repeat),
             file: gather,
+            repeats,
         });
     }
     for step in &steps {
@@ -100,20 +137,38 @@ fn array_script(
     stage: &str,
     file: &str,
     next_step: usize,
+    repeats: bool,
 ) -> String {
     let n = slurm.shards;
     let stem = file.trim_end_matches(".sbatch");
-    let log = here.join("logs").join(format!("{stem}.shard-%a.log"));
+    // A round's logs: `….round-R.shard-K.log` (submit.sh names them).
+    let (log_stem, round_arg, what) = if repeats {
+        (
+            format!("{stem}.round-${{round}}"),
+            " --round \"$round\"",
+            format!("stage {stage} round $round"),
+        )
+    } else {
+        (stem.to_owned(), "", format!("stage {stage}"))
+    };
+    let log = here.join("logs").join(format!(
+        "{}.shard-%a.log",
+        if repeats {
+            format!("{stem}.round-1")
+        } else {
+            stem.to_owned()
+        }
+    ));
     let task_log = here
         .join("logs")
-        .join(format!("{stem}.shard-${{SLURM_ARRAY_TASK_ID}}.log"));
+        .join(format!("{log_stem}.shard-${{SLURM_ARRAY_TASK_ID}}.log"));
     let workers = slurm.workers.map_or_else(
         || "\"${SLURM_CPUS_PER_TASK:-1}\"".to_owned(),
         |w| w.to_string(),
     );
     let dir = slurm.dir.to_string_lossy();
     let command = format!(
-        "{} run --resume {} --stage {} --shard \"$shard\" --workers {workers} --quiet",
+        "{} run --resume {} --stage {}{round_arg} --shard \"$shard\" --workers {workers} --quiet",
         quote(&slurm.gaitfarm.to_string_lossy()),
         quote(&dir),
         quote(stage)
@@ -121,42 +176,85 @@ fn array_script(
     let script = here.join(file);
     let submit = here.join("submit.sh");
     // Escaped for the double-quoted `line=` of report_failure.
-    let rerun = format!(
-        "rerun just this shard, then the gathers and stages after it, with: \
-         rerun=\\$(sbatch --parsable --array=${{SLURM_ARRAY_TASK_ID}} {}) && bash {} {next_step} \\$rerun \
-         (several failed shards: --array=K1,K2,...; without Slurm: {} run --resume {} --stage {} --shard $shard)",
-        quote(&script.to_string_lossy()),
-        quote(&submit.to_string_lossy()),
-        quote(&slurm.gaitfarm.to_string_lossy()),
-        quote(&dir),
-        quote(stage),
-    );
+    let rerun = if repeats {
+        let rerun_log = here
+            .join("logs")
+            .join(format!("{stem}.round-$round.shard-%a.log"));
+        format!(
+            "rerun just this shard, then the round's gather and what follows it, with: \
+             rerun=\\$(sbatch --parsable --array=${{SLURM_ARRAY_TASK_ID}} --output={} {} $round) && bash {} {next_step} \\$rerun $round \
+             (several failed shards: --array=K1,K2,...; without Slurm: {} run --resume {} --stage {} --round $round --shard $shard)",
+            quote(&rerun_log.to_string_lossy()),
+            quote(&script.to_string_lossy()),
+            quote(&submit.to_string_lossy()),
+            quote(&slurm.gaitfarm.to_string_lossy()),
+            quote(&dir),
+            quote(stage),
+        )
+    } else {
+        format!(
+            "rerun just this shard, then the gathers and stages after it, with: \
+             rerun=\\$(sbatch --parsable --array=${{SLURM_ARRAY_TASK_ID}} {}) && bash {} {next_step} \\$rerun \
+             (several failed shards: --array=K1,K2,...; without Slurm: {} run --resume {} --stage {} --shard $shard)",
+            quote(&script.to_string_lossy()),
+            quote(&submit.to_string_lossy()),
+            quote(&slurm.gaitfarm.to_string_lossy()),
+            quote(&dir),
+            quote(stage),
+        )
+    };
     let mut s = String::new();
     let _ = writeln!(s, "#!/bin/bash");
     let _ = writeln!(s, "#SBATCH --job-name=gaitfarm-{}", stage.replace('/', "-"));
     let _ = writeln!(s, "#SBATCH --array=0-{}", n - 1);
     let _ = writeln!(s, "#SBATCH --output={}", log.display());
-    let _ = writeln!(
-        s,
-        "# gaitfarm: stage {stage}, shard $SLURM_ARRAY_TASK_ID of {n}, of the run in {dir}."
-    );
+    if repeats {
+        let _ = writeln!(
+            s,
+            "# gaitfarm: round R (the argument, default 1) of stage {stage}, which runs in rounds,\n\
+             # shard $SLURM_ARRAY_TASK_ID of {n}, of the run in {dir}."
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "# gaitfarm: stage {stage}, shard $SLURM_ARRAY_TASK_ID of {n}, of the run in {dir}."
+        );
+    }
     let _ = writeln!(s, "set -uo pipefail");
+    if repeats {
+        let _ = writeln!(s, "round=\"${{1:-1}}\"");
+    }
     let _ = writeln!(s, "shard=\"${{SLURM_ARRAY_TASK_ID}}/{n}\"");
     let _ = writeln!(s, "{command}");
     let _ = writeln!(s, "status=$?");
     s + &report_failure(
         here,
-        &format!("stage {stage} shard $shard"),
+        &format!("{what} shard $shard"),
         &task_log.to_string_lossy(),
         &rerun,
     )
 }
 
-fn gather_script(slurm: &SlurmPlan, here: &Path, stage: &str, file: &str) -> String {
+fn gather_script(
+    slurm: &SlurmPlan,
+    here: &Path,
+    stage: &str,
+    file: &str,
+    repeat: Option<Repeat<'_>>,
+) -> String {
     let stem = file.trim_end_matches(".sbatch");
-    let log = here.join("logs").join(format!("{stem}.log"));
+    let (log, task_log) = match repeat {
+        None => {
+            let log = here.join("logs").join(format!("{stem}.log"));
+            (log.clone(), log)
+        }
+        Some(_) => (
+            here.join("logs").join(format!("{stem}.round-1.log")),
+            here.join("logs").join(format!("{stem}.round-$round.log")),
+        ),
+    };
     let dir = slurm.dir.to_string_lossy();
-    let command = join([
+    let mut command = join([
         slurm.gaitfarm.to_string_lossy().as_ref(),
         "gather",
         "--out",
@@ -165,6 +263,9 @@ fn gather_script(slurm: &SlurmPlan, here: &Path, stage: &str, file: &str) -> Str
         stage,
         "--quiet",
     ]);
+    if repeat.is_some() {
+        command += " --round \"$round\"";
+    }
     let mut s = String::new();
     let _ = writeln!(s, "#!/bin/bash");
     let _ = writeln!(
@@ -173,51 +274,107 @@ fn gather_script(slurm: &SlurmPlan, here: &Path, stage: &str, file: &str) -> Str
         stage.replace('/', "-")
     );
     let _ = writeln!(s, "#SBATCH --output={}", log.display());
-    let _ = writeln!(
-        s,
-        "# gaitfarm: checks and gathers stage {stage} of the run in {dir}."
-    );
+    match repeat {
+        None => {
+            let _ = writeln!(
+                s,
+                "# gaitfarm: checks and gathers stage {stage} of the run in {dir}."
+            );
+        }
+        Some(_) => {
+            let _ = writeln!(
+                s,
+                "# gaitfarm: checks and gathers round R (the argument, default 1) of stage {stage},\n\
+                 # which runs in rounds, of the run in {dir}; then submits the next round, or,\n\
+                 # after the stage's last round, the steps after it."
+            );
+        }
+    }
     let _ = writeln!(s, "set -uo pipefail");
+    if repeat.is_some() {
+        let _ = writeln!(s, "round=\"${{1:-1}}\"");
+    }
     let _ = writeln!(s, "{command}");
     let _ = writeln!(s, "status=$?");
+    let what = match repeat {
+        None => format!("the gather of stage {stage}"),
+        Some(r) => {
+            let submit = quote(&here.join("submit.sh").to_string_lossy());
+            let _ = writeln!(
+                s,
+                "if [ \"$status\" -eq 0 ]; then\n  \
+                 if [ -e {marker} ]; then\n    \
+                 # The stage's last round: the chain after it, after this job.\n    \
+                 bash {submit} {after} \"$SLURM_JOB_ID\"\n  \
+                 else\n    \
+                 # Another round, after this job.\n    \
+                 bash {submit} {array} \"$SLURM_JOB_ID\" $((round + 1))\n  \
+                 fi\n  \
+                 status=$?\n\
+                 fi",
+                marker = quote(&r.done_marker.to_string_lossy()),
+                after = r.after_step,
+                array = r.array_step,
+            );
+            format!("the gather of stage {stage} round $round")
+        }
+    };
     let rerun =
         "its log names the units and shards that are missing; rerun those shards".to_owned();
-    s + &report_failure(
-        here,
-        &format!("the gather of stage {stage}"),
-        &log.to_string_lossy(),
-        &rerun,
-    )
+    s + &report_failure(here, &what, &task_log.to_string_lossy(), &rerun)
 }
 
 fn submit_script(slurm: &SlurmPlan, steps: &[Step]) -> String {
     let files: Vec<&str> = steps.iter().map(|s| s.file.as_str()).collect();
+    let repeats: Vec<&str> = steps
+        .iter()
+        .map(|s| if s.repeats { "1" } else { "0" })
+        .collect();
     format!(
         r#"#!/bin/bash
 # Submits gaitfarm's chain of Slurm jobs for the run in {dir}.
-# Usage: submit.sh [FIRST [AFTER]]: the steps from FIRST (default 0) on,
+# Usage: submit.sh [FIRST [AFTER [ROUND]]]: the steps from FIRST (default 0) on,
 # each after the one before (afterok), the first after job AFTER if given.
-# Prints one line per job: STEP SCRIPT JOB-ID.
+# A stage that runs in rounds is submitted as its round ROUND (default 1);
+# submitting stops after a round's gather, which submits what follows it.
+# Prints one line per job: STEP SCRIPT JOB-ID (also appended to jobs.txt).
 set -euo pipefail
 here={here}
 steps=({steps})
+repeats=({repeats})
 options=({options})
 first=${{1:-0}}
 dep=${{2:-}}
+round=${{3:-1}}
 for ((i = first; i < ${{#steps[@]}}; i++)); do
   args=(--parsable)
   if [ -n "$dep" ]; then
     args+=(--dependency="afterok:$dep" --kill-on-invalid-dep=yes)
   fi
-  id=$(sbatch "${{args[@]}}" ${{options[@]+"${{options[@]}}"}} "$here/${{steps[i]}}")
+  script_args=()
+  name=${{steps[i]}}
+  if [ "${{repeats[i]}}" = 1 ]; then
+    stem=${{steps[i]%.sbatch}}
+    case ${{steps[i]}} in
+      *.array.sbatch) args+=(--output="$here/logs/$stem.round-$round.shard-%a.log") ;;
+      *) args+=(--output="$here/logs/$stem.round-$round.log") ;;
+    esac
+    script_args=("$round")
+    name="${{steps[i]}}:round-$round"
+  fi
+  id=$(sbatch "${{args[@]}}" ${{options[@]+"${{options[@]}}"}} "$here/${{steps[i]}}" ${{script_args[@]+"${{script_args[@]}}"}})
   id=${{id%%;*}}
-  echo "$i ${{steps[i]}} $id"
+  echo "$i $name $id" | tee -a "$here/jobs.txt"
   dep=$id
+  if [ "${{repeats[i]}}" = 1 ] && [[ ${{steps[i]}} == *.gather.sbatch ]]; then
+    break
+  fi
 done
 "#,
         dir = slurm.dir.display(),
         here = quote(&slurm.dir.join("slurm").to_string_lossy()),
         steps = join(files),
+        repeats = repeats.join(" "),
         options = join(&slurm.sbatch_options),
     )
 }
@@ -230,8 +387,8 @@ pub struct Job {
     pub id: String,
 }
 
-/// Runs `submit.sh` and returns the jobs it submitted (also written to
-/// `DIR/slurm/jobs.txt`).
+/// Runs `submit.sh` and returns the jobs it submitted (which it also
+/// appends to `DIR/slurm/jobs.txt`).
 pub fn submit(submit: &Path) -> anyhow::Result<Vec<Job>> {
     let out = Command::new("bash")
         .arg(submit)
@@ -247,10 +404,7 @@ pub fn submit(submit: &Path) -> anyhow::Result<Vec<Job>> {
             stdout.trim()
         );
     }
-    let jobs = parse_jobs(&stdout)?;
-    let path = submit.with_file_name("jobs.txt");
-    fs::write(&path, stdout.as_bytes()).with_context(|| format!("writing {}", path.display()))?;
-    Ok(jobs)
+    parse_jobs(&stdout)
 }
 
 fn parse_jobs(stdout: &str) -> anyhow::Result<Vec<Job>> {

@@ -7,6 +7,9 @@
 //!   manifest.toml  the resolved manifest (what `--resume DIR` runs)
 //!   journal/       every unit output so far (see `journal`)
 //!   gathered/      a marker per stage whose units were checked complete
+//!                  (per round for a stage that runs in rounds, and one for
+//!                  the stage once its last round is gathered, which also
+//!                  says how many rounds it took; see `rounds`)
 //! ```
 //!
 //! A directory holds the state of one manifest: a run of another one is
@@ -21,6 +24,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::journal;
 use crate::manifest_file::{self, LoadedManifest, ManifestError, resolved_toml};
+use crate::rounds::{Round, stage_stem};
 
 /// The state directory's name inside a run directory.
 pub const STATE_DIR: &str = ".gaitfarm";
@@ -55,10 +59,27 @@ pub enum StateError {
     #[error("{}: holds no gaitfarm run to resume or gather (no {STATE_DIR}/run.toml)", dir.display())]
     NothingToResume { dir: PathBuf },
     #[error(
-        "{}: stage {stage} has not been gathered; run its shards, then `gaitfarm gather --out {} --stage {stage}`",
+        "{}: stage {stage} has not been gathered; run its shards, then `gaitfarm gather --out {} --stage {stage}{round}`{rounds}",
         dir.display(), dir.display()
     )]
-    NotGathered { dir: PathBuf, stage: String },
+    NotGathered {
+        dir: PathBuf,
+        stage: String,
+        /// ` --round R` for a stage that runs in rounds.
+        round: String,
+        /// What it says about the rounds of one that does.
+        rounds: String,
+    },
+    #[error(
+        "{}: stage {stage} runs in rounds and {why}; round {round} cannot run or be gathered now",
+        dir.display()
+    )]
+    RoundNotNext {
+        dir: PathBuf,
+        stage: String,
+        round: u32,
+        why: String,
+    },
     #[error("{}: {error}", path.display())]
     Io { path: PathBuf, error: io::Error },
     #[error("{}: {message}", path.display())]
@@ -236,34 +257,117 @@ impl RunState {
         self.state.join("journal")
     }
 
-    fn marker(&self, stage: &StageKey) -> PathBuf {
-        self.state
-            .join("gathered")
-            .join(format!("{}__{}", stage.experiment, stage.stage))
+    fn marker(&self, stem: &str) -> PathBuf {
+        self.state.join("gathered").join(stem)
     }
 
-    /// Whether `stage` was gathered for this manifest.
+    /// The first line of a marker, if it is this manifest's.
+    fn marker_lines(&self, stem: &str) -> Option<Vec<String>> {
+        let text = fs::read_to_string(self.marker(stem)).ok()?;
+        let lines: Vec<String> = text.lines().map(|l| l.trim().to_owned()).collect();
+        (lines.first().map(String::as_str) == Some(self.digest.as_str())).then_some(lines)
+    }
+
+    /// Whether `stage` was gathered for this manifest (all of its rounds,
+    /// for a stage that runs in rounds).
     pub fn is_gathered(&self, stage: &StageKey) -> bool {
-        fs::read_to_string(self.marker(stage)).is_ok_and(|d| d.trim() == self.digest)
+        self.marker_lines(&stage_stem(stage)).is_some()
     }
 
-    /// Refuses unless `stage` was gathered.
-    pub fn require_gathered(&self, stage: &StageKey) -> Result<(), StateError> {
+    /// Refuses unless `stage` (all its rounds, if it `repeats`) was gathered.
+    pub fn require_gathered(&self, stage: &StageKey, repeats: bool) -> Result<(), StateError> {
         if self.is_gathered(stage) {
             return Ok(());
         }
+        let (round, rounds) = if repeats {
+            let next = self.rounds_gathered(stage) + 1;
+            (
+                format!(" --round {next}"),
+                format!(
+                    " (it runs in rounds: {} gathered so far, the next is round {next})",
+                    next - 1
+                ),
+            )
+        } else {
+            (String::new(), String::new())
+        };
         Err(StateError::NotGathered {
             dir: self.dir.clone(),
             stage: stage.to_string(),
+            round,
+            rounds,
         })
     }
 
-    /// Records that `stage`'s units were checked complete and gathered.
-    pub fn mark_gathered(&self, stage: &StageKey) -> Result<(), StateError> {
+    /// Records that `stage`'s units were checked complete and gathered;
+    /// for a stage that runs in rounds (`rounds` is `Some`), that its last
+    /// round was, and how many it took.
+    pub fn mark_gathered(&self, stage: &StageKey, rounds: Option<u32>) -> Result<(), StateError> {
         if self.is_gathered(stage) {
             return Ok(());
         }
-        write_atomic(&self.marker(stage), format!("{}\n", self.digest).as_bytes())
+        let mut text = format!("{}\n", self.digest);
+        if let Some(r) = rounds {
+            text += &format!("rounds {r}\n");
+        }
+        write_atomic(&self.marker(&stage_stem(stage)), text.as_bytes())
+    }
+
+    /// Whether one round of a stage that runs in rounds was gathered.
+    pub fn is_round_gathered(&self, round: &Round) -> bool {
+        self.marker_lines(&round.stem()).is_some()
+    }
+
+    /// Records that one round was checked complete and gathered.
+    pub fn mark_round_gathered(&self, round: &Round) -> Result<(), StateError> {
+        if self.is_round_gathered(round) {
+            return Ok(());
+        }
+        write_atomic(
+            &self.marker(&round.stem()),
+            format!("{}\n", self.digest).as_bytes(),
+        )
+    }
+
+    /// How many rounds a stage that runs in rounds took, once its last
+    /// round is gathered.
+    pub fn rounds_taken(&self, stage: &StageKey) -> Option<u32> {
+        self.marker_lines(&stage_stem(stage))?
+            .iter()
+            .find_map(|l| l.strip_prefix("rounds ")?.parse().ok())
+    }
+
+    /// How many rounds of `stage`, from the first on, were gathered.
+    pub fn rounds_gathered(&self, stage: &StageKey) -> u32 {
+        (1..)
+            .take_while(|&r| self.is_round_gathered(&Round::nth(*stage, r)))
+            .count() as u32
+    }
+
+    /// Refuses unless round `round` of the repeating `stage` is one that
+    /// may run (or be gathered) now: its earlier rounds were gathered and
+    /// asked for another, and the stage did not end before it.
+    pub fn require_round(&self, stage: &StageKey, round: u32) -> Result<(), StateError> {
+        let why = if round == 0 {
+            Some("rounds start at 1".to_owned())
+        } else if let Some(taken) = self.rounds_taken(stage).filter(|&t| round > t) {
+            Some(format!("its last round was round {taken}"))
+        } else {
+            let gathered = self.rounds_gathered(stage);
+            (round > gathered + 1 && !self.is_gathered(stage)).then(|| match gathered {
+                0 => "round 1 comes next (no round has been gathered)".to_owned(),
+                g => format!("round {} comes next (rounds 1-{g} are gathered)", g + 1),
+            })
+        };
+        match why {
+            None => Ok(()),
+            Some(why) => Err(StateError::RoundNotNext {
+                dir: self.dir.clone(),
+                stage: stage.to_string(),
+                round,
+                why,
+            }),
+        }
     }
 }
 

@@ -40,6 +40,10 @@ pub struct Manifest {
     pub environment: EnvironmentParams,
     #[serde(default)]
     pub farm: FarmParams,
+    /// The hidden `diagnostics` experiment's parameters (farm tests only;
+    /// left out of the resolved manifest while they are the defaults).
+    #[serde(default, skip_serializing_if = "DiagnosticsParams::is_default")]
+    pub diagnostics: DiagnosticsParams,
     #[serde(default)]
     pub operator_subspaces: OperatorSubspacesParams,
     #[serde(default)]
@@ -105,6 +109,19 @@ impl Default for FarmParams {
     }
 }
 
+/// `[diagnostics]`: parameters of the hidden `diagnostics` experiment.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
+pub struct DiagnosticsParams {
+    pub converge: crate::stage::diagnostics::ConvergeParams,
+}
+
+impl DiagnosticsParams {
+    fn is_default(&self) -> bool {
+        *self == DiagnosticsParams::default()
+    }
+}
+
 impl Manifest {
     /// The first out-of-range value, if any.
     pub fn validate(&self) -> Result<(), Invalid> {
@@ -112,7 +129,8 @@ impl Manifest {
         for (i, name) in self.experiments.iter().enumerate() {
             c.custom(
                 &format!("experiments[{i}]"),
-                crate::catalog::experiment(name).is_some(),
+                crate::catalog::experiment(name).is_some()
+                    || name == crate::stage::diagnostics::EXPERIMENT.name,
                 &format!("unknown experiment `{name}` (see `gaitfarm stages`)"),
             );
         }
@@ -123,6 +141,9 @@ impl Manifest {
             c.count("batch-size", self.farm.batch_size, 0, 1_000_000);
             c.count("batches-in-flight", self.farm.batches_in_flight, 1, 64);
             c.real("unit-deadline-s", self.farm.unit_deadline_s, 0.01, 86_400.0);
+        });
+        c.section("diagnostics.converge", |c| {
+            self.diagnostics.converge.check(c)
         });
         c.section("operator-subspaces", |c| self.operator_subspaces.check(c));
         c.section("lookup-table", |c| self.lookup_table.check(c));

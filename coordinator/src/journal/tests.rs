@@ -21,7 +21,7 @@ fn header(shard: Option<Shard>) -> Header {
 }
 
 fn write(dir: &Path, shard: Option<Shard>, units: &[u64]) -> PathBuf {
-    let path = dir.join(file_name(&KEY, shard));
+    let path = dir.join(file_name(&Round::whole(KEY), shard));
     let mut w = Writer::open(&path, &header(shard)).unwrap();
     for &u in units {
         w.append(u, &output(u)).unwrap();
@@ -88,7 +88,7 @@ fn a_corrupt_record_and_everything_after_it_is_dropped_then_cut_on_reopen() {
     let f = read_file(&path).unwrap().unwrap();
     assert_eq!(f.records.len(), 1);
     assert!(f.dropped > 0);
-    let records = read_stage(tmp.path(), &KEY, &header(None)).unwrap();
+    let records = read_stage(tmp.path(), &Round::whole(KEY), &header(None)).unwrap();
     assert_eq!(records.outputs.keys().copied().collect::<Vec<_>>(), [0]);
     assert_eq!(records.torn.len(), 1);
     // Reopening cuts the tail and appends after the good prefix.
@@ -104,7 +104,7 @@ fn a_stage_merges_its_shards_and_reports_doubled_units() {
     write(tmp.path(), Some(Shard { index: 0, count: 2 }), &[0, 2, 4]);
     write(tmp.path(), Some(Shard { index: 1, count: 2 }), &[1, 3]);
     write(tmp.path(), Some(Shard { index: 1, count: 3 }), &[1, 4]);
-    let r = read_stage(tmp.path(), &KEY, &header(None)).unwrap();
+    let r = read_stage(tmp.path(), &Round::whole(KEY), &header(None)).unwrap();
     assert_eq!(
         r.outputs.keys().copied().collect::<Vec<_>>(),
         [0, 1, 2, 3, 4]
@@ -119,7 +119,7 @@ fn a_journal_of_another_manifest_or_context_is_refused() {
     let path = write(tmp.path(), None, &[0]);
     let mut other = header(None);
     other.context = digest(b"another context");
-    let e = read_stage(tmp.path(), &KEY, &other).unwrap_err();
+    let e = read_stage(tmp.path(), &Round::whole(KEY), &other).unwrap_err();
     assert!(
         matches!(
             e,

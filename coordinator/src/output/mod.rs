@@ -43,6 +43,8 @@ pub use rundir::{COMPLETE_MARKER, OutDirError, check_out_dir};
 pub struct ExperimentResult {
     pub experiment: &'static experiments::Experiment,
     pub output: StageOutput,
+    /// Its stages that ran in rounds, with the rounds each took.
+    pub rounds: Vec<(experiments::StageKey, u32)>,
 }
 
 /// Everything a run directory is written from.

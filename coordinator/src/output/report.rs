@@ -191,6 +191,13 @@ pub fn blocks(run: &RunRecord) -> Vec<Block> {
                 b.push(Block::Paragraph(text.to_owned()));
             }
         }
+        for (key, n) in &r.rounds {
+            let s = if *n == 1 { "" } else { "s" };
+            b.push(Block::Paragraph(format!(
+                "Stage `{key}` runs in rounds until it converges (how many depends on the \
+                 data): this run took {n} round{s}."
+            )));
+        }
         for t in &r.output.tables {
             b.push(table(t));
         }

@@ -144,6 +144,7 @@ fn record(pid: u32) -> RunRecord {
         results: vec![ExperimentResult {
             experiment: &SYNTHETIC,
             output,
+            rounds: Vec::new(),
         }],
         workers: vec![WorkerRecord {
             index: 0,

@@ -1,5 +1,6 @@
-//! What stages hand to later stages. It holds only skill types, so every
-//! chapter can read and extend it without importing another chapter.
+//! What stages hand to later stages. It holds only skill types (and the
+//! diagnostics stages' own state), so every chapter can read and extend it
+//! without importing another chapter.
 
 use serde::{Deserialize, Serialize};
 
@@ -30,4 +31,6 @@ pub struct Artifacts {
     pub positional_lookup: Option<crate::skills::control::positional::PositionalTable>,
     /// Chapter 8: the strong and weak pairs and the exemplars.
     pub qualitative: Option<crate::skills::lift::QualitativeArtifacts>,
+    /// The farm's test of stages in rounds: `diagnostics/converge`'s state.
+    pub converge: Option<super::diagnostics::ConvergeState>,
 }

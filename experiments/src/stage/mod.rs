@@ -10,6 +10,21 @@
 //! Contexts and outputs cross process boundaries as bincode bytes, and the
 //! in-process executor uses the very same bytes, so both paths compute the
 //! same results by construction.
+//!
+//! **Stages that run in rounds.** A stage whose amount of work depends on
+//! its data (chapter 9's boundary adjuster) sets [`TypedStage::REPEATS`]:
+//! after each *round* is gathered, the pipeline asks [`TypedStage::again`]
+//! and, while it answers true, prepares the stage once more from the
+//! artifacts that round's gather left, runs its units and gathers them; the
+//! stage after it sees the artifacts of the last round (like a Snakemake
+//! checkpoint, which re-evaluates the workflow after a data-dependent
+//! step). Rounds are numbered from 1; round 1 is prepared exactly like any
+//! other stage. A stage keeps what it needs between rounds (its round, its
+//! limit) in its artifacts, since `prepare` and `again` see nothing else.
+//! Round `r`'s units draw from [`round_seed`]`(seed, r)`, so rounds do not
+//! repeat each other's random numbers; each round's gather adds to the
+//! experiment's [`StageOutput`], so a repeating stage usually writes its
+//! tables in the round after which `again` is false.
 
 use std::any::Any;
 
@@ -84,6 +99,11 @@ pub trait Stage: Send + Sync {
         artifacts: &mut Artifacts,
         out: &mut StageOutput,
     ) -> Result<(), DecodeError>;
+    /// Whether the stage runs in rounds ([`TypedStage::REPEATS`]).
+    fn repeats(&self) -> bool;
+    /// After a round was gathered into `artifacts`: whether another round
+    /// follows ([`TypedStage::again`]; always false unless it repeats).
+    fn again(&self, artifacts: &Artifacts) -> bool;
 }
 
 /// The typed form of a [`Stage`]; [`erase`] adapts it.
@@ -103,6 +123,29 @@ pub trait TypedStage: Send + Sync + 'static {
         artifacts: &mut Artifacts,
         out: &mut StageOutput,
     );
+    /// Whether the stage runs in rounds: after each round is gathered, the
+    /// pipeline asks `again` and, while it answers true, prepares and runs
+    /// the stage once more from the updated artifacts (a data-dependent
+    /// loop, like a Snakemake checkpoint). A stage that repeats must bound
+    /// its own rounds (e.g. a manifest limit it keeps in its artifacts).
+    const REPEATS: bool = false;
+    fn again(_artifacts: &Artifacts) -> bool {
+        false
+    }
+}
+
+/// The seed of round `round`'s unit RNGs under the run's `seed`: the seed
+/// itself for round 1 (a stage's only round, for stages that do not
+/// repeat), a stable mix of both for later rounds.
+pub fn round_seed(seed: u64, round: u32) -> u64 {
+    if round <= 1 {
+        return seed;
+    }
+    // SplitMix64's finaliser over the seed and the round.
+    let mut z = seed ^ u64::from(round).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
 }
 
 fn config() -> impl bincode::config::Config {
@@ -177,6 +220,12 @@ impl<T: TypedStage> Stage for Erased<T> {
             .collect::<Result<Vec<T::Output>, _>>()?;
         T::gather(&context, outputs, artifacts, out);
         Ok(())
+    }
+    fn repeats(&self) -> bool {
+        T::REPEATS
+    }
+    fn again(&self, artifacts: &Artifacts) -> bool {
+        T::REPEATS && T::again(artifacts)
     }
 }
 
