@@ -404,3 +404,51 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StateError> {
         io_error(path)(e)
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::output::tests::TempDir;
+
+    const KEY: StageKey = StageKey {
+        experiment: "diagnostics",
+        stage: "converge",
+    };
+
+    fn refusal(state: &RunState, round: u32) -> String {
+        state.require_round(&KEY, round).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn a_round_may_run_only_when_the_rounds_before_it_asked_for_it() {
+        let tmp = TempDir::new();
+        let manifest = manifest_file::load(None).unwrap();
+        let (state, _) = RunState::open(tmp.path(), &manifest, &[], true, false).unwrap();
+        state.require_round(&KEY, 1).unwrap();
+        assert!(refusal(&state, 0).contains("rounds start at 1"));
+        assert!(refusal(&state, 2).contains("round 1 comes next"));
+        let e = state.require_gathered(&KEY, true).unwrap_err().to_string();
+        assert!(e.contains("--round 1`"), "{e}");
+        for r in 1..=2 {
+            state.mark_round_gathered(&Round::nth(KEY, r)).unwrap();
+        }
+        assert_eq!(state.rounds_gathered(&KEY), 2);
+        for r in 1..=3 {
+            state.require_round(&KEY, r).unwrap();
+        }
+        assert!(refusal(&state, 4).contains("round 3 comes next (rounds 1-2 are gathered)"));
+        assert_eq!(state.rounds_taken(&KEY), None);
+        state.mark_round_gathered(&Round::nth(KEY, 3)).unwrap();
+        state.mark_gathered(&KEY, Some(3)).unwrap();
+        assert_eq!(state.rounds_taken(&KEY), Some(3));
+        state.require_gathered(&KEY, true).unwrap();
+        state.require_round(&KEY, 3).unwrap();
+        assert!(refusal(&state, 4).contains("its last round was round 3"));
+        // Another manifest's markers count for nothing.
+        let mut other = manifest;
+        other.manifest.seed += 1;
+        let theirs = RunState::existing(tmp.path(), &other);
+        assert!(!theirs.is_gathered(&KEY));
+        assert_eq!(theirs.rounds_gathered(&KEY), 0);
+    }
+}

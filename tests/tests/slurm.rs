@@ -1,6 +1,8 @@
 //! The same manifest through a real Slurm cluster, 3 shards per stage,
 //! gives byte for byte what one machine gives; a failed shard is reported
-//! with the command that reruns it, and that command completes the run.
+//! with the command that reruns it, and that command completes the run; a
+//! stage that runs in rounds extends the chain round by round, and the
+//! stage after it waits for its last round.
 //!
 //! Gated: runs only with `GAITFARM_SLURM_TEST=1` and a cluster reachable
 //! through `SLURM_CONF` (`scripts/slurm-local.sh start` makes one; `.ci/run`
@@ -145,4 +147,64 @@ fn a_failed_shard_is_named_with_the_command_that_reruns_it() {
     assert!(status.success(), "{rerun}");
     wait_complete(&out);
     assert_same_results(&one, &out);
+}
+
+/// The hidden `diagnostics` experiment: a stage in rounds (the last of them
+/// with 0 units), then a stage that reads its last round.
+const ROUNDS_MANIFEST: &str = r#"
+seed = 5
+experiments = ["diagnostics"]
+
+[diagnostics.converge]
+numbers = 24
+settle-rounds = 1
+"#;
+
+#[test]
+fn a_chain_with_a_stage_in_rounds_extends_itself_to_the_single_machine_bytes() {
+    if !enabled() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let manifest = write_file(tmp.path(), "rounds.toml", ROUNDS_MANIFEST);
+    let one = reference(tmp.path(), &manifest);
+    let out = tmp.path().join("cluster");
+    let submitted = slurm(&manifest, &out, &["--submit"]);
+    let jobs = String::from_utf8_lossy(&submitted.stdout);
+    // Up to round 1's gather, which submits what follows it.
+    assert_eq!(
+        jobs.lines().count(),
+        2,
+        "round 1's array and gather: {jobs}"
+    );
+    assert!(
+        jobs.contains("diagnostics__converge.gather.sbatch:round-1"),
+        "{jobs}"
+    );
+    wait_complete(&out);
+    assert_same_results(&one, &out);
+    let marker = fs::read_to_string(out.join(".gaitfarm/gathered/diagnostics__converge")).unwrap();
+    let rounds: usize = marker
+        .lines()
+        .find_map(|l| l.strip_prefix("rounds "))
+        .and_then(|n| n.parse().ok())
+        .unwrap();
+    assert!(rounds >= 4, "{rounds}");
+    // Every round's array and gather, then the stage after it.
+    let all = fs::read_to_string(out.join("slurm/jobs.txt")).unwrap();
+    assert_eq!(all.lines().count(), 2 * rounds + 2, "{all}");
+    for r in 1..=rounds {
+        assert!(all.contains(&format!("array.sbatch:round-{r} ")), "{all}");
+        assert!(all.contains(&format!("gather.sbatch:round-{r} ")), "{all}");
+    }
+    let logs: Vec<String> = fs::read_dir(out.join("slurm/logs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(logs.len(), rounds * (3 + 1) + 3 + 1, "{logs:?}");
+    assert!(
+        logs.iter()
+            .any(|l| l == &format!("00-diagnostics__converge.array.round-{rounds}.shard-2.log")),
+        "{logs:?}"
+    );
 }

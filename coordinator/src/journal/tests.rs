@@ -179,3 +179,41 @@ fn records_carry_crc32c_and_identities_blake3() {
     covered.extend_from_slice(&bytes[at + RECORD_PREFIX..]);
     assert_eq!(stored, CRC32C.checksum(&covered));
 }
+
+#[test]
+fn each_round_reads_only_its_own_journals() {
+    let tmp = TempDir::new();
+    let round = |r| Round::nth(KEY, r);
+    let header_of = |r: u32| Header {
+        stage: round(r).label(),
+        ..header(None)
+    };
+    for (r, units) in [(1, &[0u64, 1][..]), (10, &[2, 3][..]), (11, &[4][..])] {
+        let path = tmp.path().join(file_name(&round(r), None));
+        let mut w = Writer::open(&path, &header_of(r)).unwrap();
+        for &u in units {
+            w.append(u, &output(u)).unwrap();
+        }
+        w.sync().unwrap();
+    }
+    let shard = Some(Shard { index: 1, count: 2 });
+    let path = tmp.path().join(file_name(&round(1), shard));
+    assert!(path.ends_with("survival-time__tests.round-1.shard-1-of-2.log"));
+    let mut w = Writer::open(
+        &path,
+        &Header {
+            shard,
+            ..header_of(1)
+        },
+    )
+    .unwrap();
+    w.append(5, &output(5)).unwrap();
+    w.sync().unwrap();
+    let one = read_stage(tmp.path(), &round(1), &header_of(1)).unwrap();
+    assert_eq!(one.outputs.keys().copied().collect::<Vec<_>>(), [0, 1, 5]);
+    let ten = read_stage(tmp.path(), &round(10), &header_of(10)).unwrap();
+    assert_eq!(ten.outputs.keys().copied().collect::<Vec<_>>(), [2, 3]);
+    // The stage as a whole (were it not in rounds) has no journal here.
+    let whole = read_stage(tmp.path(), &Round::whole(KEY), &header(None)).unwrap();
+    assert!(whole.files.is_empty(), "{:?}", whole.files);
+}

@@ -360,3 +360,69 @@ pub fn faulty_context(
         units,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::base::rng::unit_rng;
+    use crate::stage::round_seed;
+
+    /// Runs `diagnostics/converge` round by round as the pipeline does;
+    /// returns the units of each round.
+    fn rounds(params: &ConvergeParams) -> (Vec<u64>, Artifacts) {
+        let mut a = Artifacts::default();
+        let mut units = Vec::new();
+        let mut out = StageOutput::default();
+        for round in 1.. {
+            let c = Converge::prepare(params, &a);
+            units.push(Converge::units(&c));
+            let outputs = (0..Converge::units(&c))
+                .map(|u| {
+                    let seed = round_seed(7, round);
+                    Converge::run_unit(&c, u, &mut unit_rng(seed, "diagnostics", "converge", u))
+                })
+                .collect();
+            Converge::gather(&c, outputs, &mut a, &mut out);
+            if !CONVERGE.again(&a) {
+                break;
+            }
+        }
+        assert_eq!(out.tables.len(), 1, "the table comes with the last round");
+        (units, a)
+    }
+
+    #[test]
+    fn converge_halves_until_settled_or_its_round_limit() {
+        assert!(CONVERGE.repeats() && !SETTLED.repeats() && !ECHO.again(&Artifacts::default()));
+        let settle = ConvergeParams {
+            settle_rounds: 1,
+            ..ConvergeParams::default()
+        };
+        let (units, a) = rounds(&settle);
+        let state = a.converge.unwrap();
+        assert_eq!(state.round, units.len() as u64);
+        assert!(units.len() > 3 && units[0] == 16, "{units:?}");
+        assert_eq!(*units.last().unwrap(), 0, "one settling round of 0 units");
+        assert!(units.windows(2).all(|w| w[1] <= w[0]), "{units:?}");
+        assert!(state.values.iter().all(|&v| v <= 1.0));
+        // Nothing to do at all: one round of 0 units.
+        let done = ConvergeParams {
+            start: 0.5,
+            ..ConvergeParams::default()
+        };
+        assert_eq!(rounds(&done).0, [0]);
+        // The round limit ends it, converged or not.
+        let limited = ConvergeParams {
+            max_rounds: 2,
+            ..ConvergeParams::default()
+        };
+        assert_eq!(rounds(&limited).0.len(), 2);
+    }
+
+    #[test]
+    fn later_rounds_draw_other_numbers() {
+        assert_eq!(round_seed(7, 1), 7);
+        assert_ne!(round_seed(7, 2), round_seed(7, 3));
+        assert_ne!(round_seed(7, 2), 7);
+    }
+}
