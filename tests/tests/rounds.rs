@@ -118,7 +118,7 @@ fn rounds_give_the_same_bytes_in_process_and_on_two_workers() {
     let rounds = check_rounds(&zero);
     assert_eq!(check_rounds(&two), rounds);
     // How many rounds is the data's business: another seed takes another
-    // number of them (seed 5: 10 rounds here, seed 3: 9).
+    // number of them (seed 5: 11 rounds, seed 3: 9).
     let other = write_file(
         tmp.path(),
         "seed3.toml",
