@@ -208,3 +208,60 @@ fn a_chain_with_a_stage_in_rounds_extends_itself_to_the_single_machine_bytes() {
         "{logs:?}"
     );
 }
+
+#[test]
+fn a_failed_shard_of_a_round_reruns_and_the_chain_goes_on() {
+    if !enabled() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let manifest = write_file(tmp.path(), "rounds.toml", ROUNDS_MANIFEST);
+    let one = reference(tmp.path(), &manifest);
+    let out = tmp.path().join("cluster");
+    slurm(&manifest, &out, &[]);
+    // Shard 1 of round 2 cannot take its journal's lock: it fails.
+    let journal = out.join(".gaitfarm/journal/diagnostics__converge.round-2.shard-1-of-3.log");
+    fs::write(&journal, b"").unwrap();
+    let mut holder: Child = Command::new("flock")
+        .args([
+            "--nonblock",
+            "--no-fork",
+            journal.to_str().unwrap(),
+            "sleep",
+            "600",
+        ])
+        .spawn()
+        .expect("running flock (util-linux)");
+    std::thread::sleep(Duration::from_millis(200));
+    let submit = Command::new("bash")
+        .arg(out.join("slurm/submit.sh"))
+        .stdout(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(submit.success());
+    let failed = out.join("slurm/failed.log");
+    wait_until(PATIENCE, "the failure report", || failed.exists());
+    holder.kill().unwrap();
+    holder.wait().unwrap();
+    let report = fs::read_to_string(&failed).unwrap();
+    assert_eq!(report.lines().count(), 1, "{report}");
+    assert!(
+        report.contains("stage diagnostics/converge round 2 shard 1/3 failed"),
+        "{report}"
+    );
+    assert!(report.contains("array.round-2.shard-1.log"), "{report}");
+    let rerun = report
+        .split_once("with: ")
+        .and_then(|(_, r)| r.split_once(" (several"))
+        .map(|(command, _)| command)
+        .unwrap_or_else(|| panic!("no rerun command in {report}"));
+    fs::remove_file(&failed).unwrap();
+    let status = Command::new("bash")
+        .args(["-c", rerun])
+        .stdout(Stdio::null())
+        .status()
+        .unwrap();
+    assert!(status.success(), "{rerun}");
+    wait_complete(&out);
+    assert_same_results(&one, &out);
+}
