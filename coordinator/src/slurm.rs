@@ -319,8 +319,17 @@ fn gather_script(
             format!("the gather of stage {stage} round $round")
         }
     };
-    let rerun =
+    let mut rerun =
         "its log names the units and shards that are missing; rerun those shards".to_owned();
+    if let Some(r) = repeat {
+        // Escaped for the double-quoted `line=` of report_failure.
+        let _ = write!(
+            rerun,
+            ", then this gather and what follows it with: bash {} {} \\\"\\\" $round",
+            quote(&here.join("submit.sh").to_string_lossy()),
+            r.array_step + 1
+        );
+    }
     s + &report_failure(here, &what, &task_log.to_string_lossy(), &rerun)
 }
 
