@@ -13,6 +13,7 @@ pub mod manifest_file;
 pub mod obstacles_file;
 pub mod output;
 pub mod plan;
+pub mod rounds;
 pub mod run;
 pub mod shard;
 pub mod shell;

@@ -58,7 +58,11 @@ pub fn show(spaces: &ObstacleSpaces) -> String {
         },
         spaces.threshold_rad
     );
-    let _ = writeln!(out, "{:<9} {:<16} {:>12} {:>12}", "vef", "dimension", "min", "max");
+    let _ = writeln!(
+        out,
+        "{:<9} {:<16} {:>12} {:>12}",
+        "vef", "dimension", "min", "max"
+    );
     for b in &spaces.boxes {
         if b.bounds.is_empty() {
             let _ = writeln!(out, "{:<9} (no bound: everywhere)", b.vef);

@@ -1,5 +1,6 @@
-//! What stages hand to later stages. It holds only skill types, so every
-//! chapter can read and extend it without importing another chapter.
+//! What stages hand to later stages. It holds only skill types (and the
+//! diagnostics stages' own state), so every chapter can read and extend it
+//! without importing another chapter.
 
 use serde::{Deserialize, Serialize};
 
@@ -32,4 +33,6 @@ pub struct Artifacts {
     pub qualitative: Option<crate::skills::lift::QualitativeArtifacts>,
     /// Chapter 9: the obstacle space, its boxes and their adjuster.
     pub virtual_evaluation: Option<crate::skills::obstacle_walk::VirtualEvaluationArtifacts>,
+    /// The farm's test of stages in rounds: `diagnostics/converge`'s state.
+    pub converge: Option<super::diagnostics::ConvergeState>,
 }
