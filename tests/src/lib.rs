@@ -122,6 +122,13 @@ lookup-states = 40
 [robustness]
 responsiveness = { from = -0.2, to = 0.2, points = 5 }
 perception-offset-rad = { from = -0.02, to = 0.02, points = 3 }
+
+[virtual-evaluation]
+max-rounds = 3
+test-positions-m = [0.02]
+positions-m = [0.02]
+random-fences = 1
+slope-gradients = [0.5]
 "#;
 
 /// Writes `text` as `name` in `dir` and returns its path as a string.

@@ -165,9 +165,9 @@ impl Adjuster {
     /// The box sets to score this round: the current boxes alone first;
     /// then the ways of cutting apart the first overlapping pair; then
     /// every move of one box: removing it, dropping one of its bounds, or
-    /// moving one bound a quarter of its width inward (never by less than
-    /// the dimension's least step). A move that makes two boxes overlap
-    /// is not a candidate.
+    /// moving one bound a quarter of the box's width on that dimension in or
+    /// out (never by less than the dimension's least step). A move that
+    /// makes two boxes overlap is not a candidate.
     pub fn candidates(&self) -> Vec<Vec<ObstacleBox>> {
         if self.score.is_none() {
             return vec![self.boxes.clone()];
@@ -218,16 +218,16 @@ impl Adjuster {
                     dropped.bounds.remove(k);
                     out.push(replace(boxed, Some(dropped)));
                     let step = ((bound.hi - bound.lo) / 4.0).max(self.min_steps[bound.dim]);
-                    if bound.lo + step <= bound.hi {
-                        for up in [true, false] {
-                            let mut moved = b.clone();
-                            if up {
-                                moved.bounds[k].lo += step;
-                            } else {
-                                moved.bounds[k].hi -= step;
-                            }
-                            out.push(replace(boxed, Some(moved)));
+                    // Inward (when the bound stays a bound), then outward.
+                    let inward = bound.lo + step <= bound.hi;
+                    for (dlo, dhi) in [(step, 0.0), (0.0, -step), (-step, 0.0), (0.0, step)] {
+                        if !inward && (dlo > 0.0 || dhi < 0.0) {
+                            continue;
                         }
+                        let mut moved = b.clone();
+                        moved.bounds[k].lo += dlo;
+                        moved.bounds[k].hi += dhi;
+                        out.push(replace(boxed, Some(moved)));
                     }
                 }
                 out.retain(|set| set.len() < self.boxes.len() || !overlaps_another(set, boxed));
@@ -485,5 +485,44 @@ mod tests {
         let back = b.without(&a);
         assert_eq!(back.len(), 1);
         assert!(!back[0].overlaps(&a));
+    }
+
+    /// 9.2.4 in the adjuster: overlapping boxes are cut apart first, by
+    /// the cut that keeps most crossings, and hill-climbing never makes
+    /// them overlap again.
+    #[test]
+    fn the_adjuster_cuts_overlaps_apart_keeping_what_crosses() {
+        let b = |q: Qual, lo: f64, hi: f64| ObstacleBox {
+            vef: Vef(vec![Qual::Zero, q]),
+            bounds: vec![Bound { dim: 0, lo, hi }],
+        };
+        // Crossings need (0+) at 2 and at 7, (0-) at 11.
+        let score = |set: &[ObstacleBox]| {
+            let at = |q: Qual, x: f64| set.iter().any(|b| b.vef.0[1] == q && b.contains(&[x]));
+            u64::from(at(Qual::Plus, 2.0))
+                + u64::from(at(Qual::Plus, 7.0))
+                + u64::from(at(Qual::Minus, 11.0))
+        };
+        let mut a = Adjuster::new(
+            vec![b(Qual::Plus, 0.0, 10.0), b(Qual::Minus, 6.0, 12.0)],
+            vec![0.5],
+        );
+        a.advance(&[score(&a.candidates()[0])]);
+        assert_eq!(a.score, Some(3));
+        // The cut of the (0+) box loses 7; the cut of the (0-) box keeps all.
+        let cuts = a.candidates();
+        assert_eq!(cuts.len(), 2);
+        let scores: Vec<u64> = cuts.iter().map(|c| score(c)).collect();
+        assert_eq!(scores, [2, 3]);
+        a.advance(&scores);
+        assert!(!a.boxes[0].overlaps(&a.boxes[1]));
+        assert_eq!(a.boxes[0].bounds[0].hi, 10.0);
+        adjust(&mut a, score);
+        assert_eq!(a.score, Some(3));
+        assert!(
+            a.boxes.len() < 2 || !a.boxes[0].overlaps(&a.boxes[1]),
+            "{:?}",
+            a.boxes
+        );
     }
 }
