@@ -165,8 +165,8 @@ impl Adjuster {
     /// The box sets to score this round: the current boxes alone first;
     /// then the ways of cutting apart the first overlapping pair; then
     /// every move of one box: removing it, dropping one of its bounds, or
-    /// moving one bound a quarter of the box's width on that dimension in or
-    /// out (never by less than the dimension's least step). A move that
+    /// moving one bound a quarter of the box's width on that dimension
+    /// inward (never by less than the dimension's least step). A move that
     /// makes two boxes overlap is not a candidate.
     pub fn candidates(&self) -> Vec<Vec<ObstacleBox>> {
         if self.score.is_none() {
@@ -218,16 +218,19 @@ impl Adjuster {
                     dropped.bounds.remove(k);
                     out.push(replace(boxed, Some(dropped)));
                     let step = ((bound.hi - bound.lo) / 4.0).max(self.min_steps[bound.dim]);
-                    // Inward (when the bound stays a bound), then outward.
-                    let inward = bound.lo + step <= bound.hi;
-                    for (dlo, dhi) in [(step, 0.0), (0.0, -step), (-step, 0.0), (0.0, step)] {
-                        if !inward && (dlo > 0.0 || dhi < 0.0) {
-                            continue;
+                    // Inward only, while the bound stays a bound: a box
+                    // starts as the span of every state that used its VEF,
+                    // and the adjuster looks for the smallest that crosses
+                    // (outward moves were tried: the default run's
+                    // crossings did not change and the adjuster took 40%
+                    // longer).
+                    if bound.lo + step <= bound.hi {
+                        for (dlo, dhi) in [(step, 0.0), (0.0, -step)] {
+                            let mut moved = b.clone();
+                            moved.bounds[k].lo += dlo;
+                            moved.bounds[k].hi += dhi;
+                            out.push(replace(boxed, Some(moved)));
                         }
-                        let mut moved = b.clone();
-                        moved.bounds[k].lo += dlo;
-                        moved.bounds[k].hi += dhi;
-                        out.push(replace(boxed, Some(moved)));
                     }
                 }
                 out.retain(|set| set.len() < self.boxes.len() || !overlaps_another(set, boxed));

@@ -95,7 +95,7 @@ impl Default for VirtualEvaluationParams {
             min_step_rad: 0.005,
             min_step_height_m: 0.0005,
             min_step_distance_m: 0.001,
-            test_positions_m: vec![0.011, 0.026, 0.043],
+            test_positions_m: vec![0.008, 0.022, 0.036],
             max_rounds: 40,
             positions_m: vec![0.005, 0.01625, 0.0275, 0.03875, 0.05],
             random_fences: 5,
@@ -161,11 +161,21 @@ impl VirtualEvaluationParams {
 }
 
 /// What `virtual-evaluation` reads of the manifest (the catalogue builds it).
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Inputs {
     pub model: ModelParams,
     pub searches: BTreeMap<String, SearchParams>,
     pub virtual_evaluation: VirtualEvaluationParams,
+}
+
+impl Default for Inputs {
+    fn default() -> Self {
+        Inputs {
+            model: ModelParams::default(),
+            searches: crate::skills::search::default_searches(),
+            virtual_evaluation: VirtualEvaluationParams::default(),
+        }
+    }
 }
 
 /// The crossing model: the model of record with the crossing sink limit.
@@ -837,6 +847,37 @@ fn adjusted_outputs(v: &VirtualEvaluationArtifacts, out: &mut StageOutput) {
                 Value::Text(bound_text(b)),
             ]);
         }
+    }
+    // 9.4.1's boxes, as the thesis prints them (distances and heights in mm).
+    for (when, vef, planes, bounds) in [
+        (
+            "thesis-before",
+            "(000+0)",
+            14,
+            "42 ≥ distance ≥ -34 mm; 7.3 ≥ foot-height ≥ -1.0 mm; 0.04 ≥ eta ≥ -0.11; 0.12 ≥ zeta ≥ \
+             -0.04; 0.01 ≥ theta ≥ -0.11; 0.16 ≥ psi ≥ 0.04; -0.05 ≥ phi ≥ -0.12",
+        ),
+        (
+            "thesis-after",
+            "(000+0)",
+            4,
+            "25 ≥ distance ≥ -6 mm; -0.04 ≥ eta ≥ -0.11",
+        ),
+        (
+            "thesis-before",
+            "(000-0)",
+            14,
+            "9 ≥ distance ≥ -34 mm; 1.6 ≥ foot-height ≥ -1.6 mm; 0.02 ≥ eta ≥ -0.08; 0.07 ≥ zeta ≥ \
+             0.01; 0.01 ≥ theta ≥ -0.11; 0.1 ≥ psi ≥ -0.03; -0.11 ≥ phi ≥ -0.12",
+        ),
+        ("thesis-after", "(000-0)", 2, "-6 ≥ distance ≥ -34 mm"),
+    ] {
+        boxes.push(vec![
+            Value::Text(when.into()),
+            Value::Text(vef.into()),
+            Value::Int(planes),
+            Value::Text(bounds.into()),
+        ]);
     }
     let mut rounds = Table::new(
         "virtual-evaluation-rounds",
