@@ -1095,11 +1095,9 @@ impl TypedStage for Crossings {
             ("fence", "fences_crossed"),
             ("trench", "trenches_crossed"),
         ] {
-            if let Some(&(hits, of)) = crossed.get(&(kind.to_string(), 2)) {
-                out.metrics.push(
-                    metric(EXPERIMENT_NAME, key, hits as f64)
-                        .with_count(hits as usize, of as usize),
-                );
+            // A count of courses, as the thesis reports it ("all 5").
+            if let Some(&(hits, _)) = crossed.get(&(kind.to_string(), 2)) {
+                out.metrics.push(metric(EXPERIMENT_NAME, key, hits as f64));
             }
         }
         // 9.4.3: the steepest slope the normal search crosses, below the
