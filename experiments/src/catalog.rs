@@ -4,7 +4,7 @@
 
 use std::any::Any;
 
-use crate::chapters::{ch5, ch6, ch7, ch8, ch9};
+use crate::chapters::{ch5, ch6, ch7, ch8, ch9, ch10};
 use crate::manifest::Manifest;
 use crate::stage::{Artifacts, Experiment, Prepared, Stage, diagnostics};
 
@@ -41,6 +41,7 @@ inputs! {
     ch7::robustness::Inputs { model, control, robustness, inertial_control, positional_control, gaitfarm_control }
     ch8::qualitative::Inputs { model, searches, qualitative }
     ch9::virtual_evaluation::Inputs { model, searches, virtual_evaluation }
+    ch10::random_courses::Inputs { model, searches, random_courses, rough_terrain }
 }
 
 impl FromManifest for ch7::inertial_control::Inputs {
@@ -112,6 +113,8 @@ const ENTRIES: &[Entry] = &[
     entry::<ch7::robustness::Inputs>(ch7::robustness::EXPERIMENT),
     entry::<ch8::qualitative::Inputs>(ch8::qualitative::EXPERIMENT),
     entry::<ch9::virtual_evaluation::Inputs>(ch9::virtual_evaluation::EXPERIMENT),
+    entry::<ch10::random_courses::Inputs>(ch10::random_courses::EXPERIMENT),
+    entry::<ch10::random_courses::Inputs>(ch10::random_courses::ROUGH_EXPERIMENT),
 ];
 
 /// Every experiment, in pipeline order (prerequisites first).
@@ -201,5 +204,6 @@ mod tests {
         thesis::<ch7::inertial_control::Inputs>(&m);
         thesis::<ch7::positional_control::Inputs>(&m);
         thesis::<ch9::virtual_evaluation::Inputs>(&m);
+        thesis::<ch10::random_courses::Inputs>(&m);
     }
 }

@@ -85,6 +85,10 @@ pub struct Manifest {
     pub gaitfarm_control: crate::skills::step_feedback::GaitfarmControlParams,
     #[serde(default)]
     pub virtual_evaluation: crate::chapters::ch9::virtual_evaluation::VirtualEvaluationParams,
+    #[serde(default)]
+    pub random_courses: crate::chapters::ch10::random_courses::RandomCoursesParams,
+    #[serde(default)]
+    pub rough_terrain: crate::chapters::ch10::random_courses::RoughTerrainParams,
 }
 
 /// How work is spread over workers. None of it changes any result.
@@ -175,6 +179,10 @@ impl Manifest {
         c.section("virtual-evaluation", |c| {
             self.virtual_evaluation.check(c, &self.searches)
         });
+        c.section("random-courses", |c| {
+            self.random_courses.check(c, &self.searches)
+        });
+        c.section("rough-terrain", |c| self.rough_terrain.check(c));
         match c.into_errors().into_iter().next() {
             Some(e) => Err(e),
             None => Ok(()),

@@ -3,6 +3,7 @@
 //! on artifacts (`crate::stage::Artifacts`); a chapter never imports
 //! another chapter.
 
+pub mod ch10;
 pub mod ch5;
 pub mod ch6;
 pub mod ch7;

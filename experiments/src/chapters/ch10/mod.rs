@@ -1,0 +1,7 @@
+//! Chapter 10: random obstacle courses, walked by chapter 9's walker
+//! (`crate::skills::obstacle_walk`).
+//!
+//! * [`random_courses`] (10.1, figure 9.1): courses of random fences, steps
+//!   and slopes 90 mm and 120 mm apart, and rough terrain (10.2).
+
+pub mod random_courses;

@@ -1,0 +1,628 @@
+//! Chapter 10's experiments: random courses (10.1) and rough terrain
+//! (10.2), each course one unit with its own RNG, walked with chapter 9's
+//! obstacle spaces and step-length adjustment.
+
+use std::collections::BTreeMap;
+
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::base::check::Checker;
+use crate::base::rng::UnitRng;
+use crate::model::{Model, ModelParams, Obstacle, ObstacleKind, Terrain, Walker};
+use crate::skills::obstacle_space::ObstacleBox;
+use crate::skills::obstacle_walk::{CourseWalk, WalkParams, Walking};
+use crate::skills::search::{SearchParams, weights_for};
+use crate::stage::thesis::metric;
+use crate::stage::{
+    Artifacts, Experiment, Figure, Series, SeriesStyle, StageKey, StageOutput, Table, TypedStage,
+    Value, erase,
+};
+
+const COURSES: &str = "random-courses";
+const ROUGH: &str = "rough-terrain";
+
+/// `[random-courses]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
+pub struct RandomCoursesParams {
+    /// The normal search (one of `[searches]`).
+    pub search: String,
+    /// Courses walked (10.1: 175).
+    pub courses: u64,
+    /// Obstacles per course (10.1: up to 4).
+    pub obstacles: u64,
+    /// Flat ground between obstacles, m: the thesis's 90 mm, and 120 mm.
+    pub spacing_m: f64,
+    pub wide_spacing_m: f64,
+    /// Where the first obstacle starts, ahead of the front foot, m.
+    pub first_gap_m: f64,
+    /// A course's length, m (10.1: 50 cm).
+    pub length_m: f64,
+    pub fence_height_m: f64,
+    pub step_height_m: f64,
+    /// A slope obstacle: this gradient (up or down) over this length.
+    pub slope_gradient: f64,
+    pub slope_length_m: f64,
+    /// The walker (10.1: at most 20 backtracks).
+    pub walk: WalkParams,
+    /// A course is crossed with both feet this far beyond its last obstacle.
+    pub goal_margin_m: f64,
+}
+
+impl Default for RandomCoursesParams {
+    fn default() -> Self {
+        RandomCoursesParams {
+            search: "gaitfarm".into(),
+            courses: 175,
+            obstacles: 4,
+            spacing_m: 0.09,
+            wide_spacing_m: 0.12,
+            first_gap_m: 0.02,
+            length_m: 0.5,
+            fence_height_m: 0.01,
+            step_height_m: 0.01,
+            slope_gradient: 0.2,
+            slope_length_m: 0.03,
+            walk: WalkParams {
+                max_backtracks: 20,
+                max_steps: 200,
+                ..WalkParams::default()
+            },
+            goal_margin_m: 0.02,
+        }
+    }
+}
+
+impl RandomCoursesParams {
+    pub(crate) fn check(&self, c: &mut Checker, searches: &BTreeMap<String, SearchParams>) {
+        c.custom(
+            "search",
+            searches.contains_key(&self.search),
+            &format!("`{}` is not one of the searches", self.search),
+        );
+        c.count("courses", self.courses, 0, 1_000_000);
+        c.count("obstacles", self.obstacles, 1, 100);
+        c.real("spacing-m", self.spacing_m, 0.0, 10.0);
+        c.real("wide-spacing-m", self.wide_spacing_m, 0.0, 10.0);
+        c.real("first-gap-m", self.first_gap_m, 0.0, 1.0);
+        c.real("length-m", self.length_m, 0.01, 100.0);
+        c.real("fence-height-m", self.fence_height_m, 0.0, 0.1);
+        c.real("step-height-m", self.step_height_m, 0.0, 0.1);
+        c.real("slope-gradient", self.slope_gradient, 0.0, 10.0);
+        c.real("slope-length-m", self.slope_length_m, 0.0, 1.0);
+        c.section("walk", |c| self.walk.check(c));
+        c.real("goal-margin-m", self.goal_margin_m, 0.0, 1.0);
+    }
+}
+
+/// `[rough-terrain]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
+pub struct RoughTerrainParams {
+    pub surfaces: u64,
+    /// Segments of this length with gradients drawn from ±`max-gradient`.
+    pub segment_m: f64,
+    pub max_gradient: f64,
+    pub length_m: f64,
+}
+
+impl Default for RoughTerrainParams {
+    fn default() -> Self {
+        RoughTerrainParams {
+            surfaces: 20,
+            segment_m: 0.03,
+            max_gradient: 0.2,
+            length_m: 0.3,
+        }
+    }
+}
+
+impl RoughTerrainParams {
+    pub(crate) fn check(&self, c: &mut Checker) {
+        c.count("surfaces", self.surfaces, 0, 1_000_000);
+        c.real("segment-m", self.segment_m, 0.001, 1.0);
+        c.real("max-gradient", self.max_gradient, 0.0, 10.0);
+        c.real("length-m", self.length_m, 0.01, 100.0);
+    }
+}
+
+/// What `random-courses` reads of the manifest.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Inputs {
+    pub model: ModelParams,
+    pub searches: BTreeMap<String, SearchParams>,
+    pub random_courses: RandomCoursesParams,
+    pub rough_terrain: RoughTerrainParams,
+}
+
+impl Default for Inputs {
+    fn default() -> Self {
+        Inputs {
+            model: ModelParams::default(),
+            searches: crate::skills::search::default_searches(),
+            random_courses: RandomCoursesParams::default(),
+            rough_terrain: RoughTerrainParams::default(),
+        }
+    }
+}
+
+fn crossing_model(m: &ModelParams) -> ModelParams {
+    let mut p = *m;
+    p.contact.max_sink_m = p.contact.crossing_max_sink_m;
+    p
+}
+
+/// One obstacle of a course, as drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Kind {
+    Fence,
+    StepUp,
+    StepDown,
+    SlopeUp,
+    SlopeDown,
+}
+
+impl Kind {
+    const ALL: [Kind; 5] = [
+        Kind::Fence,
+        Kind::StepUp,
+        Kind::StepDown,
+        Kind::SlopeUp,
+        Kind::SlopeDown,
+    ];
+
+    fn name(self) -> &'static str {
+        match self {
+            Kind::Fence => "fence",
+            Kind::StepUp => "step-up",
+            Kind::StepDown => "step-down",
+            Kind::SlopeUp => "slope-up",
+            Kind::SlopeDown => "slope-down",
+        }
+    }
+}
+
+/// A course's terrain for `kinds` spaced `spacing` apart from `x0`; the
+/// world x where each obstacle starts and where it is crossed.
+fn lay(p: &RandomCoursesParams, kinds: &[Kind], x0: f64, spacing: f64) -> (Terrain, Vec<(f64, f64)>) {
+    let mut obstacles = Vec::new();
+    let mut marks = Vec::new();
+    let mut x = x0;
+    let mut level = 0.0;
+    for &k in kinds {
+        let (len, beyond) = match k {
+            Kind::Fence => {
+                obstacles.push(Obstacle {
+                    kind: ObstacleKind::Wall,
+                    x,
+                    height: p.fence_height_m,
+                    width: 0.0,
+                });
+                let o = obstacles.last().copied().expect("pushed");
+                (o.far_x() - x, o.beyond_x())
+            }
+            Kind::StepUp | Kind::StepDown => {
+                let h = if k == Kind::StepUp {
+                    p.step_height_m
+                } else {
+                    -p.step_height_m
+                };
+                level += h;
+                obstacles.push(Obstacle {
+                    kind: ObstacleKind::Step,
+                    x,
+                    height: h,
+                    width: 100.0,
+                });
+                (0.0, x)
+            }
+            Kind::SlopeUp | Kind::SlopeDown => {
+                let g = if k == Kind::SlopeUp {
+                    p.slope_gradient
+                } else {
+                    -p.slope_gradient
+                };
+                for (at, gg) in [(x, g), (x + p.slope_length_m, -g)] {
+                    obstacles.push(Obstacle {
+                        kind: ObstacleKind::Slope,
+                        x: at,
+                        height: gg,
+                        width: 0.0,
+                    });
+                }
+                level += g * p.slope_length_m;
+                (p.slope_length_m, x + p.slope_length_m)
+            }
+        };
+        marks.push((x, beyond));
+        x += len + spacing;
+    }
+    let _ = level;
+    (Terrain { obstacles }, marks)
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CoursesContext {
+    pub model: ModelParams,
+    pub search: SearchParams,
+    pub params: RandomCoursesParams,
+    pub rough: RoughTerrainParams,
+    pub start: Option<Walker>,
+    pub boxes: Vec<ObstacleBox>,
+    pub theta: f64,
+}
+
+impl CoursesContext {
+    fn walk(&self, model: &Model, terrain: &Terrain, goal_x: f64) -> CourseWalk {
+        Walking {
+            model,
+            terrain,
+            search: &self.search,
+            weights: weights_for(&self.search.weights, [1.0; 7]),
+            boxes: &self.boxes,
+            theta: self.theta,
+            params: &self.params.walk,
+        }
+        .walk(self.start.expect("units exist only with a start"), goal_x)
+    }
+}
+
+fn context(m: &Inputs, a: &Artifacts) -> CoursesContext {
+    let v = a.virtual_evaluation.as_ref();
+    CoursesContext {
+        model: crossing_model(&m.model),
+        search: m.searches[&m.random_courses.search].clone(),
+        params: m.random_courses.clone(),
+        rough: m.rough_terrain.clone(),
+        start: v.map(|v| v.start),
+        boxes: v.map(|v| v.adjuster.boxes.clone()).unwrap_or_default(),
+        theta: v.map_or(0.0, |v| v.threshold),
+    }
+}
+
+/// One course walked with both spacings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CourseOutput {
+    pub kinds: Vec<Kind>,
+    /// Per spacing: the terrain, where each obstacle starts and is crossed,
+    /// and the walk.
+    pub walks: Vec<(Terrain, Vec<(f64, f64)>, CourseWalk)>,
+}
+
+#[derive(Debug)]
+pub struct Courses;
+
+impl TypedStage for Courses {
+    type Inputs = Inputs;
+    type Context = CoursesContext;
+    type Output = CourseOutput;
+    const KEY: StageKey = StageKey {
+        experiment: COURSES,
+        stage: "courses",
+    };
+
+    fn prepare(m: &Inputs, a: &Artifacts) -> CoursesContext {
+        context(m, a)
+    }
+
+    fn units(c: &CoursesContext) -> u64 {
+        if c.start.is_some() { c.params.courses } else { 0 }
+    }
+
+    fn run_unit(c: &CoursesContext, _unit: u64, rng: &mut UnitRng) -> CourseOutput {
+        let model = Model::new(c.model);
+        let p = &c.params;
+        let start = c.start.expect("units exist only with a start");
+        let x0 = start.foot[0].max(start.free_foot(&model)[0]) + p.first_gap_m;
+        let mut kinds: Vec<Kind> = Vec::new();
+        // Up to `obstacles`, as many as fit the course at the wide spacing.
+        while (kinds.len() as u64) < p.obstacles {
+            let k = Kind::ALL[rng.random_range(0..Kind::ALL.len())];
+            let mut trial = kinds.clone();
+            trial.push(k);
+            let (_, marks) = lay(p, &trial, x0, p.wide_spacing_m);
+            if marks.last().is_some_and(|m| m.1 - x0 > p.length_m) {
+                break;
+            }
+            kinds = trial;
+        }
+        let walks = [p.spacing_m, p.wide_spacing_m]
+            .iter()
+            .map(|&s| {
+                let (terrain, marks) = lay(p, &kinds, x0, s);
+                let goal = marks.last().map_or(x0, |m| m.1) + p.goal_margin_m;
+                let w = c.walk(&model, &terrain, goal);
+                (terrain, marks, w)
+            })
+            .collect();
+        CourseOutput { kinds, walks }
+    }
+
+    fn gather(
+        _c: &CoursesContext,
+        outputs: Vec<CourseOutput>,
+        _a: &mut Artifacts,
+        out: &mut StageOutput,
+    ) {
+        let mut table = Table::new(
+            "random-courses",
+            &[
+                "course", "obstacles", "spacing_mm", "outcome", "crossed", "backtracks", "steps",
+                "vef_slices", "failed_at_obstacle", "failed_at_kind", "failed_x_mm",
+            ],
+        );
+        let mut fails = [0usize; 2];
+        let mut hist = [0usize; 4];
+        let mut fail_kinds: BTreeMap<&str, usize> = BTreeMap::new();
+        for (i, o) in outputs.iter().enumerate() {
+            let names: Vec<&str> = o.kinds.iter().map(|k| k.name()).collect();
+            for (s, (_, marks, w)) in o.walks.iter().enumerate() {
+                let spacing = if s == 0 { 90 } else { 120 };
+                let last = w.dots.last();
+                let rear = last.map_or(f64::NEG_INFINITY, |d| d.free[0].min(d.support[0]));
+                let at = marks.iter().position(|m| m.1 > rear);
+                if !w.crossed() {
+                    fails[s] += 1;
+                    if s == 0
+                        && let Some(k) = at
+                    {
+                        *fail_kinds.entry(o.kinds[k].name()).or_default() += 1;
+                    }
+                } else if s == 0 && (w.backtracks as usize) < hist.len() {
+                    hist[w.backtracks as usize] += 1;
+                }
+                table.push(vec![
+                    Value::Int(i as i64),
+                    Value::Text(names.join(" ")),
+                    Value::Int(spacing),
+                    Value::Text(w.end.name().into()),
+                    Value::Int(i64::from(w.crossed())),
+                    Value::Int(w.backtracks as i64),
+                    Value::Int(w.steps as i64),
+                    Value::Int(w.vef_slices as i64),
+                    Value::Text(at.filter(|_| !w.crossed()).map_or(String::new(), |k| k.to_string())),
+                    Value::Text(
+                        at.filter(|_| !w.crossed())
+                            .map_or(String::new(), |k| o.kinds[k].name().to_string()),
+                    ),
+                    Value::Text(if w.crossed() {
+                        String::new()
+                    } else {
+                        format!("{:.1}", 1000.0 * rear)
+                    }),
+                ]);
+            }
+        }
+        let n = outputs.len();
+        if n > 0 {
+            out.metrics.push(
+                metric(COURSES, "failure_rate_90mm", fails[0] as f64 / n as f64)
+                    .with_count(fails[0], n),
+            );
+            out.metrics.push(
+                metric(COURSES, "failure_rate_120mm", fails[1] as f64 / n as f64)
+                    .with_count(fails[1], n),
+            );
+            for (k, key) in ["backtracks_0", "backtracks_1", "backtracks_2", "backtracks_3"]
+                .iter()
+                .enumerate()
+            {
+                out.metrics.push(metric(COURSES, key, hist[k] as f64));
+            }
+            out.metrics
+                .push(metric(COURSES, "not_crossed_under_20", fails[0] as f64));
+        }
+        let mut by_kind = Table::new("random-courses-failures", &["kind", "failures_at_90mm"]);
+        for (k, v) in &fail_kinds {
+            by_kind.push(vec![Value::Text((*k).into()), Value::Int(*v as i64)]);
+        }
+        out.notes.push(format!(
+            "Of {n} courses, {} were not crossed with 90 mm between obstacles and {} with 120 mm. \
+             The obstacle each failed walk stopped at (90 mm): {}.",
+            fails[0],
+            fails[1],
+            if fail_kinds.is_empty() {
+                "none".to_string()
+            } else {
+                fail_kinds
+                    .iter()
+                    .map(|(k, v)| format!("{k} {v}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            }
+        ));
+        let mut crossed_bt: BTreeMap<u64, usize> = BTreeMap::new();
+        for o in &outputs {
+            let w = &o.walks[0].2;
+            if w.crossed() {
+                *crossed_bt.entry(w.backtracks).or_default() += 1;
+            }
+        }
+        let mut points: Vec<(f64, f64)> = crossed_bt
+            .iter()
+            .map(|(&b, &c)| (b as f64, c as f64))
+            .collect();
+        points.push((21.0, fails[0] as f64));
+        out.figures.push(Figure {
+            name: "random-courses-backtracks".into(),
+            title: "Figure 9.1: backtracks needed per course (90 mm apart); at 21: not crossed with 20"
+                .into(),
+            x_label: "backtracks".into(),
+            y_label: "courses".into(),
+            series: vec![Series {
+                label: "courses".into(),
+                style: SeriesStyle::Squares,
+                points,
+            }],
+        });
+        out.figures.extend(course_figures(&outputs));
+        out.tables.extend([by_kind, table]);
+    }
+}
+
+/// Figures 10.1-10.11: the first courses' profiles with the free foot's
+/// dots at 90 mm, one above the other, the end of a failed walk marked.
+fn course_figures(outputs: &[CourseOutput]) -> Vec<Figure> {
+    const PER_FIGURE: usize = 5;
+    const STACK_MM: f64 = 60.0;
+    outputs
+        .chunks(PER_FIGURE)
+        .take(2)
+        .enumerate()
+        .map(|(f, chunk)| {
+            let mut series = Vec::new();
+            let mut dots = Vec::new();
+            let mut ends = Vec::new();
+            for (i, o) in chunk.iter().enumerate() {
+                let lift = i as f64 * STACK_MM;
+                let (terrain, _, w) = &o.walks[0];
+                series.push(Series {
+                    label: String::new(),
+                    style: SeriesStyle::Terrain,
+                    points: (-20..=520)
+                        .step_by(2)
+                        .map(|mm| {
+                            let x = f64::from(mm) / 1000.0;
+                            (f64::from(mm), 1000.0 * terrain.surface(x).height + lift)
+                        })
+                        .collect(),
+                });
+                dots.extend(w.dots.iter().map(|d| (d.free[0] * 1000.0, d.free[2] * 1000.0 + lift)));
+                if !w.crossed()
+                    && let Some(d) = w.dots.last()
+                {
+                    ends.push((d.free[0] * 1000.0, d.free[2] * 1000.0 + lift));
+                }
+            }
+            series.push(Series {
+                label: "free foot".into(),
+                style: SeriesStyle::Points,
+                points: dots,
+            });
+            series.push(Series {
+                label: "where the walk failed".into(),
+                style: SeriesStyle::Squares,
+                points: ends,
+            });
+            Figure {
+                name: format!("random-courses-{}", f + 1),
+                title: format!(
+                    "Figures 10.1-10.11: courses {}-{} (90 mm apart), one per row from the bottom",
+                    f * PER_FIGURE,
+                    f * PER_FIGURE + chunk.len() - 1
+                ),
+                x_label: "x, mm".into(),
+                y_label: format!("height, mm (courses {STACK_MM} mm apart)"),
+                series,
+            }
+        })
+        .collect()
+}
+
+#[derive(Debug)]
+pub struct Rough;
+
+impl TypedStage for Rough {
+    type Inputs = Inputs;
+    type Context = CoursesContext;
+    type Output = CourseWalk;
+    const KEY: StageKey = StageKey {
+        experiment: ROUGH,
+        stage: "surfaces",
+    };
+
+    fn prepare(m: &Inputs, a: &Artifacts) -> CoursesContext {
+        context(m, a)
+    }
+
+    fn units(c: &CoursesContext) -> u64 {
+        if c.start.is_some() { c.rough.surfaces } else { 0 }
+    }
+
+    fn run_unit(c: &CoursesContext, _unit: u64, rng: &mut UnitRng) -> CourseWalk {
+        let model = Model::new(c.model);
+        let start = c.start.expect("units exist only with a start");
+        let x0 = start.foot[0].max(start.free_foot(&model)[0]) + c.params.first_gap_m;
+        let r = &c.rough;
+        let terrain = Terrain::rough(rng, x0, r.length_m, r.segment_m, r.max_gradient);
+        c.walk(&model, &terrain, x0 + r.length_m)
+    }
+
+    fn gather(_c: &CoursesContext, outputs: Vec<CourseWalk>, _a: &mut Artifacts, out: &mut StageOutput) {
+        let mut table = Table::new(
+            "rough-terrain",
+            &["surface", "outcome", "crossed", "backtracks", "steps", "vef_slices"],
+        );
+        for (i, w) in outputs.iter().enumerate() {
+            table.push(vec![
+                Value::Int(i as i64),
+                Value::Text(w.end.name().into()),
+                Value::Int(i64::from(w.crossed())),
+                Value::Int(w.backtracks as i64),
+                Value::Int(w.steps as i64),
+                Value::Int(w.vef_slices as i64),
+            ]);
+        }
+        let n = outputs.len();
+        let fails = outputs.iter().filter(|w| !w.crossed()).count();
+        if n > 0 {
+            out.metrics.push(
+                metric(ROUGH, "failure_rate", fails as f64 / n as f64).with_count(fails, n),
+            );
+        }
+        out.tables.push(table);
+    }
+}
+
+pub const EXPERIMENT: Experiment = Experiment {
+    name: COURSES,
+    section: "10.1 (figures 9.1, 10.1-10.11)",
+    requires: &["virtual-evaluation"],
+    stages: &[erase::<Courses>()],
+    method: "Each course is one unit with its own RNG: up to `obstacles` obstacles drawn uniformly \
+             from a 10 mm fence, a 10 mm step up or down and a slope up or down (`slope-gradient` over \
+             `slope-length-m`), as many as fit `length-m` at the wider spacing, the first \
+             `first-gap-m` ahead of the front foot. The same course is laid with `spacing-m` (90 mm) \
+             and `wide-spacing-m` (120 mm) of flat ground between obstacles and walked from chapter \
+             9's start with chapter 9's walker and adjusted boxes: the normal search (gaitfarm's beam \
+             search) outside the boxes, their VEFs inside, step-length adjustment with at most \
+             `walk.max-backtracks` (20) backtracks. A course fails when the walker falls, finds no \
+             step or gets stuck with no backtrack left. Departures: the walker is chapter 9's, whose \
+             normal search is gaitfarm's (no controlled gait holds on this model's reading, chapter 7); \
+             the backtracking histogram counts the crossed courses by their backtracks, and \
+             `not_crossed_under_20` the courses not crossed.",
+};
+
+pub const ROUGH_EXPERIMENT: Experiment = Experiment {
+    name: ROUGH,
+    section: "10.2",
+    requires: &["virtual-evaluation"],
+    stages: &[erase::<Rough>()],
+    method: "Rough terrain (10.2): `surfaces` surfaces of concatenated slopes (`segment-m` long, \
+             gradients drawn uniformly from ±`max-gradient`), each one unit with its own RNG, walked \
+             like a random course (same walker, boxes and backtracks) for `length-m`.",
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_course_lays_its_obstacles_spacing_apart() {
+        let p = RandomCoursesParams::default();
+        let kinds = [Kind::Fence, Kind::StepUp, Kind::SlopeDown, Kind::StepDown];
+        let (terrain, marks) = lay(&p, &kinds, 0.02, p.spacing_m);
+        assert_eq!(marks.len(), 4);
+        assert!((marks[1].0 - (marks[0].0 + 0.01 + p.spacing_m)).abs() < 1e-12);
+        assert!((marks[2].0 - (marks[1].0 + p.spacing_m)).abs() < 1e-12);
+        // After the step up the ground is 10 mm higher; the slope ends on
+        // level ground; the step down returns 10 mm.
+        let between = |i: usize| terrain.surface(marks[i].1 + 0.005).height;
+        assert!((between(1) - 0.01).abs() < 1e-12);
+        let after_slope = terrain.surface(marks[2].1 + 0.01).height;
+        assert!((after_slope - (0.01 - p.slope_gradient * p.slope_length_m)).abs() < 1e-9);
+        assert!((terrain.surface(marks[3].1 + 0.01).height - (after_slope - 0.01)).abs() < 1e-9);
+        assert_eq!(terrain.surface(marks[0].0 + 0.005).height, p.fence_height_m);
+    }
+}
