@@ -89,6 +89,11 @@ pub trait Stage: Send + Sync {
     fn prepare(&self, inputs: &dyn Any, artifacts: &Artifacts) -> Prepared;
     /// The type of the inputs `prepare` expects.
     fn inputs_type(&self) -> std::any::TypeId;
+    /// Whether the stage runs in data-dependent rounds ([`TypedStage::REPEATS`]).
+    fn repeats(&self) -> bool;
+    /// After a round was gathered into `artifacts`: whether another round
+    /// follows ([`TypedStage::again`]; always false unless it repeats).
+    fn again(&self, artifacts: &Artifacts) -> bool;
     /// Decodes a context once; the runner then computes any of its units.
     fn load(&self, context: &[u8], seed: u64) -> Result<Box<dyn UnitRunner>, DecodeError>;
     /// Gathers the outputs (indexed by unit) into results and artifacts.
@@ -99,11 +104,6 @@ pub trait Stage: Send + Sync {
         artifacts: &mut Artifacts,
         out: &mut StageOutput,
     ) -> Result<(), DecodeError>;
-    /// Whether the stage runs in rounds ([`TypedStage::REPEATS`]).
-    fn repeats(&self) -> bool;
-    /// After a round was gathered into `artifacts`: whether another round
-    /// follows ([`TypedStage::again`]; always false unless it repeats).
-    fn again(&self, artifacts: &Artifacts) -> bool;
 }
 
 /// The typed form of a [`Stage`]; [`erase`] adapts it.
@@ -114,15 +114,6 @@ pub trait TypedStage: Send + Sync + 'static {
     type Context: Serialize + DeserializeOwned + Send + Sync + 'static;
     type Output: Serialize + DeserializeOwned + Send + 'static;
     const KEY: StageKey;
-    fn prepare(inputs: &Self::Inputs, artifacts: &Artifacts) -> Self::Context;
-    fn units(context: &Self::Context) -> u64;
-    fn run_unit(context: &Self::Context, unit: u64, rng: &mut UnitRng) -> Self::Output;
-    fn gather(
-        context: &Self::Context,
-        outputs: Vec<Self::Output>,
-        artifacts: &mut Artifacts,
-        out: &mut StageOutput,
-    );
     /// Whether the stage runs in rounds: after each round is gathered, the
     /// pipeline asks `again` and, while it answers true, prepares and runs
     /// the stage once more from the updated artifacts (a data-dependent
@@ -132,6 +123,15 @@ pub trait TypedStage: Send + Sync + 'static {
     fn again(_artifacts: &Artifacts) -> bool {
         false
     }
+    fn prepare(inputs: &Self::Inputs, artifacts: &Artifacts) -> Self::Context;
+    fn units(context: &Self::Context) -> u64;
+    fn run_unit(context: &Self::Context, unit: u64, rng: &mut UnitRng) -> Self::Output;
+    fn gather(
+        context: &Self::Context,
+        outputs: Vec<Self::Output>,
+        artifacts: &mut Artifacts,
+        out: &mut StageOutput,
+    );
 }
 
 /// The seed of round `round`'s unit RNGs under the run's `seed`: the seed
@@ -192,6 +192,12 @@ impl<T: TypedStage> Stage for Erased<T> {
     fn inputs_type(&self) -> std::any::TypeId {
         std::any::TypeId::of::<T::Inputs>()
     }
+    fn repeats(&self) -> bool {
+        T::REPEATS
+    }
+    fn again(&self, artifacts: &Artifacts) -> bool {
+        T::REPEATS && T::again(artifacts)
+    }
     fn prepare(&self, inputs: &dyn Any, artifacts: &Artifacts) -> Prepared {
         let inputs = inputs
             .downcast_ref::<T::Inputs>()
@@ -220,12 +226,6 @@ impl<T: TypedStage> Stage for Erased<T> {
             .collect::<Result<Vec<T::Output>, _>>()?;
         T::gather(&context, outputs, artifacts, out);
         Ok(())
-    }
-    fn repeats(&self) -> bool {
-        T::REPEATS
-    }
-    fn again(&self, artifacts: &Artifacts) -> bool {
-        T::REPEATS && T::again(artifacts)
     }
 }
 
