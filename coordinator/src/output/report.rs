@@ -194,8 +194,8 @@ pub fn blocks(run: &RunRecord) -> Vec<Block> {
         for (key, n) in &r.rounds {
             let s = if *n == 1 { "" } else { "s" };
             b.push(Block::Paragraph(format!(
-                "Stage `{key}` runs in rounds until it converges (how many depends on the \
-                 data): this run took {n} round{s}."
+                "Stage `{key}` runs in rounds, as many as its data asks for (up to its own \
+                 limit): this run took {n} round{s}."
             )));
         }
         for t in &r.output.tables {
