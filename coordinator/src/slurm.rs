@@ -450,6 +450,44 @@ pub fn have_sbatch() -> bool {
 mod tests {
     use super::*;
 
+    /// The chain of a stage in rounds: its scripts take the round, submit.sh
+    /// stops after its gather, and the gather goes on from the stage's
+    /// marker. (The real thing runs in `tests/tests/slurm.rs`.)
+    #[test]
+    fn a_stage_in_rounds_is_a_chain_that_extends_itself() {
+        let tmp = crate::output::tests::TempDir::new();
+        let manifest = crate::manifest_file::load(None).unwrap();
+        let run = RunPlan::new(manifest, &["diagnostics".into()], tmp.path().into(), 0).unwrap();
+        let plan = SlurmPlan {
+            gaitfarm: "/bin/gaitfarm".into(),
+            dir: tmp.path().into(),
+            shards: 3,
+            workers: Some(0),
+            sbatch_options: Vec::new(),
+        };
+        let submit = write(&run, &plan).unwrap();
+        let here = tmp.path().join("slurm");
+        let read = |f: &str| fs::read_to_string(here.join(f)).unwrap();
+        let array = read("00-diagnostics__converge.array.sbatch");
+        assert!(array.contains("--stage diagnostics/converge --round \"$round\" --shard"));
+        let gather = read("01-diagnostics__converge.gather.sbatch");
+        assert!(gather.contains("--round \"$round\""));
+        assert!(gather.contains("gathered/diagnostics__converge"));
+        assert!(gather.contains("submit.sh 0 \"$SLURM_JOB_ID\" $((round + 1))"));
+        assert!(gather.contains("submit.sh 2 \"$SLURM_JOB_ID\""));
+        let settled = read("02-diagnostics__settled.array.sbatch");
+        assert!(!settled.contains("--round"));
+        assert!(read("submit.sh").contains("repeats=(1 1 0 0)"));
+        for f in [
+            submit.clone(),
+            here.join("00-diagnostics__converge.array.sbatch"),
+            here.join("01-diagnostics__converge.gather.sbatch"),
+        ] {
+            let ok = Command::new("bash").arg("-n").arg(&f).status().unwrap();
+            assert!(ok.success(), "{} does not parse", f.display());
+        }
+    }
+
     #[test]
     fn submit_output_parses_into_jobs() {
         let jobs = parse_jobs("0 00-a__b.array.sbatch 17\n1 01-a__b.gather.sbatch 18\n").unwrap();
