@@ -77,20 +77,37 @@ fn a_sharded_slurm_chain_gives_the_single_machine_bytes() {
     let manifest = write_file(tmp.path(), "small.toml", SMALL_MANIFEST);
     let one = reference(tmp.path(), &manifest);
     let out = tmp.path().join("cluster");
-    let stages = String::from_utf8_lossy(&run_ok(&["stages", &manifest]).stdout)
+    let listed = String::from_utf8_lossy(&run_ok(&["stages", &manifest]).stdout).into_owned();
+    let stages = listed.lines().count();
+    // Submitted at once: up to the first stage in rounds, whose gathers
+    // submit the rest.
+    let upfront = listed
         .lines()
-        .count();
+        .position(|l| l.contains("(rounds:"))
+        .map_or(stages, |i| i + 1);
     let submitted = slurm(&manifest, &out, &["--submit"]);
     let jobs = String::from_utf8_lossy(&submitted.stdout);
     assert_eq!(
         jobs.lines().count(),
-        2 * stages,
+        2 * upfront,
         "per stage an array and a gather: {jobs}"
     );
     wait_complete(&out);
     assert_same_results(&one, &out);
+    // Every round of a stage in rounds is one more array and gather.
+    let taken =
+        String::from_utf8_lossy(&run_ok(&["stages", "--out", out.to_str().unwrap()]).stdout)
+            .lines()
+            .filter_map(|l| {
+                let rounds = l.split_once("this run: ")?.1.split_whitespace().next()?;
+                rounds.parse::<usize>().ok()
+            })
+            .collect::<Vec<_>>();
+    let passes = stages + taken.iter().map(|r| r - 1).sum::<usize>();
+    let all = fs::read_to_string(out.join("slurm/jobs.txt")).unwrap();
+    assert_eq!(all.lines().count(), 2 * passes, "{all}");
     let logs = fs::read_dir(out.join("slurm/logs")).unwrap().count();
-    assert_eq!(logs, stages * (3 + 1), "a log per task and per gather");
+    assert_eq!(logs, passes * (3 + 1), "a log per task and per gather");
 }
 
 #[test]
