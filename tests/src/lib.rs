@@ -129,6 +129,12 @@ test-positions-m = [0.02]
 positions-m = [0.02]
 random-fences = 1
 slope-gradients = [0.5]
+
+[random-courses]
+courses = 3
+
+[rough-terrain]
+surfaces = 2
 "#;
 
 /// Writes `text` as `name` in `dir` and returns its path as a string.

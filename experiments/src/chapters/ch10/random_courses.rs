@@ -185,11 +185,15 @@ impl Kind {
 
 /// A course's terrain for `kinds` spaced `spacing` apart from `x0`; the
 /// world x where each obstacle starts and where it is crossed.
-fn lay(p: &RandomCoursesParams, kinds: &[Kind], x0: f64, spacing: f64) -> (Terrain, Vec<(f64, f64)>) {
+fn lay(
+    p: &RandomCoursesParams,
+    kinds: &[Kind],
+    x0: f64,
+    spacing: f64,
+) -> (Terrain, Vec<(f64, f64)>) {
     let mut obstacles = Vec::new();
     let mut marks = Vec::new();
     let mut x = x0;
-    let mut level = 0.0;
     for &k in kinds {
         let (len, beyond) = match k {
             Kind::Fence => {
@@ -208,7 +212,6 @@ fn lay(p: &RandomCoursesParams, kinds: &[Kind], x0: f64, spacing: f64) -> (Terra
                 } else {
                     -p.step_height_m
                 };
-                level += h;
                 obstacles.push(Obstacle {
                     kind: ObstacleKind::Step,
                     x,
@@ -231,14 +234,12 @@ fn lay(p: &RandomCoursesParams, kinds: &[Kind], x0: f64, spacing: f64) -> (Terra
                         width: 0.0,
                     });
                 }
-                level += g * p.slope_length_m;
                 (p.slope_length_m, x + p.slope_length_m)
             }
         };
         marks.push((x, beyond));
         x += len + spacing;
     }
-    let _ = level;
     (Terrain { obstacles }, marks)
 }
 
@@ -281,13 +282,16 @@ fn context(m: &Inputs, a: &Artifacts) -> CoursesContext {
     }
 }
 
+/// A course laid at one spacing: its terrain, where each obstacle starts
+/// and where it is crossed, and the walk over it.
+pub type LaidWalk = (Terrain, Vec<(f64, f64)>, CourseWalk);
+
 /// One course walked with both spacings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CourseOutput {
     pub kinds: Vec<Kind>,
-    /// Per spacing: the terrain, where each obstacle starts and is crossed,
-    /// and the walk.
-    pub walks: Vec<(Terrain, Vec<(f64, f64)>, CourseWalk)>,
+    /// Per spacing (90 mm, then 120 mm).
+    pub walks: Vec<LaidWalk>,
 }
 
 #[derive(Debug)]
@@ -307,7 +311,11 @@ impl TypedStage for Courses {
     }
 
     fn units(c: &CoursesContext) -> u64 {
-        if c.start.is_some() { c.params.courses } else { 0 }
+        if c.start.is_some() {
+            c.params.courses
+        } else {
+            0
+        }
     }
 
     fn run_unit(c: &CoursesContext, _unit: u64, rng: &mut UnitRng) -> CourseOutput {
@@ -348,8 +356,17 @@ impl TypedStage for Courses {
         let mut table = Table::new(
             "random-courses",
             &[
-                "course", "obstacles", "spacing_mm", "outcome", "crossed", "backtracks", "steps",
-                "vef_slices", "failed_at_obstacle", "failed_at_kind", "failed_x_mm",
+                "course",
+                "obstacles",
+                "spacing_mm",
+                "outcome",
+                "crossed",
+                "backtracks",
+                "steps",
+                "vef_slices",
+                "failed_at_obstacle",
+                "failed_at_kind",
+                "failed_x_mm",
             ],
         );
         let mut fails = [0usize; 2];
@@ -381,7 +398,10 @@ impl TypedStage for Courses {
                     Value::Int(w.backtracks as i64),
                     Value::Int(w.steps as i64),
                     Value::Int(w.vef_slices as i64),
-                    Value::Text(at.filter(|_| !w.crossed()).map_or(String::new(), |k| k.to_string())),
+                    Value::Text(
+                        at.filter(|_| !w.crossed())
+                            .map_or(String::new(), |k| k.to_string()),
+                    ),
                     Value::Text(
                         at.filter(|_| !w.crossed())
                             .map_or(String::new(), |k| o.kinds[k].name().to_string()),
@@ -404,9 +424,14 @@ impl TypedStage for Courses {
                 metric(COURSES, "failure_rate_120mm", fails[1] as f64 / n as f64)
                     .with_count(fails[1], n),
             );
-            for (k, key) in ["backtracks_0", "backtracks_1", "backtracks_2", "backtracks_3"]
-                .iter()
-                .enumerate()
+            for (k, key) in [
+                "backtracks_0",
+                "backtracks_1",
+                "backtracks_2",
+                "backtracks_3",
+            ]
+            .iter()
+            .enumerate()
             {
                 out.metrics.push(metric(COURSES, key, hist[k] as f64));
             }
@@ -446,8 +471,9 @@ impl TypedStage for Courses {
         points.push((21.0, fails[0] as f64));
         out.figures.push(Figure {
             name: "random-courses-backtracks".into(),
-            title: "Figure 9.1: backtracks needed per course (90 mm apart); at 21: not crossed with 20"
-                .into(),
+            title:
+                "Figure 9.1: backtracks needed per course (90 mm apart); at 21: not crossed with 20"
+                    .into(),
             x_label: "backtracks".into(),
             y_label: "courses".into(),
             series: vec![Series {
@@ -488,7 +514,11 @@ fn course_figures(outputs: &[CourseOutput]) -> Vec<Figure> {
                         })
                         .collect(),
                 });
-                dots.extend(w.dots.iter().map(|d| (d.free[0] * 1000.0, d.free[2] * 1000.0 + lift)));
+                dots.extend(
+                    w.dots
+                        .iter()
+                        .map(|d| (d.free[0] * 1000.0, d.free[2] * 1000.0 + lift)),
+                );
                 if !w.crossed()
                     && let Some(d) = w.dots.last()
                 {
@@ -537,7 +567,11 @@ impl TypedStage for Rough {
     }
 
     fn units(c: &CoursesContext) -> u64 {
-        if c.start.is_some() { c.rough.surfaces } else { 0 }
+        if c.start.is_some() {
+            c.rough.surfaces
+        } else {
+            0
+        }
     }
 
     fn run_unit(c: &CoursesContext, _unit: u64, rng: &mut UnitRng) -> CourseWalk {
@@ -549,10 +583,22 @@ impl TypedStage for Rough {
         c.walk(&model, &terrain, x0 + r.length_m)
     }
 
-    fn gather(_c: &CoursesContext, outputs: Vec<CourseWalk>, _a: &mut Artifacts, out: &mut StageOutput) {
+    fn gather(
+        _c: &CoursesContext,
+        outputs: Vec<CourseWalk>,
+        _a: &mut Artifacts,
+        out: &mut StageOutput,
+    ) {
         let mut table = Table::new(
             "rough-terrain",
-            &["surface", "outcome", "crossed", "backtracks", "steps", "vef_slices"],
+            &[
+                "surface",
+                "outcome",
+                "crossed",
+                "backtracks",
+                "steps",
+                "vef_slices",
+            ],
         );
         for (i, w) in outputs.iter().enumerate() {
             table.push(vec![
@@ -567,9 +613,8 @@ impl TypedStage for Rough {
         let n = outputs.len();
         let fails = outputs.iter().filter(|w| !w.crossed()).count();
         if n > 0 {
-            out.metrics.push(
-                metric(ROUGH, "failure_rate", fails as f64 / n as f64).with_count(fails, n),
-            );
+            out.metrics
+                .push(metric(ROUGH, "failure_rate", fails as f64 / n as f64).with_count(fails, n));
         }
         out.tables.push(table);
     }
