@@ -159,6 +159,16 @@ impl Default for ModelParams {
 }
 
 impl ModelParams {
+    /// The model of record with the crossing sink limit
+    /// (`contact.crossing-max-sink-m`): wherever obstacles are crossed
+    /// (chapters 8-10) the free foot may pass at most that far below the
+    /// ground.
+    pub fn crossing(&self) -> ModelParams {
+        let mut p = *self;
+        p.contact.max_sink_m = p.contact.crossing_max_sink_m;
+        p
+    }
+
     pub(crate) fn check(&self, c: &mut Checker) {
         c.real("dt-s", self.dt_s, 1e-4, 1.0);
         c.real("leg-length-m", self.leg_length_m, 0.01, 10.0);

@@ -48,6 +48,27 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
 }
 
+impl Series {
+    /// The ground's profile around world x `ox` (m), `mm` millimetres either
+    /// way: x in mm from `ox`, height in mm.
+    pub fn ground(
+        terrain: &crate::model::Terrain,
+        ox: f64,
+        mm: std::ops::RangeInclusive<i32>,
+    ) -> Series {
+        Series {
+            label: String::new(),
+            style: SeriesStyle::Terrain,
+            points: mm
+                .map(|i| {
+                    let dx = f64::from(i);
+                    (dx, 1000.0 * terrain.surface(ox + dx / 1000.0).height)
+                })
+                .collect(),
+        }
+    }
+}
+
 /// A figure to draw (the coordinator renders it as SVG).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Figure {

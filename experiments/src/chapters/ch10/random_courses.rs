@@ -147,12 +147,6 @@ impl Default for Inputs {
     }
 }
 
-fn crossing_model(m: &ModelParams) -> ModelParams {
-    let mut p = *m;
-    p.contact.max_sink_m = p.contact.crossing_max_sink_m;
-    p
-}
-
 /// One obstacle of a course, as drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Kind {
@@ -272,7 +266,7 @@ impl CoursesContext {
 fn context(m: &Inputs, a: &Artifacts) -> CoursesContext {
     let v = a.virtual_evaluation.as_ref();
     CoursesContext {
-        model: crossing_model(&m.model),
+        model: m.model.crossing(),
         search: m.searches[&m.random_courses.search].clone(),
         params: m.random_courses.clone(),
         rough: m.rough_terrain.clone(),

@@ -130,13 +130,6 @@ pub struct Inputs {
 
 const STRENGTHS: [&str; 2] = ["strong", "weak"];
 
-/// The crossing model: the model of record with the crossing sink limit.
-fn crossing_model(m: &ModelParams) -> ModelParams {
-    let mut p = *m;
-    p.contact.max_sink_m = p.contact.crossing_max_sink_m;
-    p
-}
-
 fn bases_of(m: &Inputs, a: &Artifacts) -> Vec<Base> {
     let mut gaits: Vec<&crate::skills::gaits::Gait> = Vec::new();
     if let Some(lib) = &a.gaits {
@@ -197,7 +190,7 @@ impl TypedStage for Lift {
             .get(&m.qualitative.transfer_search)
             .and_then(|s| s.neutral_nm);
         LiftContext {
-            model: crossing_model(&m.model),
+            model: m.model.crossing(),
             params: m.qualitative.clone(),
             bases: bases_of(m, a),
             example_table: CodeTable::new(&m.model, neutral),
@@ -397,7 +390,7 @@ impl TypedStage for Pairs {
     fn prepare(m: &Inputs, a: &Artifacts) -> PairsContext {
         let q = a.qualitative.as_ref().expect("qualitative/lift runs first");
         PairsContext {
-            model: crossing_model(&m.model),
+            model: m.model.crossing(),
             params: m.qualitative.clone(),
             bases: q.bases.clone(),
             firsts: q.firsts.clone(),
@@ -732,7 +725,7 @@ impl TypedStage for Cross {
         let ts = m.searches[&m.qualitative.transfer_search].clone();
         let survival = a.weights.as_ref().map_or([1.0; 7], |w| w.inner7());
         CrossContext {
-            model: crossing_model(&m.model),
+            model: m.model.crossing(),
             params: m.qualitative.clone(),
             pairs: q.pairs.clone(),
             cases,
@@ -1434,7 +1427,7 @@ fn single_crossing_figure(model: &Model, case: &Case, at: &Attempt) -> Figure {
                 .collect(),
         })
         .collect();
-    series.push(ground(&at.terrain, ox, -40..=40));
+    series.push(Series::ground(&at.terrain, ox, -40..=40));
     Figure {
         name: "qualitative-fig8-6-8-7-small-fence".into(),
         title: format!(
@@ -1479,7 +1472,7 @@ fn transfer_figure(model: &Model, case: &Case, approach: &[Walker], first: &Atte
                 .collect(),
         });
     }
-    series.push(ground(&first.terrain, ox, -60..=40));
+    series.push(Series::ground(&first.terrain, ox, -60..=40));
     Figure {
         name: "qualitative-fig8-15-transfer-start".into(),
         title:
@@ -1516,18 +1509,3 @@ pub const EXPERIMENT: Experiment = Experiment {
              there. Departures: the thesis's 16 modifications are 14 here (it does not list them); the \
              pairs are found by this project's climb, not taken from the thesis's gaits.",
 };
-
-/// The ground's profile around `ox` (m), `mm` millimetres either way, in
-/// mm from `ox` and mm of height.
-fn ground(terrain: &crate::model::Terrain, ox: f64, mm: std::ops::RangeInclusive<i32>) -> Series {
-    Series {
-        label: String::new(),
-        style: SeriesStyle::Terrain,
-        points: mm
-            .map(|i| {
-                let dx = f64::from(i);
-                (dx, 1000.0 * terrain.surface(ox + dx / 1000.0).height)
-            })
-            .collect(),
-    }
-}

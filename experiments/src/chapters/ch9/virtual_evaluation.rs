@@ -178,13 +178,6 @@ impl Default for Inputs {
     }
 }
 
-/// The crossing model: the model of record with the crossing sink limit.
-fn crossing_model(m: &ModelParams) -> ModelParams {
-    let mut p = *m;
-    p.contact.max_sink_m = p.contact.crossing_max_sink_m;
-    p
-}
-
 fn course(kind: &str, o: Obstacle, margin: f64, name: String) -> Course {
     Course {
         name,
@@ -334,7 +327,7 @@ impl TypedStage for Annotate {
             .map(|p| Walker::at_origin(p.start))
             .or_else(|| exemplars.first().map(|e| e.start));
         AnnotateContext {
-            model: crossing_model(&m.model),
+            model: m.model.crossing(),
             search: m.searches[&m.virtual_evaluation.search].clone(),
             params: m.virtual_evaluation.clone(),
             exemplars,
@@ -662,7 +655,7 @@ fn annotation_figures(c: &AnnotateContext, outputs: &[AnnotateOutput], theta: f6
                 .push(((s.free[0] - ox) * 1000.0, s.free[2] * 1000.0));
             support.push(((s.support[0] - ox) * 1000.0, s.support[2] * 1000.0));
         }
-        let mut all = vec![ground(&ex.terrain, ox, -80..=40)];
+        let mut all = vec![Series::ground(&ex.terrain, ox, -80..=40)];
         all.extend(series.into_iter().map(|(label, points)| Series {
             label: format!("free foot, {label}"),
             style: SeriesStyle::Points,
@@ -687,20 +680,6 @@ fn annotation_figures(c: &AnnotateContext, outputs: &[AnnotateOutput], theta: f6
     figs
 }
 
-/// The ground's profile around `ox` (m), in mm from `ox` and mm of height.
-fn ground(terrain: &Terrain, ox: f64, mm: std::ops::RangeInclusive<i32>) -> Series {
-    Series {
-        label: String::new(),
-        style: SeriesStyle::Terrain,
-        points: mm
-            .map(|i| {
-                let dx = f64::from(i);
-                (dx, 1000.0 * terrain.surface(ox + dx / 1000.0).height)
-            })
-            .collect(),
-    }
-}
-
 // ------------------------------------------------------------------ adjust
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -715,7 +694,7 @@ pub struct WalkContext {
 impl WalkContext {
     fn of(m: &Inputs, start: Option<Walker>) -> WalkContext {
         WalkContext {
-            model: crossing_model(&m.model),
+            model: m.model.crossing(),
             search: m.searches[&m.virtual_evaluation.search].clone(),
             theta: m.virtual_evaluation.threshold,
             walk: m.virtual_evaluation.walk,
@@ -1143,7 +1122,7 @@ fn crossing_figure(kind: &str, walks: &[&CrossingsOutput], boxes: &[ObstacleBox]
     for (i, o) in walks.iter().enumerate() {
         let lift = i as f64 * STACK_MM;
         let ox = o.course.terrain.obstacles[0].x;
-        let mut g = ground(&o.course.terrain, ox, -80..=80);
+        let mut g = Series::ground(&o.course.terrain, ox, -80..=80);
         for p in &mut g.points {
             p.1 += lift;
         }
