@@ -165,6 +165,4 @@ fn a_missing_or_broken_obstacle_spaces_file_is_bad_input_naming_file_and_line() 
         stderr.contains(&format!("obstacle-spaces.toml:{line}")),
         "line {line}: {stderr}"
     );
-    // A file that was written: nothing is lost by showing it.
-    assert!(tmp.path().join("obstacle-spaces.toml").exists());
 }

@@ -11,11 +11,13 @@
 //! The adjuster is a state machine, so that each round's candidates can be
 //! scored anywhere (as units on the farm): [`Adjuster::candidates`] lists
 //! the box sets to score, [`Adjuster::advance`] takes their scores and moves
-//! on. It adjusts one bound of one box at a time: it tries dropping the
-//! bound's dimension and moving the bound one step in or out, and keeps
-//! the candidate that scores at least as well as the current boxes and is
-//! preferred by (more successes, fewer bounding planes, narrower). It stops
-//! after a pass over every bound changes nothing.
+//! on. It first cuts overlapping boxes apart, one pair per round (9.2.4),
+//! keeping the cut that crosses most. Then it adjusts one box per round:
+//! it tries removing the box, dropping one of its bounds, or moving one
+//! bound a quarter of its width inward, and keeps the candidate that scores
+//! at least as well as the current boxes and is preferred by (more
+//! successes, fewer bounding planes, narrower). It stops when every box in
+//! turn kept its bounds.
 
 use serde::{Deserialize, Serialize};
 

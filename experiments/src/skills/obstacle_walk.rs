@@ -31,7 +31,7 @@ use serde::{Deserialize, Serialize};
 
 use super::obstacle_space::{Adjuster, ObstacleBox};
 use super::search::{Goal, SearchParams, Searcher};
-use super::vef::{Qual, Vef};
+use super::vef::Vef;
 use crate::base::check::Checker;
 use crate::model::terrain::WALL_WIDTH_M;
 use crate::model::{Model, ObstacleKind, Terrain, Walker};
@@ -443,14 +443,45 @@ impl Walking<'_> {
     }
 }
 
-/// Whether two VEFs name the same parameter changes (for tables).
-pub fn vef_name(v: &Vef) -> String {
-    v.to_string()
+/// What a stage's units need to walk a course, but the course and the
+/// boxes: chapters 9 and 10 carry it in their contexts.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WalkSetup {
+    /// The crossing model ([`crate::model::ModelParams::crossing`]).
+    pub model: crate::model::ModelParams,
+    pub search: SearchParams,
+    /// The search's weights (its own, or the run's survival weights).
+    pub weights: [f64; 7],
+    /// θ of the VEFs, rad.
+    pub theta: f64,
+    pub params: WalkParams,
+    /// Where every walk starts (before its exchange); `None`: no walks.
+    pub start: Option<Walker>,
 }
 
-/// The VEF with every parameter `0` (the normal evaluation function).
-pub fn normal_vef() -> Vef {
-    Vef(vec![Qual::Zero; 5])
+impl WalkSetup {
+    /// Walks `terrain` until both feet stand beyond `goal_x`.
+    ///
+    /// # Panics
+    /// Without a start: a stage has no units then.
+    pub fn walk(
+        &self,
+        model: &Model,
+        terrain: &Terrain,
+        boxes: &[ObstacleBox],
+        goal_x: f64,
+    ) -> CourseWalk {
+        Walking {
+            model,
+            terrain,
+            search: &self.search,
+            weights: self.weights,
+            boxes,
+            theta: self.theta,
+            params: &self.params,
+        }
+        .walk(self.start.expect("units exist only with a start"), goal_x)
+    }
 }
 
 /// One walk over one obstacle.

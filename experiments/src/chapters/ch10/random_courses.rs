@@ -9,9 +9,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::base::check::Checker;
 use crate::base::rng::UnitRng;
-use crate::model::{Model, ModelParams, Obstacle, ObstacleKind, Terrain, Walker};
+use crate::model::{Model, ModelParams, Obstacle, ObstacleKind, Terrain};
 use crate::skills::obstacle_space::ObstacleBox;
-use crate::skills::obstacle_walk::{CourseWalk, WalkParams, Walking};
+use crate::skills::obstacle_walk::{CourseWalk, WalkParams, WalkSetup};
 use crate::skills::search::{SearchParams, weights_for};
 use crate::stage::thesis::metric;
 use crate::stage::{
@@ -191,13 +191,13 @@ fn lay(
     for &k in kinds {
         let (len, beyond) = match k {
             Kind::Fence => {
-                obstacles.push(Obstacle {
+                let o = Obstacle {
                     kind: ObstacleKind::Wall,
                     x,
                     height: p.fence_height_m,
                     width: 0.0,
-                });
-                let o = obstacles.last().copied().expect("pushed");
+                };
+                obstacles.push(o);
                 (o.far_x() - x, o.beyond_x())
             }
             Kind::StepUp | Kind::StepDown => {
@@ -239,40 +239,29 @@ fn lay(
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CoursesContext {
-    pub model: ModelParams,
-    pub search: SearchParams,
+    pub walk: WalkSetup,
     pub params: RandomCoursesParams,
     pub rough: RoughTerrainParams,
-    pub start: Option<Walker>,
+    /// Chapter 9's adjusted boxes.
     pub boxes: Vec<ObstacleBox>,
-    pub theta: f64,
-}
-
-impl CoursesContext {
-    fn walk(&self, model: &Model, terrain: &Terrain, goal_x: f64) -> CourseWalk {
-        Walking {
-            model,
-            terrain,
-            search: &self.search,
-            weights: weights_for(&self.search.weights, [1.0; 7]),
-            boxes: &self.boxes,
-            theta: self.theta,
-            params: &self.params.walk,
-        }
-        .walk(self.start.expect("units exist only with a start"), goal_x)
-    }
 }
 
 fn context(m: &Inputs, a: &Artifacts) -> CoursesContext {
     let v = a.virtual_evaluation.as_ref();
+    let search = m.searches[&m.random_courses.search].clone();
+    let survival = a.weights.as_ref().map_or([1.0; 7], |w| w.inner7());
     CoursesContext {
-        model: m.model.crossing(),
-        search: m.searches[&m.random_courses.search].clone(),
+        walk: WalkSetup {
+            model: m.model.crossing(),
+            weights: weights_for(&search.weights, survival),
+            search,
+            theta: v.map_or(0.0, |v| v.threshold),
+            params: m.random_courses.walk,
+            start: v.map(|v| v.start),
+        },
         params: m.random_courses.clone(),
         rough: m.rough_terrain.clone(),
-        start: v.map(|v| v.start),
         boxes: v.map(|v| v.adjuster.boxes.clone()).unwrap_or_default(),
-        theta: v.map_or(0.0, |v| v.threshold),
     }
 }
 
@@ -305,7 +294,7 @@ impl TypedStage for Courses {
     }
 
     fn units(c: &CoursesContext) -> u64 {
-        if c.start.is_some() {
+        if c.walk.start.is_some() {
             c.params.courses
         } else {
             0
@@ -313,9 +302,9 @@ impl TypedStage for Courses {
     }
 
     fn run_unit(c: &CoursesContext, _unit: u64, rng: &mut UnitRng) -> CourseOutput {
-        let model = Model::new(c.model);
+        let model = Model::new(c.walk.model);
         let p = &c.params;
-        let start = c.start.expect("units exist only with a start");
+        let start = c.walk.start.expect("units exist only with a start");
         let x0 = start.foot[0].max(start.free_foot(&model)[0]) + p.first_gap_m;
         let mut kinds: Vec<Kind> = Vec::new();
         // Up to `obstacles`, as many as fit the course at the wide spacing.
@@ -334,7 +323,7 @@ impl TypedStage for Courses {
             .map(|&s| {
                 let (terrain, marks) = lay(p, &kinds, x0, s);
                 let goal = marks.last().map_or(x0, |m| m.1) + p.goal_margin_m;
-                let w = c.walk(&model, &terrain, goal);
+                let w = c.walk.walk(&model, &terrain, &c.boxes, goal);
                 (terrain, marks, w)
             })
             .collect();
@@ -561,7 +550,7 @@ impl TypedStage for Rough {
     }
 
     fn units(c: &CoursesContext) -> u64 {
-        if c.start.is_some() {
+        if c.walk.start.is_some() {
             c.rough.surfaces
         } else {
             0
@@ -569,12 +558,12 @@ impl TypedStage for Rough {
     }
 
     fn run_unit(c: &CoursesContext, _unit: u64, rng: &mut UnitRng) -> CourseWalk {
-        let model = Model::new(c.model);
-        let start = c.start.expect("units exist only with a start");
+        let model = Model::new(c.walk.model);
+        let start = c.walk.start.expect("units exist only with a start");
         let x0 = start.foot[0].max(start.free_foot(&model)[0]) + c.params.first_gap_m;
         let r = &c.rough;
         let terrain = Terrain::rough(rng, x0, r.length_m, r.segment_m, r.max_gradient);
-        c.walk(&model, &terrain, x0 + r.length_m)
+        c.walk.walk(&model, &terrain, &c.boxes, x0 + r.length_m)
     }
 
     fn gather(

@@ -29,7 +29,7 @@ use crate::skills::obstacle_space::{
 };
 use crate::skills::obstacle_walk::{
     self, Course, CourseWalk, DIMS, DISTANCE, FOOT_HEIGHT, INNER, OBSTACLE_HEIGHT, OBSTACLE_WIDTH,
-    VirtualEvaluationArtifacts, WalkParams, Walking, coordinates, inner, standard_successor,
+    VirtualEvaluationArtifacts, WalkParams, WalkSetup, coordinates, inner, standard_successor,
 };
 use crate::skills::search::{SearchParams, Searcher, weights_for};
 use crate::skills::vef::Vef;
@@ -242,6 +242,8 @@ const TEST_KINDS: [&str; 3] = ["fence", "step-up", "step-down"];
 pub struct AnnotateContext {
     pub model: ModelParams,
     pub search: SearchParams,
+    /// The search's weights (the run's survival weights where it uses them).
+    pub weights: [f64; 7],
     pub params: VirtualEvaluationParams,
     pub exemplars: Vec<Exemplar>,
     pub start: Option<Walker>,
@@ -326,9 +328,11 @@ impl TypedStage for Annotate {
             .and_then(|q| q.pairs.iter().flatten().next())
             .map(|p| Walker::at_origin(p.start))
             .or_else(|| exemplars.first().map(|e| e.start));
+        let search = m.searches[&m.virtual_evaluation.search].clone();
         AnnotateContext {
             model: m.model.crossing(),
-            search: m.searches[&m.virtual_evaluation.search].clone(),
+            weights: weights_for(&search.weights, survival(a)),
+            search,
             params: m.virtual_evaluation.clone(),
             exemplars,
             start,
@@ -343,9 +347,8 @@ impl TypedStage for Annotate {
         let model = Model::new(c.model);
         let ex = &c.exemplars[unit as usize];
         let flat = Terrain::flat();
-        let weights = weights_for(&c.search.weights, [1.0; 7]);
         let goal = crate::skills::search::goal(&c.search, &model, &flat, &ex.start);
-        let searcher = Searcher::with_goal(&model, &flat, &c.search, weights, goal);
+        let searcher = Searcher::with_goal(&model, &flat, &c.search, c.weights, goal);
         let mut states = Vec::new();
         for (k, step) in ex.steps.iter().enumerate() {
             for (i, pair) in step.states.windows(2).enumerate() {
@@ -682,46 +685,28 @@ fn annotation_figures(c: &AnnotateContext, outputs: &[AnnotateOutput], theta: f6
 
 // ------------------------------------------------------------------ adjust
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct WalkContext {
-    pub model: ModelParams,
-    pub search: SearchParams,
-    pub theta: f64,
-    pub walk: WalkParams,
-    pub start: Option<Walker>,
+/// How this experiment's units walk: the crossing model, the normal
+/// search with the run's survival weights, θ and the walker's settings.
+fn walk_setup(m: &Inputs, a: &Artifacts, start: Option<Walker>) -> WalkSetup {
+    let search = m.searches[&m.virtual_evaluation.search].clone();
+    WalkSetup {
+        model: m.model.crossing(),
+        weights: weights_for(&search.weights, survival(a)),
+        search,
+        theta: m.virtual_evaluation.threshold,
+        params: m.virtual_evaluation.walk,
+        start,
+    }
 }
 
-impl WalkContext {
-    fn of(m: &Inputs, start: Option<Walker>) -> WalkContext {
-        WalkContext {
-            model: m.model.crossing(),
-            search: m.searches[&m.virtual_evaluation.search].clone(),
-            theta: m.virtual_evaluation.threshold,
-            walk: m.virtual_evaluation.walk,
-            start,
-        }
-    }
-
-    fn walk(&self, model: &Model, course: &Course, boxes: &[ObstacleBox]) -> CourseWalk {
-        Walking {
-            model,
-            terrain: &course.terrain,
-            search: &self.search,
-            weights: weights_for(&self.search.weights, [1.0; 7]),
-            boxes,
-            theta: self.theta,
-            params: &self.walk,
-        }
-        .walk(
-            self.start.expect("units exist only with a start"),
-            course.goal_x,
-        )
-    }
+/// The run's survival weights of the inner state (ones without chapter 5).
+fn survival(a: &Artifacts) -> [f64; 7] {
+    a.weights.as_ref().map_or([1.0; 7], |w| w.inner7())
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AdjustContext {
-    pub walk: WalkContext,
+    pub walk: WalkSetup,
     pub candidates: Vec<Vec<ObstacleBox>>,
     pub tests: Vec<Course>,
 }
@@ -742,7 +727,7 @@ impl TypedStage for Adjust {
     fn prepare(m: &Inputs, a: &Artifacts) -> AdjustContext {
         let v = a.virtual_evaluation.as_ref();
         AdjustContext {
-            walk: WalkContext::of(m, v.map(|v| v.start)),
+            walk: walk_setup(m, a, v.map(|v| v.start)),
             candidates: v.map(|v| v.adjuster.candidates()).unwrap_or_default(),
             tests: v.map(|v| v.tests.clone()).unwrap_or_default(),
         }
@@ -756,8 +741,9 @@ impl TypedStage for Adjust {
         let model = Model::new(c.walk.model);
         let n = c.tests.len() as u64;
         let (set, test) = ((unit / n) as usize, (unit % n) as usize);
+        let course = &c.tests[test];
         c.walk
-            .walk(&model, &c.tests[test], &c.candidates[set])
+            .walk(&model, &course.terrain, &c.candidates[set], course.goal_x)
             .crossed()
     }
 
@@ -933,13 +919,18 @@ fn obstacle_spaces(v: &VirtualEvaluationArtifacts) -> ObstacleSpaces {
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CrossingsContext {
-    pub walk: WalkContext,
+    pub walk: WalkSetup,
     pub params: VirtualEvaluationParams,
     pub before: Vec<ObstacleBox>,
     pub after: Vec<ObstacleBox>,
     /// One entry per trial: its kind and where (m) or how steep.
     pub trials: Vec<(String, f64)>,
 }
+
+/// 9.4.3: a slope starts this far ahead of the front foot, m, and is
+/// crossed when both feet stand `SLOPE_GOAL_M` up it (slopes never end).
+const SLOPE_GAP_M: f64 = 0.02;
+const SLOPE_GOAL_M: f64 = 0.03;
 
 /// The three ways each course is walked.
 pub const VARIANTS: [&str; 3] = ["normal-search", "boxes-before", "boxes-after"];
@@ -975,7 +966,7 @@ impl TypedStage for Crossings {
             trials.extend(p.positions_m.iter().map(|&g| ("trench".to_string(), g)));
         }
         CrossingsContext {
-            walk: WalkContext::of(m, v.map(|v| v.start)),
+            walk: walk_setup(m, a, v.map(|v| v.start)),
             params: p.clone(),
             before: v.map(|v| v.initial.clone()).unwrap_or_default(),
             after: v.map(|v| v.adjuster.boxes.clone()).unwrap_or_default(),
@@ -996,12 +987,12 @@ impl TypedStage for Crossings {
         let course = match kind.as_str() {
             "fence" => placed(p, &model, &start, kind, rng.random_range(0.005..=0.05)),
             "slope" => {
-                let x = front(&model, &start) + 0.02;
+                let x = front(&model, &start) + SLOPE_GAP_M;
                 let o = obstacle(ObstacleKind::Slope, x, *at, 0.0);
                 Course {
                     name: format!("slope {:.0}%", at * 100.0),
                     kind: kind.clone(),
-                    goal_x: x + 0.03,
+                    goal_x: x + SLOPE_GOAL_M,
                     terrain: Terrain { obstacles: vec![o] },
                 }
             }
@@ -1009,7 +1000,7 @@ impl TypedStage for Crossings {
         };
         let walks = [&[][..], &c.before[..], &c.after[..]]
             .iter()
-            .map(|boxes| c.walk.walk(&model, &course, boxes))
+            .map(|boxes| c.walk.walk(&model, &course.terrain, boxes, course.goal_x))
             .collect();
         CrossingsOutput { course, walks }
     }
@@ -1199,7 +1190,8 @@ pub const EXPERIMENT: Experiment = Experiment {
              parameters, then the furthest), and adjusts step length by backtracking (9.3: back to \
              the last step the normal search planned, which is planned again at least \
              `walk.length-change` slices longer, then as much shorter; at most \
-             `walk.max-backtracks` per walk). The crossings of 9.4 are walked three ways: by the \
+             `walk.max-backtracks` per walk). A slope starts 20 mm ahead of the front foot and is \
+             crossed with both feet 30 mm up it. The crossings of 9.4 are walked three ways: by the \
              normal search alone, with the boxes before adjustment and with them after. \
              Departures: the normal search is gaitfarm's; the thesis learns from 10 step exemplars, \
              gaitfarm from every crossing chapter 8 made (no step up among them, so steps up test \
