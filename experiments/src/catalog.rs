@@ -42,6 +42,7 @@ inputs! {
     ch8::qualitative::Inputs { model, searches, qualitative }
     ch9::virtual_evaluation::Inputs { model, searches, virtual_evaluation }
     ch10::random_courses::Inputs { model, searches, random_courses, rough_terrain }
+    ch10::course_sweep::Inputs { model, searches, random_courses, course_sweep }
 }
 
 impl FromManifest for ch7::inertial_control::Inputs {
@@ -115,6 +116,7 @@ const ENTRIES: &[Entry] = &[
     entry::<ch9::virtual_evaluation::Inputs>(ch9::virtual_evaluation::EXPERIMENT),
     entry::<ch10::random_courses::Inputs>(ch10::random_courses::EXPERIMENT),
     entry::<ch10::random_courses::Inputs>(ch10::random_courses::ROUGH_EXPERIMENT),
+    entry::<ch10::course_sweep::Inputs>(ch10::course_sweep::EXPERIMENT),
 ];
 
 /// Every experiment, in pipeline order (prerequisites first).
@@ -205,5 +207,6 @@ mod tests {
         thesis::<ch7::positional_control::Inputs>(&m);
         thesis::<ch9::virtual_evaluation::Inputs>(&m);
         thesis::<ch10::random_courses::Inputs>(&m);
+        thesis::<ch10::course_sweep::Inputs>(&m);
     }
 }

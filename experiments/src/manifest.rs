@@ -20,8 +20,11 @@ use std::collections::BTreeMap;
 /// The default manifest, `thesis`: runs every implemented experiment.
 pub const THESIS: &str = include_str!("../manifests/thesis.toml");
 
+/// gaitfarm's sweep of chapter 10's failure rate (10,000 courses).
+pub const COURSES_SWEEP: &str = include_str!("../manifests/courses-sweep.toml");
+
 /// The embedded manifests by name.
-pub const EMBEDDED: &[(&str, &str)] = &[("thesis", THESIS)];
+pub const EMBEDDED: &[(&str, &str)] = &[("thesis", THESIS), ("courses-sweep", COURSES_SWEEP)];
 
 /// A whole run's parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -89,6 +92,8 @@ pub struct Manifest {
     pub random_courses: crate::chapters::ch10::random_courses::RandomCoursesParams,
     #[serde(default)]
     pub rough_terrain: crate::chapters::ch10::random_courses::RoughTerrainParams,
+    #[serde(default)]
+    pub course_sweep: crate::chapters::ch10::course_sweep::CourseSweepParams,
 }
 
 /// How work is spread over workers. None of it changes any result.
@@ -183,6 +188,7 @@ impl Manifest {
             self.random_courses.check(c, &self.searches)
         });
         c.section("rough-terrain", |c| self.rough_terrain.check(c));
+        c.section("course-sweep", |c| self.course_sweep.check(c));
         match c.into_errors().into_iter().next() {
             Some(e) => Err(e),
             None => Ok(()),
@@ -207,6 +213,16 @@ mod tests {
         let spelled: Manifest = toml::from_str(THESIS).unwrap();
         let defaults: Manifest = toml::from_str("seed = 1991").unwrap();
         assert_eq!(spelled, defaults);
+    }
+
+    /// The shipped sweep parses, validates and walks 10,000 courses.
+    #[test]
+    fn the_courses_sweep_manifest_walks_ten_thousand_courses() {
+        let m: Manifest = toml::from_str(COURSES_SWEEP).unwrap();
+        m.validate().unwrap();
+        let s = &m.course_sweep;
+        assert_eq!(s.courses * s.points().len() as u64, 10_000);
+        assert_eq!(m.experiments, ["course-sweep"]);
     }
 
     #[test]

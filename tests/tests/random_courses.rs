@@ -3,6 +3,16 @@
 
 use tests::{SMALL_MANIFEST, csv_rows, run_ok, write_file};
 
+/// The 95% Wilson interval, written out again here (not the crate's).
+fn wilson(k: f64, n: f64) -> (f64, f64) {
+    let z: f64 = 1.959_963_984_540_054;
+    let p = k / n;
+    let d = 1.0 + z * z / n;
+    let c = (p + z * z / (2.0 * n)) / d;
+    let h = z * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt() / d;
+    ((c - h).max(0.0), (c + h).min(1.0))
+}
+
 #[test]
 fn each_course_is_one_row_per_spacing_and_the_metrics_are_reported() {
     let tmp = tempfile::tempdir().unwrap();
@@ -28,9 +38,29 @@ fn each_course_is_one_row_per_spacing_and_the_metrics_are_reported() {
     assert_eq!(spacings, ["120", "120", "120", "90", "90", "90"]);
     let crossed = rows[0].iter().position(|c| c == "crossed").unwrap();
     let failed_at = rows[0].iter().position(|c| c == "failed_at_kind").unwrap();
+    let failure = rows[0].iter().position(|c| c == "failure").unwrap();
     for r in &rows[1..] {
-        // A failed walk names the obstacle it stopped at; a crossed one none.
+        // A failed walk names the obstacle it stopped at and what ended
+        // it; a crossed one neither.
         assert_eq!(r[crossed] == "1", r[failed_at].is_empty(), "{r:?}");
+        assert_eq!(r[crossed] == "1", r[failure].is_empty(), "{r:?}");
+    }
+    // The causes table counts every failed walk once, per spacing.
+    let causes = csv_rows(&out.join("random-courses-causes.csv"));
+    assert_eq!(
+        causes[0],
+        ["failure", "roll", "failures_at_90mm", "failures_at_120mm"]
+    );
+    for (col, mm) in [(2, "90"), (3, "120")] {
+        let counted: usize = causes[1..]
+            .iter()
+            .map(|r| r[col].parse::<usize>().unwrap())
+            .sum();
+        let failed = rows[1..]
+            .iter()
+            .filter(|r| r[spacing] == mm && r[crossed] == "0")
+            .count();
+        assert_eq!(counted, failed, "{mm} mm");
     }
     assert_eq!(csv_rows(&out.join("rough-terrain.csv")).len(), 1 + 2);
     let summary = csv_rows(&out.join("summary.csv"));
@@ -45,5 +75,77 @@ fn each_course_is_one_row_per_spacing_and_the_metrics_are_reported() {
             summary.iter().any(|r| r[0] == e && r[1] == m),
             "{e}/{m} missing from summary.csv"
         );
+    }
+}
+
+#[test]
+fn the_sweep_walks_every_course_at_every_point_the_same_for_any_worker_count() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = format!(
+        "{SMALL_MANIFEST}\n[course-sweep]\ncourses = 3\nspacings-m = [0.06, 0.09]\n\
+         heights-m = [0.005, 0.01]\nspacing-m = 0.09\nheight-m = 0.01\n"
+    );
+    let manifest = write_file(tmp.path(), "sweep.toml", &text);
+    let mut csvs = Vec::new();
+    for workers in ["0", "2"] {
+        let out = tmp.path().join(format!("run-{workers}"));
+        run_ok(&[
+            "run",
+            &manifest,
+            "--workers",
+            workers,
+            "--only",
+            "course-sweep",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        csvs.push(std::fs::read(out.join("course-sweep.csv")).unwrap());
+        assert!(out.join("figures/course-sweep-spacing.svg").exists());
+    }
+    assert_eq!(
+        csvs[0], csvs[1],
+        "course-sweep.csv differs between 0 and 2 workers"
+    );
+    let out = tmp.path().join("run-2");
+    let rows = csv_rows(&out.join("course-sweep.csv"));
+    let col = |name: &str| rows[0].iter().position(|c| c == name).unwrap();
+    let (curve, spacing, height) = (col("curve"), col("spacing_mm"), col("height_mm"));
+    let (n, k, rate, lo, hi) = (
+        col("courses"),
+        col("failures"),
+        col("failure_rate"),
+        col("wilson_low"),
+        col("wilson_high"),
+    );
+    // Two points per curve; (90 mm, 10 mm) is on both and walked once.
+    let points: Vec<(&str, &str, &str)> = rows[1..]
+        .iter()
+        .map(|r| (r[curve].as_str(), r[spacing].as_str(), r[height].as_str()))
+        .collect();
+    assert_eq!(
+        points,
+        [
+            ("spacing", "60", "10"),
+            ("spacing", "90", "10"),
+            ("height", "90", "5"),
+            ("height", "90", "10"),
+        ]
+    );
+    assert_eq!(
+        rows[2][k], rows[4][k],
+        "the shared point differs between curves"
+    );
+    for r in &rows[1..] {
+        let (nn, kk): (f64, f64) = (r[n].parse().unwrap(), r[k].parse().unwrap());
+        assert_eq!(nn, 3.0);
+        let (l, h) = wilson(kk, nn);
+        let got: (f64, f64) = (r[lo].parse().unwrap(), r[hi].parse().unwrap());
+        assert!(
+            (got.0 - l).abs() < 1e-12 && (got.1 - h).abs() < 1e-12,
+            "{r:?}"
+        );
+        assert!((r[rate].parse::<f64>().unwrap() - kk / nn).abs() < 1e-12);
+        assert!(got.0 <= kk / nn && kk / nn <= got.1);
     }
 }

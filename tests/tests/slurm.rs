@@ -282,3 +282,38 @@ fn a_failed_shard_of_a_round_reruns_and_the_chain_goes_on() {
     wait_complete(&out);
     assert_same_results(&one, &out);
 }
+
+/// `--seed` reaches every task of the chain, and a sweep of chapter 10
+/// (the small manifest with a few `course-sweep` courses) runs through
+/// `gaitfarm slurm` unchanged: the chain gives the single machine's bytes
+/// for the same seed.
+#[test]
+fn a_seeded_sweep_through_slurm_gives_the_single_machine_bytes_of_that_seed() {
+    if !enabled() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let text = format!(
+        "{SMALL_MANIFEST}\n[course-sweep]\ncourses = 2\nspacings-m = [0.06, 0.09]\n\
+         heights-m = [0.01]\n"
+    );
+    let manifest = write_file(tmp.path(), "sweep.toml", &text);
+    let one = tmp.path().join("one-machine");
+    let only = ["--only", "course-sweep", "--seed", "3"];
+    let mut args = vec!["run", &manifest, "--workers", "0", "--quiet", "--out"];
+    args.push(one.to_str().unwrap());
+    args.extend_from_slice(&only);
+    run_ok(&args);
+    let out = tmp.path().join("cluster");
+    let mut submit = vec!["--submit"];
+    submit.extend_from_slice(&only);
+    slurm(&manifest, &out, &submit);
+    wait_complete(&out);
+    assert_same_results(&one, &out);
+    assert!(out.join("course-sweep.csv").exists());
+    let resolved = fs::read_to_string(out.join("manifest.toml")).unwrap();
+    assert!(
+        resolved.lines().any(|l| l.trim() == "seed = 3"),
+        "the chain's manifest has the seed given: {resolved}"
+    );
+}

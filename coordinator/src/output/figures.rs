@@ -226,6 +226,19 @@ fn draw(
             SeriesStyle::Terrain => {
                 chart.draw_series(LineSeries::new(data, colour.mix(0.6).stroke_width(3)))?;
             }
+            SeriesStyle::ErrorBars => {
+                let ends: Vec<(f64, f64)> = data.collect();
+                chart
+                    .draw_series(ends.chunks_exact(2).map(|bar| {
+                        PathElement::new(vec![bar[0], bar[1]], colour.stroke_width(1))
+                    }))?;
+                // Caps: short horizontal strokes at both ends.
+                for p in &ends {
+                    chart.draw_series(std::iter::once(
+                        EmptyElement::at(*p) + PathElement::new(vec![(-4, 0), (4, 0)], colour),
+                    ))?;
+                }
+            }
         }
     }
     // The legend, beside the plot.
@@ -241,6 +254,12 @@ fn draw(
                 side.draw(&Rectangle::new(
                     [(x + 6, y - 4), (x + 14, y + 4)],
                     colour.filled(),
+                ))?;
+            }
+            SeriesStyle::ErrorBars => {
+                side.draw(&PathElement::new(
+                    vec![(x + 11, y - 7), (x + 11, y + 7)],
+                    colour.stroke_width(1),
                 ))?;
             }
             SeriesStyle::Line | SeriesStyle::Terrain => {

@@ -3,4 +3,5 @@
 
 pub mod check;
 pub mod rng;
+pub mod stats;
 pub mod table;

@@ -34,7 +34,7 @@ use super::search::{Goal, SearchParams, Searcher};
 use super::vef::Vef;
 use crate::base::check::Checker;
 use crate::model::terrain::WALL_WIDTH_M;
-use crate::model::{Model, ObstacleKind, Terrain, Walker};
+use crate::model::{BipedState, Failure, Model, ObstacleKind, Terrain, Walker};
 
 /// The dimensions of the obstacle space, in order: the inner state in the
 /// thesis's order of 9.4 (η ζ θ ψ φ, rad), the free foot's height above
@@ -218,7 +218,7 @@ pub struct Dot {
 pub enum WalkEnd {
     /// Both feet beyond the goal.
     Crossed,
-    /// The last failure when no backtrack was left.
+    /// How the furthest attempt ended, when no backtrack was left.
     Fell,
     NoStep,
     Stuck,
@@ -240,14 +240,49 @@ impl WalkEnd {
 pub struct CourseWalk {
     pub end: WalkEnd,
     pub backtracks: u64,
-    /// Steps of the final attempt.
+    /// Steps of the attempt shown (see `dots`).
     pub steps: u64,
     /// Slices chosen under a VEF, and how many of them found no command
     /// matching it.
     pub vef_slices: u64,
     pub unmatched: u64,
-    /// The final attempt, slice by slice.
+    /// The attempt shown, slice by slice: the crossing one, or, when no
+    /// attempt crossed, the one that got furthest (the first of equals).
     pub dots: Vec<Dot>,
+    /// That attempt's states just after each support exchange (each step's
+    /// start, in the new support leg's frame).
+    pub starts: Vec<BipedState>,
+    /// What ended that attempt, when it did not cross.
+    pub cause: Option<Cause>,
+    /// The last state that attempt reached (after a failing slice: the
+    /// failed state).
+    pub last: BipedState,
+}
+
+/// A failed attempt, kept while it is the furthest.
+struct Attempt {
+    end: WalkEnd,
+    cause: Cause,
+    dots: Vec<Dot>,
+    starts: Vec<BipedState>,
+    last: BipedState,
+    steps: u64,
+    reached: f64,
+}
+
+/// What ended a walk's final attempt.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Cause {
+    /// A slice (or the exchange) failed in the model.
+    Model(Failure),
+    /// Under a VEF, every one of the 27 commands failed.
+    NoSurvivingCommand,
+    /// The free foot could not be put down (too high, or over no ground).
+    NoExchange,
+    /// The search found no step, or no shorter one was left to try.
+    NoStep,
+    /// The step or slice limit was reached.
+    Stuck,
 }
 
 impl CourseWalk {
@@ -293,10 +328,14 @@ impl Walking<'_> {
         let (mut vef_slices, mut unmatched, mut backtracks) = (0, 0, 0);
         let mut w = start;
         let mut steps = 0;
+        let mut starts: Vec<BipedState> = Vec::new();
+        let mut furthest: Option<Attempt> = None;
+        // The last state the attempt reached.
+        let mut last = start.state;
         // The variant of the next normal step (set by a backtrack).
         let mut redo: Option<Decision> = None;
         'walk: loop {
-            let failure = 'attempt: {
+            let (failure, cause) = 'attempt: {
                 let rear = w.foot[0].min(w.free_foot(self.model)[0]);
                 if rear > goal_x {
                     return CourseWalk {
@@ -306,18 +345,23 @@ impl Walking<'_> {
                         vef_slices,
                         unmatched,
                         dots,
+                        starts,
+                        cause: None,
+                        last: w.state,
                     };
                 }
                 if steps >= p.max_steps {
-                    break 'attempt WalkEnd::Stuck;
+                    break 'attempt (WalkEnd::Stuck, Cause::Stuck);
                 }
                 if w.can_exchange(self.model, self.terrain).is_err() {
-                    break 'attempt WalkEnd::NoStep;
+                    break 'attempt (WalkEnd::NoStep, Cause::NoExchange);
                 }
                 let before = w;
                 let mut cur = w.exchange(self.model);
-                if cur.posture_failure(self.model, self.terrain).is_some() {
-                    break 'attempt WalkEnd::Fell;
+                last = cur.state;
+                starts.push(cur.state);
+                if let Some(f) = cur.posture_failure(self.model, self.terrain) {
+                    break 'attempt (WalkEnd::Fell, Cause::Model(f));
                 }
                 let boxed = |x: &Walker| {
                     let c = coordinates(self.model, self.terrain, x, p);
@@ -342,7 +386,7 @@ impl Walking<'_> {
                                 sp.max_slices = planned - p.length_change;
                                 sp.min_slices = sp.min_slices.min(sp.max_slices);
                             } else {
-                                break 'attempt WalkEnd::NoStep;
+                                break 'attempt (WalkEnd::NoStep, Cause::NoStep);
                             }
                             Searcher::with_goal(self.model, self.terrain, &sp, self.weights, goal)
                                 .plan(cur)
@@ -350,7 +394,7 @@ impl Walking<'_> {
                         }
                     };
                     let Some(step) = step else {
-                        break 'attempt WalkEnd::NoStep;
+                        break 'attempt (WalkEnd::NoStep, Cause::NoStep);
                     };
                     stack.push(Decision {
                         before,
@@ -368,7 +412,7 @@ impl Walking<'_> {
                 let mut slices = 0;
                 loop {
                     if slices >= p.max_step_slices {
-                        break 'attempt WalkEnd::Stuck;
+                        break 'attempt (WalkEnd::Stuck, Cause::Stuck);
                     }
                     let (next, in_box) = match boxed(&cur) {
                         Some(b) => {
@@ -376,7 +420,7 @@ impl Walking<'_> {
                             let Some((_, n, matched)) =
                                 vef_successor(&real, &flat, &cur, &self.boxes[b].vef, self.theta)
                             else {
-                                break 'attempt WalkEnd::Fell;
+                                break 'attempt (WalkEnd::Fell, Cause::NoSurvivingCommand);
                             };
                             vef_slices += 1;
                             unmatched += u64::from(!matched);
@@ -386,17 +430,22 @@ impl Walking<'_> {
                             if plan.is_none() {
                                 match real.plan(cur) {
                                     Ok(s) => plan = Some(s.commands.into_iter().collect()),
-                                    Err(_) => break 'attempt WalkEnd::NoStep,
+                                    Err(_) => break 'attempt (WalkEnd::NoStep, Cause::NoStep),
                                 }
                             }
                             let u = plan.as_mut().and_then(|q| q.pop_front()).unwrap_or(0);
-                            match cur.advance(self.model, self.terrain, real.commands[u as usize]) {
+                            let command = real.commands[u as usize];
+                            match cur.advance(self.model, self.terrain, command) {
                                 Ok(n) => (n, None),
-                                Err(_) => break 'attempt WalkEnd::Fell,
+                                Err(f) => {
+                                    last = self.model.step(&cur.state, command);
+                                    break 'attempt (WalkEnd::Fell, Cause::Model(f));
+                                }
                             }
                         }
                     };
                     cur = next;
+                    last = cur.state;
                     slices += 1;
                     dots.push(Dot {
                         free: cur.free_foot(self.model),
@@ -411,6 +460,20 @@ impl Walking<'_> {
                 steps += 1;
                 continue 'walk;
             };
+            let reached = dots
+                .last()
+                .map_or(f64::NEG_INFINITY, |d| d.free[0].min(d.support[0]));
+            if furthest.as_ref().is_none_or(|a| reached > a.reached) {
+                furthest = Some(Attempt {
+                    end: failure,
+                    cause,
+                    dots: dots.clone(),
+                    starts: starts.clone(),
+                    last,
+                    steps,
+                    reached,
+                });
+            }
             // Backtrack: the last normal step with a length not yet tried.
             let mut resumed = false;
             if backtracks < p.max_backtracks {
@@ -418,7 +481,9 @@ impl Walking<'_> {
                     if d.variant < 2 {
                         w = d.before;
                         dots.truncate(d.dots);
+                        starts.truncate(d.steps as usize);
                         steps = d.steps;
+                        last = w.state;
                         redo = Some(Decision {
                             variant: d.variant + 1,
                             ..d
@@ -430,13 +495,17 @@ impl Walking<'_> {
                 }
             }
             if !resumed {
+                let a = furthest.expect("a failed attempt was just kept");
                 return CourseWalk {
-                    end: failure,
+                    end: a.end,
                     backtracks,
-                    steps,
+                    steps: a.steps,
                     vef_slices,
                     unmatched,
-                    dots,
+                    dots: a.dots,
+                    starts: a.starts,
+                    cause: Some(a.cause),
+                    last: a.last,
                 };
             }
         }

@@ -38,6 +38,8 @@ pub enum SeriesStyle {
     Squares,
     /// The ground's profile: drawn first, under everything else.
     Terrain,
+    /// Vertical error bars: the points in pairs, (x, low) then (x, high).
+    ErrorBars,
 }
 
 #[derive(Debug, Clone, PartialEq)]

@@ -9,9 +9,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::base::check::Checker;
 use crate::base::rng::UnitRng;
-use crate::model::{Model, ModelParams, Obstacle, ObstacleKind, Terrain};
+use crate::model::{Failure, Model, ModelParams, Obstacle, ObstacleKind, Terrain};
 use crate::skills::obstacle_space::ObstacleBox;
-use crate::skills::obstacle_walk::{CourseWalk, WalkParams, WalkSetup};
+use crate::skills::obstacle_walk::{Cause, CourseWalk, WalkParams, WalkSetup};
 use crate::skills::search::{SearchParams, weights_for};
 use crate::stage::thesis::metric;
 use crate::stage::{
@@ -179,7 +179,7 @@ impl Kind {
 
 /// A course's terrain for `kinds` spaced `spacing` apart from `x0`; the
 /// world x where each obstacle starts and where it is crossed.
-fn lay(
+pub(super) fn lay(
     p: &RandomCoursesParams,
     kinds: &[Kind],
     x0: f64,
@@ -237,6 +237,33 @@ fn lay(
     (Terrain { obstacles }, marks)
 }
 
+/// Where a course's first obstacle starts: `first-gap-m` ahead of the
+/// front foot of chapter 9's start.
+pub(super) fn course_start(
+    model: &Model,
+    start: &crate::model::Walker,
+    p: &RandomCoursesParams,
+) -> f64 {
+    start.foot[0].max(start.free_foot(model)[0]) + p.first_gap_m
+}
+
+/// A course's obstacles: up to `obstacles` drawn uniformly from the five
+/// kinds, as many as fit `length-m` at the wide spacing.
+pub(super) fn draw(p: &RandomCoursesParams, rng: &mut UnitRng, x0: f64) -> Vec<Kind> {
+    let mut kinds: Vec<Kind> = Vec::new();
+    while (kinds.len() as u64) < p.obstacles {
+        let k = Kind::ALL[rng.random_range(0..Kind::ALL.len())];
+        let mut trial = kinds.clone();
+        trial.push(k);
+        let (_, marks) = lay(p, &trial, x0, p.wide_spacing_m);
+        if marks.last().is_some_and(|m| m.1 - x0 > p.length_m) {
+            break;
+        }
+        kinds = trial;
+    }
+    kinds
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CoursesContext {
     pub walk: WalkSetup,
@@ -246,7 +273,7 @@ pub struct CoursesContext {
     pub boxes: Vec<ObstacleBox>,
 }
 
-fn context(m: &Inputs, a: &Artifacts) -> CoursesContext {
+pub(super) fn context(m: &Inputs, a: &Artifacts) -> CoursesContext {
     let v = a.virtual_evaluation.as_ref();
     let search = m.searches[&m.random_courses.search].clone();
     let survival = a.weights.as_ref().map_or([1.0; 7], |w| w.inner7());
@@ -277,6 +304,38 @@ pub struct CourseOutput {
     pub walks: Vec<LaidWalk>,
 }
 
+/// What ended a failed walk, in the terms of 10.1: the legs spread around
+/// the roll axis (the roll-spread limit, or the support leg's roll beyond
+/// the fall limit), the biped falling back or forward in pitch, and the
+/// walker's own ends. `None` for a crossed walk.
+pub fn failure_class(w: &CourseWalk, fall_rad: f64) -> Option<&'static str> {
+    let [theta, _psi, _phi, eta, _zeta] = w.last.q;
+    Some(match w.cause? {
+        Cause::Model(Failure::LegsSpread) => "legs-spread-in-roll",
+        Cause::Model(Failure::Fell) if theta.abs() > fall_rad => "fell-in-roll",
+        Cause::Model(Failure::Fell) if eta < 0.0 => "fell-backward",
+        Cause::Model(Failure::Fell) => "fell-forward",
+        Cause::Model(Failure::HitObstacle(_)) => "hit-obstacle",
+        Cause::Model(Failure::FreeLegOverextended) => "free-leg-overextended",
+        Cause::Model(Failure::IntoGround) => "foot-into-ground",
+        Cause::NoSurvivingCommand => "no-surviving-command",
+        Cause::NoExchange => "foot-not-down",
+        Cause::NoStep => "no-step",
+        Cause::Stuck => "stuck",
+    })
+}
+
+/// Whether a failure class is the legs spreading around the roll axis.
+fn is_roll(class: &str) -> bool {
+    matches!(class, "legs-spread-in-roll" | "fell-in-roll")
+}
+
+/// A step that starts leaning the wrong way: just after the exchange the
+/// support hip moves back over its foot (η' < 0) instead of forward.
+fn leans_back(start: &crate::model::BipedState) -> bool {
+    start.v[crate::model::Joint::Eta as usize] < 0.0
+}
+
 #[derive(Debug)]
 pub struct Courses;
 
@@ -305,19 +364,8 @@ impl TypedStage for Courses {
         let model = Model::new(c.walk.model);
         let p = &c.params;
         let start = c.walk.start.expect("units exist only with a start");
-        let x0 = start.foot[0].max(start.free_foot(&model)[0]) + p.first_gap_m;
-        let mut kinds: Vec<Kind> = Vec::new();
-        // Up to `obstacles`, as many as fit the course at the wide spacing.
-        while (kinds.len() as u64) < p.obstacles {
-            let k = Kind::ALL[rng.random_range(0..Kind::ALL.len())];
-            let mut trial = kinds.clone();
-            trial.push(k);
-            let (_, marks) = lay(p, &trial, x0, p.wide_spacing_m);
-            if marks.last().is_some_and(|m| m.1 - x0 > p.length_m) {
-                break;
-            }
-            kinds = trial;
-        }
+        let x0 = course_start(&model, &start, p);
+        let kinds = draw(p, rng, x0);
         let walks = [p.spacing_m, p.wide_spacing_m]
             .iter()
             .map(|&s| {
@@ -331,11 +379,12 @@ impl TypedStage for Courses {
     }
 
     fn gather(
-        _c: &CoursesContext,
+        c: &CoursesContext,
         outputs: Vec<CourseOutput>,
         _a: &mut Artifacts,
         out: &mut StageOutput,
     ) {
+        let fall_rad = c.walk.model.failure.fall_rad;
         let mut table = Table::new(
             "random-courses",
             &[
@@ -350,8 +399,21 @@ impl TypedStage for Courses {
                 "failed_at_obstacle",
                 "failed_at_kind",
                 "failed_x_mm",
+                "failure",
+                "stopped",
+                "roll_spread_deg",
+                "eta_deg",
+                "eta_rate_deg_s",
+                "backward_step_starts",
+                "last_start_backward",
             ],
         );
+        // Per failure class: failed walks at 90 and 120 mm.
+        let mut classes: BTreeMap<&str, [usize; 2]> = BTreeMap::new();
+        // Failed walks at 90 mm whose last step started leaning back, and
+        // walks (crossed or not) with any such step start.
+        let (mut last_back, mut any_back) = (0usize, [0usize; 2]);
+        let mut places: BTreeMap<&str, usize> = BTreeMap::new();
         let mut fails = [0usize; 2];
         let mut hist = [0usize; 4];
         let mut fail_kinds: BTreeMap<&str, usize> = BTreeMap::new();
@@ -372,6 +434,34 @@ impl TypedStage for Courses {
                 } else if s == 0 && (w.backtracks as usize) < hist.len() {
                     hist[w.backtracks as usize] += 1;
                 }
+                let class = failure_class(w, fall_rad);
+                if let Some(k) = class {
+                    classes.entry(k).or_default()[s] += 1;
+                }
+                let backward = w.starts.iter().filter(|st| leans_back(st)).count();
+                let last_backward = w.starts.last().is_some_and(leans_back);
+                if s == 0 && class.is_some() && last_backward {
+                    last_back += 1;
+                }
+                any_back[usize::from(w.crossed())] += usize::from(s == 0 && backward > 0);
+                let [theta, _psi, phi, eta, _zeta] = w.last.q;
+                let front = last.map_or(f64::NEG_INFINITY, |d| d.free[0].max(d.support[0]));
+                // Where the walk stopped at the obstacle it did not cross.
+                let stopped = match at.filter(|_| !w.crossed()) {
+                    Some(k) if front < marks[k].0 => "before",
+                    Some(_) => "astride",
+                    None => "",
+                };
+                if s == 0 && !stopped.is_empty() {
+                    *places.entry(stopped).or_default() += 1;
+                }
+                let failed = |v: f64| {
+                    if w.crossed() {
+                        Value::Text(String::new())
+                    } else {
+                        Value::Float(v)
+                    }
+                };
                 table.push(vec![
                     Value::Int(i as i64),
                     Value::Text(names.join(" ")),
@@ -394,6 +484,13 @@ impl TypedStage for Courses {
                     } else {
                         format!("{:.1}", 1000.0 * rear)
                     }),
+                    Value::Text(class.unwrap_or("").into()),
+                    Value::Text(stopped.into()),
+                    failed((theta - phi).abs().to_degrees()),
+                    failed(eta.to_degrees()),
+                    failed(w.last.v[crate::model::Joint::Eta as usize].to_degrees()),
+                    Value::Int(backward as i64),
+                    Value::Int(i64::from(last_backward)),
                 ]);
             }
         }
@@ -440,6 +537,76 @@ impl TypedStage for Courses {
                     .join(", ")
             }
         ));
+        let mut causes = Table::new(
+            "random-courses-causes",
+            &["failure", "roll", "failures_at_90mm", "failures_at_120mm"],
+        );
+        for (k, v) in &classes {
+            causes.push(vec![
+                Value::Text((*k).into()),
+                Value::Int(i64::from(is_roll(k))),
+                Value::Int(v[0] as i64),
+                Value::Int(v[1] as i64),
+            ]);
+        }
+        let roll: usize = classes
+            .iter()
+            .filter(|(k, _)| is_roll(k))
+            .map(|(_, v)| v[0])
+            .sum();
+        let median = |mut v: Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+        };
+        let failed_90: Vec<&CourseWalk> = outputs
+            .iter()
+            .map(|o| &o.walks[0].2)
+            .filter(|w| !w.crossed())
+            .collect();
+        let spread = median(
+            failed_90
+                .iter()
+                .map(|w| (w.last.q[0] - w.last.q[2]).abs().to_degrees())
+                .collect(),
+        );
+        let pitch = median(failed_90.iter().map(|w| w.last.q[3].to_degrees()).collect());
+        let listed = |m: &BTreeMap<&str, usize>| {
+            m.iter()
+                .map(|(k, v)| format!("{k} {v}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        out.notes.push(format!(
+            "What ended the failed walks at 90 mm, in the furthest attempt of each (10.1 names two \
+             limits): {}. The legs spread around the roll axis (the roll-spread limit, or the \
+             support leg rolled past the fall limit) in {roll} of {}; {last_back} ended on a step \
+             that started leaning the wrong way (the support hip moving back over its foot just \
+             after the exchange, η' < 0), and walks with at least one such step start number {} \
+             failed and {} crossed. Where they stopped at the obstacle they did not cross: {}. At \
+             the stop the median roll spread |θ − φ| was {spread:.1}° (limit {:.1}°) and the \
+             median support-leg pitch η {pitch:.1}° (fall limit {:.1}°). Every class is in \
+             `random-courses-causes.csv`.",
+            if classes.is_empty() {
+                "none".to_string()
+            } else {
+                classes
+                    .iter()
+                    .filter(|(_, v)| v[0] > 0)
+                    .map(|(k, v)| format!("{k} {}", v[0]))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            },
+            fails[0],
+            any_back[0],
+            any_back[1],
+            if places.is_empty() {
+                "none".to_string()
+            } else {
+                listed(&places)
+            },
+            c.walk.model.failure.roll_spread_rad.to_degrees(),
+            fall_rad.to_degrees(),
+        ));
         let mut crossed_bt: BTreeMap<u64, usize> = BTreeMap::new();
         for o in &outputs {
             let w = &o.walks[0].2;
@@ -466,71 +633,113 @@ impl TypedStage for Courses {
             }],
         });
         out.figures.extend(course_figures(&outputs));
-        out.tables.extend([by_kind, table]);
+        out.tables.extend([by_kind, causes, table]);
     }
 }
 
 /// Figures 10.1-10.11: the first courses' profiles with the free foot's
-/// dots at 90 mm, one above the other, the end of a failed walk marked.
+/// dots at 90 mm, one above the other, the end of a failed walk marked;
+/// then 10.8 and 10.9: the first courses not crossed at 90 mm, and the
+/// same courses 120 mm apart.
 fn course_figures(outputs: &[CourseOutput]) -> Vec<Figure> {
     const PER_FIGURE: usize = 5;
-    const STACK_MM: f64 = 60.0;
-    outputs
+    let mut figures: Vec<Figure> = outputs
         .chunks(PER_FIGURE)
         .take(2)
         .enumerate()
         .map(|(f, chunk)| {
-            let mut series = Vec::new();
-            let mut dots = Vec::new();
-            let mut ends = Vec::new();
-            for (i, o) in chunk.iter().enumerate() {
-                let lift = i as f64 * STACK_MM;
-                let (terrain, _, w) = &o.walks[0];
-                series.push(Series {
-                    label: String::new(),
-                    style: SeriesStyle::Terrain,
-                    points: (-20..=520)
-                        .step_by(2)
-                        .map(|mm| {
-                            let x = f64::from(mm) / 1000.0;
-                            (f64::from(mm), 1000.0 * terrain.surface(x).height + lift)
-                        })
-                        .collect(),
-                });
-                dots.extend(
-                    w.dots
-                        .iter()
-                        .map(|d| (d.free[0] * 1000.0, d.free[2] * 1000.0 + lift)),
-                );
-                if !w.crossed()
-                    && let Some(d) = w.dots.last()
-                {
-                    ends.push((d.free[0] * 1000.0, d.free[2] * 1000.0 + lift));
-                }
-            }
-            series.push(Series {
-                label: "free foot".into(),
-                style: SeriesStyle::Points,
-                points: dots,
-            });
-            series.push(Series {
-                label: "where the walk failed".into(),
-                style: SeriesStyle::Squares,
-                points: ends,
-            });
-            Figure {
-                name: format!("random-courses-{}", f + 1),
-                title: format!(
-                    "Figures 10.1-10.11: courses {}-{} (90 mm apart), one per row from the bottom",
-                    f * PER_FIGURE,
-                    f * PER_FIGURE + chunk.len() - 1
+            let first = f * PER_FIGURE;
+            stacked(
+                format!("random-courses-{}", f + 1),
+                format!(
+                    "Figures 10.1-10.11: courses {first}-{} (90 mm apart), one per row from the bottom",
+                    first + chunk.len() - 1
                 ),
-                x_label: "x, mm".into(),
-                y_label: format!("height, mm (courses {STACK_MM} mm apart)"),
-                series,
-            }
+                chunk.iter().map(|o| &o.walks[0]).collect(),
+            )
         })
-        .collect()
+        .collect();
+    let failed: Vec<(usize, &CourseOutput)> = outputs
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| !o.walks[0].2.crossed())
+        .take(PER_FIGURE)
+        .collect();
+    if !failed.is_empty() {
+        let which = failed
+            .iter()
+            .map(|(i, _)| i.to_string())
+            .collect::<Vec<_>>()
+            .join(", ");
+        for (s, (name, spacing)) in [("90mm", 90), ("120mm", 120)].into_iter().enumerate() {
+            figures.push(stacked(
+                format!("random-courses-failed-at-90mm-{name}"),
+                format!(
+                    "Figure 10.{}: courses {which} (not crossed 90 mm apart), {spacing} mm apart",
+                    8 + s
+                ),
+                failed.iter().map(|(_, o)| &o.walks[s]).collect(),
+            ));
+        }
+    }
+    figures
+}
+
+/// Courses one above the other, each its profile with the free foot's
+/// dots and, where the walk failed, its end marked.
+fn stacked(name: String, title: String, walks: Vec<&LaidWalk>) -> Figure {
+    const STACK_MM: f64 = 60.0;
+    let mut series = Vec::new();
+    let mut dots = Vec::new();
+    let mut ends = Vec::new();
+    let right = walks
+        .iter()
+        .filter_map(|(_, marks, _)| marks.last())
+        .map(|m| (1000.0 * m.1).ceil() as i32 + 40)
+        .max()
+        .unwrap_or(520)
+        .max(520);
+    for (i, (terrain, _, w)) in walks.iter().enumerate() {
+        let lift = i as f64 * STACK_MM;
+        series.push(Series {
+            label: String::new(),
+            style: SeriesStyle::Terrain,
+            points: (-20..=right)
+                .step_by(2)
+                .map(|mm| {
+                    let x = f64::from(mm) / 1000.0;
+                    (f64::from(mm), 1000.0 * terrain.surface(x).height + lift)
+                })
+                .collect(),
+        });
+        dots.extend(
+            w.dots
+                .iter()
+                .map(|d| (d.free[0] * 1000.0, d.free[2] * 1000.0 + lift)),
+        );
+        if !w.crossed()
+            && let Some(d) = w.dots.last()
+        {
+            ends.push((d.free[0] * 1000.0, d.free[2] * 1000.0 + lift));
+        }
+    }
+    series.push(Series {
+        label: "free foot".into(),
+        style: SeriesStyle::Points,
+        points: dots,
+    });
+    series.push(Series {
+        label: "where the walk failed".into(),
+        style: SeriesStyle::Squares,
+        points: ends,
+    });
+    Figure {
+        name,
+        title,
+        x_label: "x, mm".into(),
+        y_label: format!("height, mm (courses {STACK_MM} mm apart)"),
+        series,
+    }
 }
 
 #[derive(Debug)]
@@ -560,7 +769,7 @@ impl TypedStage for Rough {
     fn run_unit(c: &CoursesContext, _unit: u64, rng: &mut UnitRng) -> CourseWalk {
         let model = Model::new(c.walk.model);
         let start = c.walk.start.expect("units exist only with a start");
-        let x0 = start.foot[0].max(start.free_foot(&model)[0]) + c.params.first_gap_m;
+        let x0 = course_start(&model, &start, &c.params);
         let r = &c.rough;
         let terrain = Terrain::rough(rng, x0, r.length_m, r.segment_m, r.max_gradient);
         c.walk.walk(&model, &terrain, &c.boxes, x0 + r.length_m)
@@ -619,7 +828,15 @@ pub const EXPERIMENT: Experiment = Experiment {
              step or gets stuck with no backtrack left. Departures: the walker is chapter 9's, whose \
              normal search is gaitfarm's (no controlled gait holds on this model's reading, chapter 7); \
              the backtracking histogram counts the crossed courses by their backtracks, and \
-             `not_crossed_under_20` the courses not crossed.",
+             `not_crossed_under_20` the courses not crossed. A failed walk is described by its \
+             furthest attempt (of the first try and every backtrack): what ended it (`failure`: \
+             the model's failure, the legs spread in roll or the support leg past the fall limit \
+             in roll or pitch, or the walker's own ends: no step found, no command surviving a \
+             VEF, the foot not down, the step limit), whether it stopped before the obstacle or \
+             astride it, and its posture there; a step start leans the wrong way (10.1) when the \
+             support hip moves back over its foot just after the exchange (η' < 0). Figures 10.8 \
+             and 10.9 stack the first courses not crossed 90 mm apart, and the same courses 120 mm \
+             apart.",
 };
 
 pub const ROUGH_EXPERIMENT: Experiment = Experiment {
