@@ -64,7 +64,7 @@ impl Palette {
     pub fn with_searches(searches: impl Iterator<Item = String>) -> Palette {
         let names = searches
             .chain(
-                experiments::chapters::ch6::gait_discovery::NAMES
+                experiments::skills::gaits::GAIT_NAMES
                     .iter()
                     .map(|s| (*s).to_owned()),
             )

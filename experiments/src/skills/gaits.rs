@@ -10,6 +10,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::model::{BipedState, Command, Failure, Model, Terrain, Walker};
+use crate::skills::search::{SearchParams, Searcher};
 
 /// Which way a gait walks along x.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -80,6 +81,18 @@ impl Gait {
     pub fn walker(&self) -> Walker {
         Walker::at_origin(self.start)
     }
+    /// A search toward the gait's start posture (`params` with its goal
+    /// replaced by that posture): interleaving (6.3.2), turning, switching,
+    /// and reaching the gait before control (chapter 7).
+    pub fn searcher_toward_start<'a>(
+        &self,
+        model: &'a Model,
+        terrain: &'a Terrain,
+        params: &'a SearchParams,
+        weights: [f64; 7],
+    ) -> Searcher<'a> {
+        Searcher::toward(model, terrain, params, weights, &self.walker())
+    }
     pub fn commands(&self) -> Vec<Command> {
         self.commands.iter().map(|&u| Command { u }).collect()
     }
@@ -121,6 +134,30 @@ pub const LIBRARY_FORMAT: u32 = 1;
 
 /// The library's file in a run directory.
 pub const LIBRARY_FILE: &str = "gaits.toml";
+
+/// The names of 6.3's gaits (gait discovery gives them), in the order the
+/// library lists them; the default gaits of the stages that use them all.
+pub const GAIT_NAMES: [&str; 5] = [
+    "most-regular",
+    "regular-forward",
+    "fast-forward",
+    "regular-backward",
+    "fast-backward",
+];
+
+/// The gaits of `library` named in `names`, in that order, and the names it
+/// lacks (all of them when there is no library).
+pub fn named_gaits(library: Option<&GaitLibrary>, names: &[String]) -> (Vec<Gait>, Vec<String>) {
+    let mut found = Vec::new();
+    let mut missing = Vec::new();
+    for n in names {
+        match library.and_then(|l| l.get(n)) {
+            Some(g) => found.push(g.clone()),
+            None => missing.push(n.clone()),
+        }
+    }
+    (found, missing)
+}
 
 impl GaitLibrary {
     pub fn new(slice_s: f64, gaits: Vec<Gait>) -> Self {
@@ -567,6 +604,28 @@ mod tests {
             );
             assert_eq!(recomputed, l.distance_after);
         }
+    }
+
+    #[test]
+    fn named_gaits_come_in_the_order_asked_and_the_missing_are_named() {
+        let g = gait_from_walk(189, 3);
+        let lib = GaitLibrary::new(
+            0.04,
+            ["a", "b"]
+                .map(|n| Gait {
+                    name: n.into(),
+                    ..g.clone()
+                })
+                .to_vec(),
+        );
+        let names = ["b", "x", "a"].map(String::from);
+        let (found, missing) = named_gaits(Some(&lib), &names);
+        assert_eq!(
+            found.iter().map(|g| g.name.as_str()).collect::<Vec<_>>(),
+            ["b", "a"]
+        );
+        assert_eq!(missing, ["x"]);
+        assert_eq!(named_gaits(None, &names), (Vec::new(), names.to_vec()));
     }
 
     #[test]

@@ -1,10 +1,11 @@
 //! Walks as records: the footsteps, step lengths and commands of a search's
-//! walk from a start cell, and the library of every walk of the step search
-//! (6.2.4) that later stages choose gaits and starts from.
+//! walk from a start cell (and its replay, slice by slice), and the library
+//! of every walk of the step search (6.2.4) that later stages choose gaits
+//! and starts from.
 
 use serde::{Deserialize, Serialize};
 
-use crate::model::{Model, Walker};
+use crate::model::{Command, Model, Walker};
 use crate::skills::search::WalkFailure;
 
 /// Summary of one walk.
@@ -90,5 +91,83 @@ impl WalkRecord {
         self.footsteps
             .get(n.min(self.footsteps.len()).wrapping_sub(1))
             .map_or(0.0, |f| f.0)
+    }
+
+    /// Forward displacement of each step, m.
+    pub fn step_lengths(&self) -> Vec<f64> {
+        let mut prev = 0.0;
+        self.footsteps
+            .iter()
+            .map(|f| {
+                let d = f.0 - prev;
+                prev = f.0;
+                d
+            })
+            .collect()
+    }
+
+    /// The walk's first `steps` steps replayed from `start` with the
+    /// search's 27 `commands`: every slice, exchanges included (for stick
+    /// figures and animations).
+    pub fn replay(
+        &self,
+        model: &Model,
+        commands: &[Command; 27],
+        start: Walker,
+        steps: usize,
+    ) -> Vec<Walker> {
+        let mut w = start;
+        let mut out = vec![w];
+        for step in self.commands.iter().take(steps) {
+            w = w.exchange(model);
+            out.push(w);
+            for &c in step {
+                w = Walker {
+                    state: model.step(&w.state, commands[c as usize]),
+                    ..w
+                };
+                out.push(w);
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{BipedState, ModelParams, Terrain};
+    use crate::skills::search::{SearchParams, Searcher, walk};
+    use crate::skills::starts::{StartPositionsParams, find_posture};
+
+    /// A recorded walk replayed from its start passes through the states
+    /// the search walked, and its step lengths add up to where it got.
+    #[test]
+    fn a_record_replays_its_walk_and_knows_its_step_lengths() {
+        let model = Model::new(ModelParams::default());
+        let terrain = Terrain::flat();
+        let p = StartPositionsParams::default();
+        let (q, _) = find_posture(&model, &p.cell(189), p.grid);
+        let start = Walker::at_origin(BipedState::at_rest(q.unwrap()));
+        let search = SearchParams::gaitfarm();
+        let w = walk(
+            &Searcher::new(&model, &terrain, &search, [1.0; 7], &start),
+            start,
+            4,
+        );
+        let r = record(&model, start, 0, 189, &w);
+        let lengths = r.step_lengths();
+        assert_eq!(lengths.len(), 4);
+        let sum: f64 = lengths.iter().sum();
+        assert!((sum - r.forward(4)).abs() < 1e-12, "{sum} {}", r.forward(4));
+        let mut torques = model.params().torques;
+        if let Some(n) = search.neutral_nm {
+            torques.neutral_nm = n;
+        }
+        let commands = Command::all(&torques);
+        let frames = r.replay(&model, &commands, start, 3);
+        let slices: usize = r.commands.iter().take(3).map(Vec::len).sum();
+        assert_eq!(frames.len(), 1 + 3 + slices);
+        assert_eq!(frames.last().unwrap().state, w.steps[2].end.state);
     }
 }

@@ -1,8 +1,9 @@
 //! What a stage tells its reader beyond the thesis's metrics: the counts
 //! behind a rate, the headline numbers of gaitfarm's departures from the
-//! thesis, and walks as data for animation. All plain data; the coordinator
-//! formats and renders it.
+//! thesis, and walks as data: for animation, and drawn as stick-figure
+//! strips. All plain data; the coordinator formats and renders it.
 
+use super::output::{Figure, Series, SeriesStyle};
 use crate::model::{Model, Terrain, Walker};
 
 /// The count behind a rate: `hits` of `of`, both read from the data.
@@ -222,6 +223,61 @@ pub fn repeated_gait(
         }
     }
     out
+}
+
+/// A stick-figure strip (pitch and roll view) of any frames, frames side by
+/// side; `figure` names the thesis figure, `apart` the time between frames.
+pub fn stick_strip(
+    model: &Model,
+    frames: &[Walker],
+    name: &str,
+    figure: &str,
+    caption: &str,
+    apart: &str,
+) -> [Figure; 2] {
+    let r2 = 2.0 * model.params().hip_half_width_m;
+    let mm = |v: f64| 1000.0 * v;
+    let spacing = 80.0;
+    let (mut pitch, mut roll) = (Vec::new(), Vec::new());
+    for (i, w) in frames.iter().enumerate() {
+        let off = spacing * i as f64;
+        let (foot, hip, free) = (w.foot, w.hip(model), w.free_foot(model));
+        let psi = w.state.q[1];
+        let free_hip = [
+            hip[0],
+            hip[1] + w.side * r2 * psi.cos(),
+            hip[2] + r2 * psi.sin(),
+        ];
+        let x0 = foot[0];
+        let y0 = foot[1];
+        pitch.push(Series {
+            label: String::new(),
+            style: SeriesStyle::Line,
+            points: [foot, hip, free]
+                .iter()
+                .map(|p| (off + mm(p[0] - x0), mm(p[2])))
+                .collect(),
+        });
+        roll.push(Series {
+            label: String::new(),
+            style: SeriesStyle::Line,
+            points: [foot, hip, free_hip, free]
+                .iter()
+                .map(|p| (off + mm(p[1] - y0), mm(p[2])))
+                .collect(),
+        });
+    }
+    let fig = |view: &str, series: Vec<Series>, across: &str| Figure {
+        name: format!("{name}-{view}"),
+        title: format!("{figure} ({view} view): {caption}"),
+        x_label: format!("{across} (mm; frames {apart}, drawn 80 mm apart)"),
+        y_label: "height (mm)".into(),
+        series,
+    };
+    [
+        fig("pitch", pitch, "forward"),
+        fig("roll", roll, "sideways"),
+    ]
 }
 
 #[cfg(test)]

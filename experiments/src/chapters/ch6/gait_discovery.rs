@@ -10,14 +10,15 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::step_search::stick_strip;
 use crate::base::check::Checker;
 use crate::base::rng::UnitRng;
 use crate::model::{BipedState, Command, Model, ModelParams, Terrain, Walker};
-use crate::skills::gaits::{Direction, Gait, GaitLibrary, LIBRARY_FILE, distance, inner};
+use crate::skills::gaits::{
+    Direction, GAIT_NAMES, Gait, GaitLibrary, LIBRARY_FILE, distance, inner,
+};
 use crate::skills::search::SearchParams;
 use crate::skills::walks::WalkRecord;
-use crate::stage::readout::{Animation, repeated_gait};
+use crate::stage::readout::{Animation, repeated_gait, stick_strip};
 use crate::stage::{
     Artifacts, Document, Experiment, Figure, Series, SeriesStyle, StageKey, StageOutput, Table,
     TypedStage, erase,
@@ -84,15 +85,6 @@ impl GaitDiscoveryParams {
         c.count("figure-steps", self.figure_steps, 0, 50);
     }
 }
-
-/// The named gaits, in the order the library lists them.
-pub const NAMES: [&str; 5] = [
-    "most-regular",
-    "regular-forward",
-    "fast-forward",
-    "regular-backward",
-    "fast-backward",
-];
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Context {
@@ -301,7 +293,7 @@ impl TypedStage for Rank {
         if let Some(w) = usable.iter().min_by(by_e) {
             gaits.push(gait_of(
                 w,
-                NAMES[0],
+                GAIT_NAMES[0],
                 format!(
                     "the walk with the lowest mean evaluation at its step ends ({:.4}) of {} long walks",
                     w.mean_end_evaluation,
@@ -310,8 +302,8 @@ impl TypedStage for Rank {
             ));
         }
         for (dir, regular, fast) in [
-            (Direction::Forward, NAMES[1], NAMES[2]),
-            (Direction::Backward, NAMES[3], NAMES[4]),
+            (Direction::Forward, GAIT_NAMES[1], GAIT_NAMES[2]),
+            (Direction::Backward, GAIT_NAMES[3], GAIT_NAMES[4]),
         ] {
             let mine: Vec<&&WalkStats> = usable
                 .iter()

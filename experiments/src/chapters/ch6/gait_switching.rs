@@ -13,11 +13,10 @@ use crate::skills::switching::{ChainRecord, GaitGraph, SwitchParams, execute_cha
 
 use serde::{Deserialize, Serialize};
 
-use super::interleave::{default_gaits, named_gaits, toward};
 use crate::base::check::Checker;
 use crate::base::rng::UnitRng;
 use crate::model::{Model, Terrain};
-use crate::skills::gaits::Gait;
+use crate::skills::gaits::{GAIT_NAMES, Gait, named_gaits};
 use crate::skills::search::weights_for;
 use crate::skills::search::{SearchParams, Searcher};
 use crate::stage::{
@@ -57,7 +56,7 @@ pub struct GaitSwitchingParams {
 impl Default for GaitSwitchingParams {
     fn default() -> Self {
         GaitSwitchingParams {
-            gaits: default_gaits(),
+            gaits: GAIT_NAMES.map(String::from).to_vec(),
             search: "gaitfarm".into(),
             lead_in: 1,
             approach_steps: 8,
@@ -136,7 +135,7 @@ impl Context {
         let searchers: Vec<Searcher<'_>> = self
             .gaits
             .iter()
-            .map(|g| toward(&model, &terrain, &self.search, self.weights, g))
+            .map(|g| g.searcher_toward_start(&model, &terrain, &self.search, self.weights))
             .collect();
         execute_chain(
             &model,
@@ -160,7 +159,7 @@ fn context(m: &Inputs, a: &Artifacts) -> Context {
     let p = m.gait_switching.clone();
     let search = m.searches[&p.search].clone();
     let survival = a.weights.as_ref().map_or([1.0; 7], |w| w.inner7());
-    let (gaits, missing) = named_gaits(a, &p.gaits);
+    let (gaits, missing) = named_gaits(a.gaits.as_ref(), &p.gaits);
     Context {
         weights: weights_for(&search.weights, survival),
         search,
@@ -638,7 +637,7 @@ mod tests {
         let search = SearchParams::gaitfarm();
         let searchers: Vec<Searcher<'_>> = gs
             .iter()
-            .map(|g| toward(&model, &terrain, &search, [1.0; 7], g))
+            .map(|g| g.searcher_toward_start(&model, &terrain, &search, [1.0; 7]))
             .collect();
         let p = GaitSwitchingParams::default();
         let n = gs.len() as u32;

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use crate::base::check::Checker;
 use crate::base::rng::UnitRng;
 use crate::model::{Model, Terrain, Walker};
-use crate::skills::gaits::{self, Gait};
+use crate::skills::gaits::{self, GAIT_NAMES, Gait, named_gaits};
 use crate::skills::search::weights_for;
 use crate::skills::search::{SearchParams, Searcher};
 use crate::stage::{
@@ -46,17 +46,12 @@ pub struct InterleaveParams {
 impl Default for InterleaveParams {
     fn default() -> Self {
         InterleaveParams {
-            gaits: default_gaits(),
+            gaits: GAIT_NAMES.map(String::from).to_vec(),
             search: "gaitfarm".into(),
             thetas: (0..=10).map(|i| f64::from(i) * 0.01).collect(),
             max_steps: 40,
         }
     }
-}
-
-/// The named gaits of 6.3, in library order.
-pub fn default_gaits() -> Vec<String> {
-    super::gait_discovery::NAMES.map(String::from).to_vec()
 }
 
 impl InterleaveParams {
@@ -225,17 +220,6 @@ pub fn interleave(
     t
 }
 
-/// The search toward a gait's start posture.
-pub fn toward<'a>(
-    model: &'a Model,
-    terrain: &'a Terrain,
-    params: &'a SearchParams,
-    weights: [f64; 7],
-    gait: &Gait,
-) -> Searcher<'a> {
-    Searcher::toward(model, terrain, params, weights, &gait.walker())
-}
-
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Context {
     params: InterleaveParams,
@@ -256,21 +240,6 @@ impl Context {
     }
 }
 
-/// Gaits of the library named in `names`, in that order, and the names
-/// the library lacks.
-pub fn named_gaits(a: &Artifacts, names: &[String]) -> (Vec<Gait>, Vec<String>) {
-    let lib = a.gaits.as_ref();
-    let mut found = Vec::new();
-    let mut missing = Vec::new();
-    for n in names {
-        match lib.and_then(|l| l.get(n)) {
-            Some(g) => found.push(g.clone()),
-            None => missing.push(n.clone()),
-        }
-    }
-    (found, missing)
-}
-
 #[derive(Debug)]
 pub struct Trials;
 
@@ -287,7 +256,7 @@ impl TypedStage for Trials {
         let p = m.interleave.clone();
         let search = m.searches[&p.search].clone();
         let survival = a.weights.as_ref().map_or([1.0; 7], |w| w.inner7());
-        let (gaits, missing) = named_gaits(a, &p.gaits);
+        let (gaits, missing) = named_gaits(a.gaits.as_ref(), &p.gaits);
         Context {
             weights: weights_for(&search.weights, survival),
             search,
@@ -305,7 +274,7 @@ impl TypedStage for Trials {
         let model = Model::new(c.model);
         let terrain = Terrain::flat();
         let gait = &c.gaits[g];
-        let searcher = toward(&model, &terrain, &c.search, c.weights, gait);
+        let searcher = gait.searcher_toward_start(&model, &terrain, &c.search, c.weights);
         interleave(
             &model,
             &terrain,
@@ -602,7 +571,7 @@ mod tests {
         let terrain = Terrain::flat();
         let search = SearchParams::gaitfarm();
         let g = gait_from_walk(189, 3);
-        let searcher = toward(&model, &terrain, &search, [1.0; 7], &g);
+        let searcher = g.searcher_toward_start(&model, &terrain, &search, [1.0; 7]);
         let mut kinds = std::collections::BTreeSet::new();
         let mut failures = 0;
         for theta in [0.0, 0.03, 0.08, f64::INFINITY] {
@@ -656,7 +625,7 @@ mod tests {
         let terrain = Terrain::flat();
         let search = SearchParams::gaitfarm();
         let g = gait_from_walk(280, 6);
-        let searcher = toward(&model, &terrain, &search, [1.0; 7], &g);
+        let searcher = g.searcher_toward_start(&model, &terrain, &search, [1.0; 7]);
         let s = interleave(&model, &terrain, &searcher, &g, 0.0, 10);
         assert!(s.actions.iter().all(|a| *a == Action::Search));
         let alone = interleave(&model, &terrain, &searcher, &g, f64::INFINITY, 40);

@@ -11,7 +11,6 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use super::step_search::stick_strip;
 use crate::base::check::Checker;
 use crate::base::rng::UnitRng;
 use crate::model::{Command, Model, ModelParams, Terrain};
@@ -19,6 +18,7 @@ use crate::skills::gaits::{
     self, Gait, GaitFailure, GaitLibrary, INNER_NAMES as INNER, LIBRARY_FILE, Linearised, inner,
     repeat, result_state,
 };
+use crate::stage::readout::stick_strip;
 use crate::stage::thesis;
 use crate::stage::{
     Artifacts, Document, Experiment, StageKey, StageOutput, Table, TypedStage, erase,

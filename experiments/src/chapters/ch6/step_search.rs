@@ -12,7 +12,7 @@ use crate::skills::search::weights_for;
 use crate::skills::search::{SearchParams, Searcher, walk};
 use crate::skills::starts::StartPositions;
 use crate::skills::walks::{WalkLibrary, WalkRecord, record};
-use crate::stage::readout::{Animation, Count, Departure};
+use crate::stage::readout::{Animation, Count, Departure, stick_strip};
 use crate::stage::thesis;
 use crate::stage::{
     Artifacts, Experiment, Figure, Series, SeriesStyle, StageKey, StageOutput, Table, TypedStage,
@@ -186,7 +186,7 @@ impl TypedStage for Walks {
                 let n = w.steps as usize;
                 let step_s =
                     w.slices.iter().map(|&s| f64::from(s)).sum::<f64>() * dt / n.max(1) as f64;
-                let lengths = step_lengths(w);
+                let lengths = w.step_lengths();
                 let len_mm = 1000.0 * lengths.iter().map(|d| d.abs()).sum::<f64>()
                     / lengths.len().max(1) as f64;
                 let e = w.evaluations.iter().sum::<f64>() / n.max(1) as f64;
@@ -209,7 +209,7 @@ impl TypedStage for Walks {
             for w in &ok_short {
                 slices += w.slices.iter().map(|&s| f64::from(s)).sum::<f64>();
                 steps += w.steps as usize;
-                let l = step_lengths(w);
+                let l = w.step_lengths();
                 len += l.iter().map(|d| d.abs()).sum::<f64>();
                 fwd += l.iter().sum::<f64>();
             }
@@ -414,22 +414,20 @@ impl TypedStage for Walks {
                     torques.neutral_nm = n;
                 }
                 let commands = crate::model::Command::all(&torques);
-                let f = frames(
+                let f = w.replay(
                     &model,
                     &commands,
                     Walker::at_origin(BipedState::at_rest(*q)),
-                    w,
                     3,
                 );
                 let caption = format!("the first 3 steps of `{best}` from cell {}", w.cell);
                 out.figures
                     .extend(stick_figures(&model, &f, "step-search-walk", &caption));
                 // The whole of that walk, slice by slice, animated.
-                let all = frames(
+                let all = w.replay(
                     &model,
                     &commands,
                     Walker::at_origin(BipedState::at_rest(*q)),
-                    w,
                     w.commands.len(),
                 );
                 out.animations.push(Animation::of_walk(
@@ -447,19 +445,6 @@ impl TypedStage for Walks {
         }
         artifacts.walks = Some(lib);
     }
-}
-
-/// Forward displacement of each step, m.
-pub fn step_lengths(w: &WalkRecord) -> Vec<f64> {
-    let mut prev = 0.0;
-    w.footsteps
-        .iter()
-        .map(|f| {
-            let d = f.0 - prev;
-            prev = f.0;
-            d
-        })
-        .collect()
 }
 
 pub const EXPERIMENT: Experiment = Experiment {
@@ -488,88 +473,8 @@ pub const EXPERIMENT: Experiment = Experiment {
              by construction and is not a finding; the step duration is not targeted.",
 };
 
-/// Every slice of the first `steps` steps of a recorded walk (exchanges
-/// included), for stick figures.
-pub fn frames(
-    model: &Model,
-    commands: &[crate::model::Command; 27],
-    start: Walker,
-    walk: &WalkRecord,
-    steps: usize,
-) -> Vec<Walker> {
-    let mut w = start;
-    let mut out = vec![w];
-    for step in walk.commands.iter().take(steps) {
-        w = w.exchange(model);
-        out.push(w);
-        for &c in step {
-            w = Walker {
-                state: model.step(&w.state, commands[c as usize]),
-                ..w
-            };
-            out.push(w);
-        }
-    }
-    out
-}
-
 /// Figure 6.2: a stick-figure strip of a walk in pitch (side) and roll
 /// (front) view, one frame per 0.04 s slice, frames side by side.
-pub fn stick_figures(model: &Model, frames: &[Walker], name: &str, caption: &str) -> [Figure; 2] {
+fn stick_figures(model: &Model, frames: &[Walker], name: &str, caption: &str) -> [Figure; 2] {
     stick_strip(model, frames, name, "Figure 6.2", caption, "0.04 s apart")
-}
-
-/// A stick-figure strip (pitch and roll view) of any frames, frames side by
-/// side; `figure` names the thesis figure, `apart` the time between frames.
-pub fn stick_strip(
-    model: &Model,
-    frames: &[Walker],
-    name: &str,
-    figure: &str,
-    caption: &str,
-    apart: &str,
-) -> [Figure; 2] {
-    let r2 = 2.0 * model.params().hip_half_width_m;
-    let mm = |v: f64| 1000.0 * v;
-    let spacing = 80.0;
-    let (mut pitch, mut roll) = (Vec::new(), Vec::new());
-    for (i, w) in frames.iter().enumerate() {
-        let off = spacing * i as f64;
-        let (foot, hip, free) = (w.foot, w.hip(model), w.free_foot(model));
-        let psi = w.state.q[1];
-        let free_hip = [
-            hip[0],
-            hip[1] + w.side * r2 * psi.cos(),
-            hip[2] + r2 * psi.sin(),
-        ];
-        let x0 = foot[0];
-        let y0 = foot[1];
-        pitch.push(Series {
-            label: String::new(),
-            style: SeriesStyle::Line,
-            points: [foot, hip, free]
-                .iter()
-                .map(|p| (off + mm(p[0] - x0), mm(p[2])))
-                .collect(),
-        });
-        roll.push(Series {
-            label: String::new(),
-            style: SeriesStyle::Line,
-            points: [foot, hip, free_hip, free]
-                .iter()
-                .map(|p| (off + mm(p[1] - y0), mm(p[2])))
-                .collect(),
-        });
-    }
-    let fig = |view: &str, series: Vec<Series>, across: &str| Figure {
-        name: format!("{name}-{view}"),
-        title: format!("{figure} ({view} view): {caption}"),
-        x_label: format!("{across} (mm; frames {apart}, drawn 80 mm apart)"),
-        y_label: "height (mm)".into(),
-        series,
-    };
-    [
-        fig("pitch", pitch, "forward"),
-        fig("roll", roll, "sideways"),
-    ]
 }

@@ -7,11 +7,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::interleave::{named_gaits, toward};
 use crate::base::check::Checker;
 use crate::base::rng::UnitRng;
 use crate::model::{BipedState, Model, Terrain, Walker};
-use crate::skills::gaits::{self, Gait};
+use crate::skills::gaits::{self, Gait, named_gaits};
 use crate::skills::search::weights_for;
 use crate::skills::search::{SearchParams, Searcher};
 use crate::stage::{
@@ -271,7 +270,7 @@ impl TypedStage for Walks {
                 names.push(n.clone());
             }
         }
-        let (gaits, missing) = named_gaits(a, &names);
+        let (gaits, missing) = named_gaits(a.gaits.as_ref(), &names);
         let mut notes = Vec::new();
         if !missing.is_empty() {
             notes.push(format!(
@@ -358,13 +357,8 @@ impl TypedStage for Walks {
             weights_for(&ws.weights, c.survival),
             &start,
         );
-        let approach = toward(
-            &model,
-            &terrain,
-            as_,
-            weights_for(&as_.weights, c.survival),
-            to,
-        );
+        let approach =
+            to.searcher_toward_start(&model, &terrain, as_, weights_for(&as_.weights, c.survival));
         // The to-gait's search as it walked when it found the gait: its
         // goal built from the gait's start cell.
         let to_start = c.cell_postures[u.to]
@@ -623,7 +617,7 @@ pub(crate) mod tests {
         let back = backward_gait(bw, 175, 6);
         let start = rest(189);
         let walk = Searcher::new(&model, &terrain, fw, [1.0; 7], &start);
-        let approach = toward(&model, &terrain, fw, [1.0; 7], &back);
+        let approach = back.searcher_toward_start(&model, &terrain, fw, [1.0; 7]);
         let after = Searcher::new(&model, &terrain, bw, [1.0; 7], &rest(175));
         let p = params();
         let t = Turn {

@@ -8,7 +8,6 @@
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use super::step_search::step_lengths;
 use crate::base::check::Checker;
 use crate::base::rng::UnitRng;
 use crate::model::{BipedState, Model, Terrain, Walker};
@@ -274,7 +273,7 @@ impl TypedStage for Walks {
             let mut row = vec![o.label.as_str().into(), o.kind.name().into()];
             row.extend(o.weights.iter().map(|&w| w.into()));
             row.extend(o.rate_weights.iter().map(|&w| w.into()));
-            let l = step_lengths(&o.walk);
+            let l = o.walk.step_lengths();
             row.extend([
                 o.walk.steps.into(),
                 o.walk.failure.map_or("none".into(), |f| f.name()).into(),

@@ -23,8 +23,8 @@ use crate::base::check::Checker;
 use crate::model::{BipedState, Model, ModelParams, Terrain, Walker};
 use crate::skills::control::{ControlledRun, Controller, Plant, Track, run_controlled};
 use crate::skills::gaits::{Direction, Gait, GaitLibrary, inner};
+use crate::skills::search::SearchParams;
 use crate::skills::search::weights_for;
-use crate::skills::search::{SearchParams, Searcher};
 use crate::stage::{Artifacts, StageOutput};
 
 /// `[control]`: what both controllers are tested on, and how.
@@ -248,17 +248,6 @@ fn prepare<K: Kind>(inputs: &K::Inputs, a: &Artifacts) -> StudyContext {
         model: m.model,
         setup,
     }
-}
-
-/// The search toward `gait`'s start posture.
-fn toward<'a>(model: &'a Model, terrain: &'a Terrain, s: &'a Setup) -> Searcher<'a> {
-    Searcher::toward(
-        model,
-        terrain,
-        &s.toward,
-        s.toward_weights,
-        &s.gait.walker(),
-    )
 }
 
 /// The start walker of a cell.

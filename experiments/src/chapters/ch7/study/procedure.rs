@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Kind, StudyContext, control, leans, no_setup, prepare, start_of, toward};
+use super::{Kind, StudyContext, control, leans, no_setup, prepare, start_of};
 use crate::base::rng::UnitRng;
 use crate::model::{Model, Terrain};
 use crate::skills::search::{Searcher, walk};
@@ -73,7 +73,9 @@ impl<K: Kind> TypedStage for Procedure<K> {
         if !out.leaning {
             return out;
         }
-        let searcher = toward(&model, &terrain, s);
+        let searcher = s
+            .gait
+            .searcher_toward_start(&model, &terrain, &s.toward, s.toward_weights);
         let tw = walk(&searcher, w, c.control.procedure_steps);
         out.toward_steps = tw.steps.len() as u64;
         if let Some(f) = tw.failure {

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Kind, Setup, StudyContext, control, fig, no_setup, prepare, start_of, toward};
+use super::{Kind, Setup, StudyContext, control, fig, no_setup, prepare, start_of};
 use crate::base::rng::UnitRng;
 use crate::model::{Model, Terrain};
 use crate::skills::search::walk;
@@ -53,7 +53,9 @@ impl<K: Kind> TypedStage for Starts<K> {
         let (cell, q) = s.candidates[unit as usize];
         let model = Model::new(c.model);
         let terrain = Terrain::flat();
-        let searcher = toward(&model, &terrain, s);
+        let searcher = s
+            .gait
+            .searcher_toward_start(&model, &terrain, &s.toward, s.toward_weights);
         let start = start_of(q);
         let w = walk(&searcher, start, c.control.search_steps);
         let tries = std::iter::once(start)

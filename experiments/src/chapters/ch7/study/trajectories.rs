@@ -5,7 +5,6 @@ use serde::{Deserialize, Serialize};
 
 use super::{
     Kind, Setup, StudyContext, control, failure_name, fig, no_setup, plural, prepare, start_of,
-    toward,
 };
 use crate::base::rng::UnitRng;
 use crate::model::{Model, Terrain};
@@ -59,7 +58,9 @@ impl<K: Kind> TypedStage for Trajectories<K> {
         let s = c.setup.as_ref().expect("units exist only with a setup");
         let model = Model::new(c.model);
         let terrain = Terrain::flat();
-        let searcher = toward(&model, &terrain, s);
+        let searcher = s
+            .gait
+            .searcher_toward_start(&model, &terrain, &s.toward, s.toward_weights);
         let (cell, asked, start) = match unit {
             0 => (None, 0, s.gait.walker()),
             n => {
