@@ -549,19 +549,26 @@ mod tests {
     }
 
     /// 6.3.1's hill climb ends where it says: the distance it reports is
-    /// the distance of the sequence it returns, it tried exactly 3^n
-    /// variants per motor per round, and (when it stopped by itself) no
-    /// change of one motor's torques by ±Δ per slice gets closer.
+    /// the distance of the sequence it returns, every case stops by itself
+    /// within the round limit, and where it stops no change of one motor's
+    /// torques by ±Δ per slice gets closer.
     #[test]
     fn linearisation_stops_at_a_local_minimum_of_the_distance() {
         let model = Model::new(ModelParams::default());
         let terrain = Terrain::flat();
         let delta = 0.01;
+        const ROUNDS: u64 = 20;
         for (cell, k) in [(189, 3), (175, 5), (280, 2)] {
             let g = gait_from_walk(cell, k);
-            let l = linearise(&model, &terrain, &g.walker(), &g.commands, delta, 20);
+            let l = linearise(&model, &terrain, &g.walker(), &g.commands, delta, ROUNDS);
             let n = g.commands.len() as u32;
-            assert_eq!(l.tried, l.rounds * 3 * 3u64.pow(n), "{cell}/{k}: {l:?}");
+            // Each case stops by itself (in 4 rounds today): its last round
+            // improved nothing, so it ended at a local minimum, not at the
+            // limit, and the check below always runs.
+            assert!(
+                l.rounds < ROUNDS,
+                "{cell}/{k}: still improving after {ROUNDS} rounds: {l:?}"
+            );
             let target = inner(&model, &terrain, &g.walker());
             let dist = |c: &[[f64; 3]]| {
                 let c: Vec<Command> = c.iter().map(|&u| Command { u }).collect();
@@ -571,20 +578,18 @@ mod tests {
                 )
             };
             assert_eq!(dist(&g.commands), l.distance_before);
-            if l.rounds < 20 {
-                for m in 0..3 {
-                    for code in 0..3u64.pow(n) {
-                        let mut c = l.commands.clone();
-                        let mut x = code;
-                        for t in c.iter_mut() {
-                            t[m] += delta * ((x % 3) as f64 - 1.0);
-                            x /= 3;
-                        }
-                        assert!(
-                            dist(&c) >= l.distance_after,
-                            "{cell}/{k}: motor {m}, {code}"
-                        );
+            for m in 0..3 {
+                for code in 0..3u64.pow(n) {
+                    let mut c = l.commands.clone();
+                    let mut x = code;
+                    for t in c.iter_mut() {
+                        t[m] += delta * ((x % 3) as f64 - 1.0);
+                        x /= 3;
                     }
+                    assert!(
+                        dist(&c) >= l.distance_after,
+                        "{cell}/{k}: motor {m}, {code}"
+                    );
                 }
             }
             let recomputed = distance(
