@@ -376,6 +376,10 @@ fn parse(module: &[String], code: &str) -> Parsed {
     parsed
 }
 
+/// What the `use` items bind: by module path, each name and the crate path
+/// it names.
+type Bindings = BTreeMap<Vec<String>, BTreeMap<String, Vec<String>>>;
+
 /// Where a path leads, from the crate root.
 enum Resolved {
     Crate(Vec<String>),
@@ -389,12 +393,7 @@ enum Resolved {
 /// items bind in each module (`bindings[module][name]`). A name is looked
 /// up in `module` and the inline modules around it, down to the file's own
 /// module (the first `floor` segments), since test modules `use super::*`.
-fn resolve(
-    floor: usize,
-    module: &[String],
-    segments: &[String],
-    bindings: &BTreeMap<Vec<String>, BTreeMap<String, Vec<String>>>,
-) -> Resolved {
+fn resolve(floor: usize, module: &[String], segments: &[String], bindings: &Bindings) -> Resolved {
     let mut rest = segments;
     let mut at: Vec<String>;
     match segments.first().map(String::as_str) {
@@ -436,10 +435,7 @@ fn resolve(
 
 /// The layer a crate path leads to; names the root re-exports are followed
 /// through `lib.rs`'s bindings, other root names are `lib.rs`'s own items.
-fn target_layer(
-    target: &[String],
-    bindings: &BTreeMap<Vec<String>, BTreeMap<String, Vec<String>>>,
-) -> Result<usize, String> {
+fn target_layer(target: &[String], bindings: &Bindings) -> Result<usize, String> {
     let Some(first) = target.first() else {
         return Ok(TOP);
     };
@@ -470,9 +466,9 @@ fn offences(files: &[(PathBuf, String)]) -> Vec<String> {
     // What each `use` binds, by module, resolved from the crate root. Paths
     // through other bindings (`use crate::chapters; use chapters::ch6;`)
     // are followed by resolving a few times over.
-    let mut bindings: BTreeMap<Vec<String>, BTreeMap<String, Vec<String>>> = BTreeMap::new();
+    let mut bindings: Bindings = BTreeMap::new();
     for _ in 0..4 {
-        let mut next = BTreeMap::new();
+        let mut next: Bindings = BTreeMap::new();
         for (_, file_module, p) in &parsed {
             for (module, w) in &p.uses {
                 let (Some(name), Resolved::Crate(target)) = (
@@ -482,7 +478,7 @@ fn offences(files: &[(PathBuf, String)]) -> Vec<String> {
                     continue;
                 };
                 next.entry(module.clone())
-                    .or_insert_with(BTreeMap::new)
+                    .or_default()
                     .insert(name.clone(), target);
             }
         }
@@ -499,7 +495,7 @@ fn offences(files: &[(PathBuf, String)]) -> Vec<String> {
                     if parsed.iter().any(|(_, m, _)| m.starts_with(&child)) {
                         child.extend(w.segments[1..].iter().cloned());
                         next.entry(module.clone())
-                            .or_insert_with(BTreeMap::new)
+                            .or_default()
                             .insert(name.clone(), child);
                     }
                 }
