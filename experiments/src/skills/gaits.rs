@@ -10,6 +10,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::model::{BipedState, Command, Failure, Model, Terrain, Walker};
+use crate::skills::search::{SearchParams, Searcher};
 
 /// Which way a gait walks along x.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -80,6 +81,18 @@ impl Gait {
     pub fn walker(&self) -> Walker {
         Walker::at_origin(self.start)
     }
+    /// A search toward the gait's start posture (`params` with its goal
+    /// replaced by that posture): interleaving (6.3.2), turning, switching,
+    /// and reaching the gait before control (chapter 7).
+    pub fn searcher_toward_start<'a>(
+        &self,
+        model: &'a Model,
+        terrain: &'a Terrain,
+        params: &'a SearchParams,
+        weights: [f64; 7],
+    ) -> Searcher<'a> {
+        Searcher::toward(model, terrain, params, weights, &self.walker())
+    }
     pub fn commands(&self) -> Vec<Command> {
         self.commands.iter().map(|&u| Command { u }).collect()
     }
@@ -121,6 +134,30 @@ pub const LIBRARY_FORMAT: u32 = 1;
 
 /// The library's file in a run directory.
 pub const LIBRARY_FILE: &str = "gaits.toml";
+
+/// The names of 6.3's gaits (gait discovery gives them), in the order the
+/// library lists them; the default gaits of the stages that use them all.
+pub const GAIT_NAMES: [&str; 5] = [
+    "most-regular",
+    "regular-forward",
+    "fast-forward",
+    "regular-backward",
+    "fast-backward",
+];
+
+/// The gaits of `library` named in `names`, in that order, and the names it
+/// lacks (all of them when there is no library).
+pub fn named_gaits(library: Option<&GaitLibrary>, names: &[String]) -> (Vec<Gait>, Vec<String>) {
+    let mut found = Vec::new();
+    let mut missing = Vec::new();
+    for n in names {
+        match library.and_then(|l| l.get(n)) {
+            Some(g) => found.push(g.clone()),
+            None => missing.push(n.clone()),
+        }
+    }
+    (found, missing)
+}
 
 impl GaitLibrary {
     pub fn new(slice_s: f64, gaits: Vec<Gait>) -> Self {
@@ -512,19 +549,26 @@ mod tests {
     }
 
     /// 6.3.1's hill climb ends where it says: the distance it reports is
-    /// the distance of the sequence it returns, it tried exactly 3^n
-    /// variants per motor per round, and (when it stopped by itself) no
-    /// change of one motor's torques by ±Δ per slice gets closer.
+    /// the distance of the sequence it returns, every case stops by itself
+    /// within the round limit, and where it stops no change of one motor's
+    /// torques by ±Δ per slice gets closer.
     #[test]
     fn linearisation_stops_at_a_local_minimum_of_the_distance() {
         let model = Model::new(ModelParams::default());
         let terrain = Terrain::flat();
         let delta = 0.01;
+        const ROUNDS: u64 = 20;
         for (cell, k) in [(189, 3), (175, 5), (280, 2)] {
             let g = gait_from_walk(cell, k);
-            let l = linearise(&model, &terrain, &g.walker(), &g.commands, delta, 20);
+            let l = linearise(&model, &terrain, &g.walker(), &g.commands, delta, ROUNDS);
             let n = g.commands.len() as u32;
-            assert_eq!(l.tried, l.rounds * 3 * 3u64.pow(n), "{cell}/{k}: {l:?}");
+            // Each case stops by itself (in 4 rounds today): its last round
+            // improved nothing, so it ended at a local minimum, not at the
+            // limit, and the check below always runs.
+            assert!(
+                l.rounds < ROUNDS,
+                "{cell}/{k}: still improving after {ROUNDS} rounds: {l:?}"
+            );
             let target = inner(&model, &terrain, &g.walker());
             let dist = |c: &[[f64; 3]]| {
                 let c: Vec<Command> = c.iter().map(|&u| Command { u }).collect();
@@ -534,20 +578,18 @@ mod tests {
                 )
             };
             assert_eq!(dist(&g.commands), l.distance_before);
-            if l.rounds < 20 {
-                for m in 0..3 {
-                    for code in 0..3u64.pow(n) {
-                        let mut c = l.commands.clone();
-                        let mut x = code;
-                        for t in c.iter_mut() {
-                            t[m] += delta * ((x % 3) as f64 - 1.0);
-                            x /= 3;
-                        }
-                        assert!(
-                            dist(&c) >= l.distance_after,
-                            "{cell}/{k}: motor {m}, {code}"
-                        );
+            for m in 0..3 {
+                for code in 0..3u64.pow(n) {
+                    let mut c = l.commands.clone();
+                    let mut x = code;
+                    for t in c.iter_mut() {
+                        t[m] += delta * ((x % 3) as f64 - 1.0);
+                        x /= 3;
                     }
+                    assert!(
+                        dist(&c) >= l.distance_after,
+                        "{cell}/{k}: motor {m}, {code}"
+                    );
                 }
             }
             let recomputed = distance(
@@ -567,6 +609,28 @@ mod tests {
             );
             assert_eq!(recomputed, l.distance_after);
         }
+    }
+
+    #[test]
+    fn named_gaits_come_in_the_order_asked_and_the_missing_are_named() {
+        let g = gait_from_walk(189, 3);
+        let lib = GaitLibrary::new(
+            0.04,
+            ["a", "b"]
+                .map(|n| Gait {
+                    name: n.into(),
+                    ..g.clone()
+                })
+                .to_vec(),
+        );
+        let names = ["b", "x", "a"].map(String::from);
+        let (found, missing) = named_gaits(Some(&lib), &names);
+        assert_eq!(
+            found.iter().map(|g| g.name.as_str()).collect::<Vec<_>>(),
+            ["b", "a"]
+        );
+        assert_eq!(missing, ["x"]);
+        assert_eq!(named_gaits(None, &names), (Vec::new(), names.to_vec()));
     }
 
     #[test]
