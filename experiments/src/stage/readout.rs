@@ -267,6 +267,21 @@ pub fn stick_strip(
                 .collect(),
         });
     }
+    // The ground under each frame, at its support foot's height.
+    let ground = Series {
+        label: String::new(),
+        style: SeriesStyle::Terrain,
+        points: frames
+            .iter()
+            .enumerate()
+            .flat_map(|(i, w)| {
+                let off = spacing * i as f64;
+                [(off - spacing / 2.0, mm(w.foot[2])), (off + spacing / 2.0, mm(w.foot[2]))]
+            })
+            .collect(),
+    };
+    pitch.insert(0, ground.clone());
+    roll.insert(0, ground);
     let fig = |view: &str, series: Vec<Series>, across: &str| Figure {
         name: format!("{name}-{view}"),
         title: format!("{figure} ({view} view): {caption}"),
