@@ -39,7 +39,7 @@ inputs! {
     ch6::gait_switching::Inputs { model, searches, gait_switching }
     ch7::study::StudyInputs { model, searches, control }
     ch7::robustness::Inputs { model, control, robustness, inertial_control, positional_control, gaitfarm_control }
-    ch8::qualitative::Inputs { model, searches, qualitative }
+    ch8::qualitative::Inputs { model, searches, qualitative, gaitfarm_control }
     ch9::virtual_evaluation::Inputs { model, searches, virtual_evaluation }
     ch10::random_courses::Inputs { model, searches, random_courses, rough_terrain }
 }

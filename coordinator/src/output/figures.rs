@@ -124,6 +124,9 @@ fn colours(figure: &Figure, palette: &Palette) -> Vec<RGBColor> {
             if s.style == SeriesStyle::Terrain {
                 return RGBColor(122, 106, 85);
             }
+            if s.style == SeriesStyle::Text {
+                return RGBColor(40, 40, 40);
+            }
             palette.colour(&s.label).unwrap_or_else(|| {
                 let c = COLOURS[next % COLOURS.len()];
                 next += 1;
@@ -155,7 +158,7 @@ fn draw(
         .series
         .iter()
         .enumerate()
-        .filter(|(_, s)| !s.label.is_empty())
+        .filter(|(_, s)| !s.label.is_empty() && s.style != SeriesStyle::Text)
         .map(|(i, s)| {
             let mut l: String = s.label.chars().take(LEGEND_CHARS).collect();
             if s.label.chars().count() > LEGEND_CHARS {
@@ -226,6 +229,10 @@ fn draw(
             SeriesStyle::Terrain => {
                 chart.draw_series(LineSeries::new(data, colour.mix(0.6).stroke_width(3)))?;
             }
+            SeriesStyle::Text => {
+                let font = ("sans-serif", 11).into_font().color(&colour);
+                chart.draw_series(data.map(|p| Text::new(series.label.clone(), p, font.clone())))?;
+            }
         }
     }
     // The legend, beside the plot.
@@ -243,6 +250,7 @@ fn draw(
                     colour.filled(),
                 ))?;
             }
+            SeriesStyle::Text => {}
             SeriesStyle::Line | SeriesStyle::Terrain => {
                 side.draw(&PathElement::new(
                     vec![(x, y), (x + 22, y)],
@@ -306,5 +314,35 @@ mod tests {
         assert_eq!(p.colour("cell 12 (40 steps)"), None);
         assert_eq!(p.colour("thesisx"), None);
         assert!(p.colour("inertial").is_some());
+    }
+
+    #[test]
+    fn a_text_series_writes_its_label_at_each_point_and_has_no_legend_entry() {
+        let f = Figure {
+            name: "t".into(),
+            title: "t".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            series: vec![
+                Series {
+                    label: "dots".into(),
+                    style: SeriesStyle::Points,
+                    points: vec![(0.0, 0.0), (1.0, 1.0)],
+                },
+                Series {
+                    label: "fence 8 mm".into(),
+                    style: SeriesStyle::Text,
+                    points: vec![(0.5, 0.5), (0.8, 0.2)],
+                },
+            ],
+        };
+        let svg = svg(&f).unwrap();
+        assert_eq!(svg.matches("fence 8 mm").count(), 2);
+        // The legend holds only the dots: the plot is as wide as with
+        // them alone.
+        let mut alone = f.clone();
+        alone.series.pop();
+        let width = |s: &str| s[..s.find('>').unwrap()].to_string();
+        assert_eq!(width(&svg), width(&super::svg(&alone).unwrap()));
     }
 }

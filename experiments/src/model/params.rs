@@ -222,6 +222,15 @@ impl ModelParams {
             .torques
             .step_nm
             .map(|s| s / f64::from(mid.saturating_sub(lo).max(1)));
+        let codes_reading = format!(
+            "the thesis's example gait (9.7.3, 7.7.7, ...) uses odd codes only: the levels -1, 0, +1 \
+             are {lo}, {mid}, {hi} and code {mid} is the neutral torque of the search that found the gait"
+        );
+        let per_code_reading = format!(
+            "derived, not an option of its own: the torque step (`torques.step-nm`) divided by the \
+             {} codes between two levels ({lo}, {mid}, {hi}), linear from 0 to {MAX_CODE}",
+            mid.saturating_sub(lo).max(1)
+        );
         let rows: [(&str, String, &str, &str); 12] = [
             (
                 "integrator",
@@ -263,13 +272,13 @@ impl ModelParams {
                 "codes.search-codes",
                 format!("{lo}, {mid}, {hi}"),
                 "signals are integers 0-9 (8.1.2); which codes the search's levels are is not printed",
-                "the thesis's example gait (9.7.3, 7.7.7, ...) uses odd codes only: the levels -1, 0, +1 are 3, 5, 7 and code 5 is the neutral torque of the search that found the gait",
+                &codes_reading,
             ),
             (
-                "codes.torque-per-code-nm",
+                "codes.torque-per-code-nm (derived)",
                 format!("{per_code:?}"),
                 "\"translated into specific torques\"; \"one unit\" (8.1.1) not printed",
-                "the torque step divided by the codes between two levels: half a search step per code, linear from 0 to 9",
+                &per_code_reading,
             ),
             (
                 "failure.fall-rad",

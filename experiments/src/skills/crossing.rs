@@ -8,18 +8,23 @@
 //! is feasible) or `max-depth` is reached. The best executable gait of that
 //! depth is executed, and the search starts again from where it ended.
 //!
-//! Readings of what the thesis leaves unprinted (named in the report):
-//! * **Evaluation** ("the displacement of the robot towards and across the
-//!   obstacle"): the swinging foot's forward displacement over the gait,
-//!   world x at its last state (the step's end, or the last slice that ran
-//!   before a failure) minus where it stood before the exchange. It is the
-//!   same for every obstacle kind; it does not look at the obstacle.
-//! * **Ties**: the first gait in generation order wins (repertoire order,
-//!   then [`Modification::ALL`]'s order); gaits already evaluated in this
-//!   search are not evaluated again.
-//! * **Crossed**: a foot is across when it stands beyond the obstacle's
-//!   `beyond-x` (a fence's or trench's far edge, a step's or slope's near
-//!   edge) at a step end; the crossing succeeds when both feet are.
+//! Readings of what the thesis leaves unprinted, each a named option of
+//! `[qualitative.crossing]` (the report echoes them):
+//! * **Evaluation** ([`Evaluation`], "the displacement of the robot towards
+//!   and across the obstacle"): by default (`swing-foot-forward`) the
+//!   swinging foot's forward displacement over the gait, world x at its
+//!   last state (the step's end, or the last slice that ran before a
+//!   failure) minus where it stood before the exchange; `hip-forward` reads
+//!   "the robot" as its hip. Neither looks at the obstacle.
+//! * **Ties** ([`TieBreak`]): by default (`first-generated`) the first gait
+//!   in generation order wins (repertoire order, then
+//!   [`Modification::ALL`]'s order); `last-generated` prefers the last (with
+//!   training, gaits of the newest repertoire gait). Gaits already evaluated
+//!   in this search are not evaluated again.
+//! * **Crossed** ([`Crossed`]): a foot is across when it stands beyond the
+//!   obstacle's `beyond-x` (a fence's or trench's far edge, a step's or
+//!   slope's near edge) at a step end; the crossing succeeds when both feet
+//!   are (`both-feet-beyond`, the only reading).
 
 use std::collections::BTreeSet;
 
@@ -38,7 +43,8 @@ pub struct Execution {
     pub trace: Vec<Walker>,
     /// The step's end, or why the gait is not executable.
     pub result: Result<Walker, GaitFailure>,
-    /// The swinging foot's forward displacement, m (the evaluation).
+    /// The swinging foot's forward displacement, m (the default
+    /// evaluation, [`Evaluation::SwingFootForward`]).
     pub value: f64,
     /// Highest and lowest clearance of the swinging foot above the surface
     /// under it over the trace, m.
@@ -98,6 +104,77 @@ pub fn execute(
     }
 }
 
+/// What "the displacement of the robot towards and across the obstacle"
+/// (8.2) measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Evaluation {
+    /// The swinging foot's forward displacement over the gait, to its last
+    /// state (the step's end or the last slice before a failure).
+    #[default]
+    SwingFootForward,
+    /// The hip's forward displacement over the gait, to its last state.
+    HipForward,
+}
+
+impl Evaluation {
+    pub fn name(self) -> &'static str {
+        match self {
+            Evaluation::SwingFootForward => "swing-foot-forward",
+            Evaluation::HipForward => "hip-forward",
+        }
+    }
+
+    /// The evaluation of `e`, executed from `before`, m.
+    pub fn of(self, model: &Model, before: &Walker, e: &Execution) -> f64 {
+        match self {
+            Evaluation::SwingFootForward => e.value,
+            Evaluation::HipForward => e
+                .trace
+                .last()
+                .map_or(f64::NEG_INFINITY, |w| w.hip(model)[0] - before.hip(model)[0]),
+        }
+    }
+}
+
+/// Which of equally evaluated gaits the hill climb takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TieBreak {
+    /// The first generated: repertoire order, then [`Modification::ALL`]'s.
+    #[default]
+    FirstGenerated,
+    /// The last generated (with training: the newest repertoire gait's).
+    LastGenerated,
+}
+
+impl TieBreak {
+    pub fn name(self) -> &'static str {
+        match self {
+            TieBreak::FirstGenerated => "first-generated",
+            TieBreak::LastGenerated => "last-generated",
+        }
+    }
+}
+
+/// What counts as crossed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Crossed {
+    /// A foot is across when it stands beyond the obstacle's `beyond-x` at
+    /// a step end; the obstacle is crossed when both feet are.
+    #[default]
+    BothFeetBeyond,
+}
+
+impl Crossed {
+    pub fn name(self) -> &'static str {
+        match self {
+            Crossed::BothFeetBeyond => "both-feet-beyond",
+        }
+    }
+}
+
 /// The search's settings (named options of the manifest).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
@@ -108,6 +185,12 @@ pub struct CrossingParams {
     pub max_depth: u64,
     /// A modified gait has at most this many slices.
     pub max_slices: u64,
+    /// What the hill climb maximises.
+    pub evaluation: Evaluation,
+    /// Which of equally evaluated gaits it takes.
+    pub tie_break: TieBreak,
+    /// What counts as crossed.
+    pub crossed: Crossed,
 }
 
 impl Default for CrossingParams {
@@ -116,6 +199,9 @@ impl Default for CrossingParams {
             max_steps: 8,
             max_depth: 12,
             max_slices: 12,
+            evaluation: Evaluation::default(),
+            tie_break: TieBreak::default(),
+            crossed: Crossed::default(),
         }
     }
 }
@@ -144,7 +230,7 @@ pub struct DepthStat {
     pub depth: u32,
     pub nodes: u32,
     pub executable: u32,
-    /// The best evaluation at this depth, m.
+    /// The best evaluation at this depth ([`CrossingParams::evaluation`]), m.
     pub best_value_m: f64,
     /// The highest foot clearance any gait at this depth reached, m.
     pub peak_m: f64,
@@ -187,6 +273,24 @@ impl StepSearch {
     }
 }
 
+/// The index of the best score (among those `only` marks, when given),
+/// ties broken by `tie`.
+pub fn best_index(scores: &[f64], only: Option<&[bool]>, tie: TieBreak) -> Option<usize> {
+    scores
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| only.is_none_or(|o| o[*i]))
+        // max_by keeps the last of equals: for the first generated, compare
+        // reversed indices.
+        .max_by(|a, b| {
+            a.1.total_cmp(b.1).then(match tie {
+                TieBreak::FirstGenerated => b.0.cmp(&a.0),
+                TieBreak::LastGenerated => a.0.cmp(&b.0),
+            })
+        })
+        .map(|(i, _)| i)
+}
+
 /// Searches for the best executable gait from `before`.
 pub fn search_step(
     model: &Model,
@@ -214,22 +318,17 @@ pub fn search_step(
             .iter()
             .map(|c| execute(model, terrain, table, before, &c.codes))
             .collect();
-        let best_of = |ok: bool| {
-            runs.iter()
-                .enumerate()
-                .filter(|(_, r)| !ok || r.executable())
-                // max_by keeps the last of equals: compare reversed indices.
-                .max_by(|a, b| a.1.value.total_cmp(&b.1.value).then(b.0.cmp(&a.0)))
-                .map(|(i, _)| i)
-        };
+        let scores: Vec<f64> = runs
+            .iter()
+            .map(|r| p.evaluation.of(model, before, r))
+            .collect();
+        let executable: Vec<bool> = runs.iter().map(Execution::executable).collect();
+        let best_of = |ok: bool| best_index(&scores, ok.then_some(&executable[..]), p.tie_break);
         depths.push(DepthStat {
             depth: depth as u32,
             nodes: runs.len() as u32,
             executable: runs.iter().filter(|r| r.executable()).count() as u32,
-            best_value_m: runs
-                .iter()
-                .map(|r| r.value)
-                .fold(f64::NEG_INFINITY, f64::max),
+            best_value_m: scores.iter().copied().fold(f64::NEG_INFINITY, f64::max),
             peak_m: runs
                 .iter()
                 .map(|r| r.peak_m)
@@ -337,9 +436,21 @@ pub struct Trial {
     pub most_feet_across: u8,
 }
 
-/// Feet of `w` beyond `beyond_x`.
+/// Feet of `w` beyond `beyond_x` (the default [`Crossed`] reading).
 pub fn feet_across(model: &Model, w: &Walker, beyond_x: f64) -> u8 {
-    u8::from(w.foot[0] > beyond_x) + u8::from(w.free_foot(model)[0] > beyond_x)
+    Crossed::BothFeetBeyond.feet_across(model, w, beyond_x)
+}
+
+impl Crossed {
+    /// Feet of `w` (at a step end) across the obstacle whose far side
+    /// starts at `beyond_x`; crossed at 2.
+    pub fn feet_across(self, model: &Model, w: &Walker, beyond_x: f64) -> u8 {
+        match self {
+            Crossed::BothFeetBeyond => {
+                u8::from(w.foot[0] > beyond_x) + u8::from(w.free_foot(model)[0] > beyond_x)
+            }
+        }
+    }
 }
 
 /// Tries to cross from `start`; with `train`, executed gaits join
@@ -357,10 +468,11 @@ pub fn trial(
 ) -> Trial {
     let mut w = start;
     let mut steps: Vec<TrialStep> = Vec::new();
-    let mut most = feet_across(model, &w, beyond_x);
+    let across_of = |w: &Walker| p.crossed.feet_across(model, w, beyond_x);
+    let mut most = across_of(&w);
     let mut failed_search = None;
     let end = loop {
-        if feet_across(model, &w, beyond_x) == 2 {
+        if across_of(&w) == 2 {
             break TrialEnd::Crossed;
         }
         if steps.len() as u64 >= p.max_steps {
@@ -372,7 +484,7 @@ pub fn trial(
             break TrialEnd::NoExecutableGait;
         };
         w = execution.result.expect("the chosen gait is executable");
-        let across = feet_across(model, &w, beyond_x);
+        let across = across_of(&w);
         most = most.max(across);
         if train == Some(TrainingKeeps::Executed) && !repertoire.contains(&candidate.codes) {
             repertoire.push(candidate.codes.clone());
@@ -434,6 +546,51 @@ mod tests {
             1 + e.result.as_ref().map_or(e.trace.len() - 1, |_| 3)
         );
         assert!(e.peak_m >= e.low_m);
+    }
+
+    #[test]
+    fn ties_go_to_the_first_or_the_last_generated_and_only_executable_gaits_are_chosen() {
+        let scores = [1.0, 3.0, 3.0, 2.0, f64::NEG_INFINITY];
+        assert_eq!(best_index(&scores, None, TieBreak::FirstGenerated), Some(1));
+        assert_eq!(best_index(&scores, None, TieBreak::LastGenerated), Some(2));
+        let ok = [true, false, true, true, true];
+        for tie in [TieBreak::FirstGenerated, TieBreak::LastGenerated] {
+            assert_eq!(best_index(&scores, Some(&ok), tie), Some(2));
+            assert_eq!(best_index(&scores, Some(&[false; 5]), tie), None);
+        }
+        let ok = [true, true, true, true, false];
+        assert_eq!(
+            best_index(&[2.0, 2.0, 0.0, 2.0, 9.0], Some(&ok), TieBreak::LastGenerated),
+            Some(3)
+        );
+        assert_eq!(
+            best_index(&[2.0, 2.0, 0.0, 2.0, 9.0], Some(&ok), TieBreak::FirstGenerated),
+            Some(0)
+        );
+    }
+
+    #[test]
+    fn the_evaluations_read_the_swinging_foot_or_the_hip() {
+        let (model, table) = setup();
+        let w = Walker::at_origin(BipedState::at_rest([0.05, 0.0, 0.05, 0.1, -0.1]));
+        let flat = Terrain::flat();
+        let g: Vec<Codes> = vec![[7, 5, 5]; 3];
+        let e = execute(&model, &flat, &table, &w, &g);
+        assert_eq!(Evaluation::SwingFootForward.of(&model, &w, &e), e.value);
+        let last = e.trace.last().unwrap();
+        let hip = Evaluation::HipForward.of(&model, &w, &e);
+        assert_eq!(hip, last.hip(&model)[0] - w.hip(&model)[0]);
+        assert_ne!(hip, e.value);
+        // The search's depth statistics report the chosen evaluation.
+        for evaluation in [Evaluation::SwingFootForward, Evaluation::HipForward] {
+            let p = CrossingParams {
+                max_depth: 0,
+                evaluation,
+                ..Default::default()
+            };
+            let s = search_step(&model, &flat, &table, std::slice::from_ref(&g), &w, &p);
+            assert_eq!(s.depths[0].best_value_m, evaluation.of(&model, &w, &e));
+        }
     }
 
     #[test]
@@ -503,6 +660,7 @@ mod trial_tests {
             max_steps: 5,
             max_depth: 4,
             max_slices: 12,
+            ..Default::default()
         };
         for train in [None, Some(TrainingKeeps::Executed)] {
             let initial = vec![codes.clone()];

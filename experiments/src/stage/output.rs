@@ -38,6 +38,9 @@ pub enum SeriesStyle {
     Squares,
     /// The ground's profile: drawn first, under everything else.
     Terrain,
+    /// The label written at each point (no legend entry): a panel's or a
+    /// step's name.
+    Text,
 }
 
 #[derive(Debug, Clone, PartialEq)]

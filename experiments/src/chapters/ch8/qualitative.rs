@@ -9,17 +9,19 @@ use crate::base::check::Checker;
 use crate::base::rng::UnitRng;
 use crate::model::{BipedState, Model, ModelParams, Obstacle, ObstacleKind, Terrain, Walker};
 use crate::skills::codes::{CodeTable, Codes, EXAMPLE_GAIT, triplets};
+use crate::skills::control::{Plant, Track, run_controlled};
 use crate::skills::crossing::{
-    CrossingParams, DepthStat, Execution, FAILURE_CLASSES, TrainingKeeps, Trial, TrialEnd, trial,
-    usage,
+    CrossingParams, DepthStat, Evaluation, Execution, FAILURE_CLASSES, TieBreak, TrainingKeeps,
+    Trial, TrialEnd, trial, usage,
 };
 use crate::skills::exemplars::{EXEMPLARS_FILE, Exemplar, ExemplarLibrary, ExemplarStep};
-use crate::skills::gaits::Direction;
+use crate::skills::gaits::{Direction, Gait};
 use crate::skills::lift::{
     Base, Climb, LiftParams, Lifted, Pair, QualitativeArtifacts, climb, nearest,
 };
 use crate::skills::modify::Modification;
 use crate::skills::search::{SearchParams, Searcher, walk, weights_for};
+use crate::skills::step_feedback::GaitfarmControlParams;
 use crate::stage::readout::{Animation, Departure};
 use crate::stage::{
     Artifacts, Document, Experiment, Figure, Series, SeriesStyle, StageKey, StageOutput, Table,
@@ -43,8 +45,10 @@ pub struct QualitativeParams {
     pub gap_m: f64,
     /// "5 mm closer" and "5 mm further away" (8.2.2), m.
     pub shift_m: f64,
-    /// Transfer (8.2.3): the search the biped walks toward the obstacle
-    /// with, and for how many steps, before it crosses.
+    /// Transfer (8.2.3): how the biped walks toward the obstacle before it
+    /// crosses, for how many steps, and the search it falls back on where
+    /// the controller cannot hold the gait.
+    pub transfer_walk: TransferWalk,
     pub transfer_search: String,
     pub transfer_steps: u64,
     /// Every other obstacle kind: steps (m, negative: down), trenches
@@ -71,6 +75,7 @@ impl Default for QualitativeParams {
             ],
             gap_m: 0.006,
             shift_m: 0.005,
+            transfer_walk: TransferWalk::Controller,
             transfer_search: "gaitfarm".into(),
             transfer_steps: 3,
             step_heights_m: vec![0.01, -0.01],
@@ -120,12 +125,36 @@ impl QualitativeParams {
     }
 }
 
+/// How the transfer walk (8.2.3) steps toward the obstacle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TransferWalk {
+    /// gaitfarm's controller (`[gaitfarm-control]`, a departure: the
+    /// thesis's chapter 7 controllers do not hold a gait on this model) on
+    /// the pair's first gait, for as many steps as it holds it; the
+    /// `transfer-search` search for the rest.
+    Controller,
+    /// The `transfer-search` search for every step.
+    Search,
+}
+
+impl TransferWalk {
+    pub fn name(self) -> &'static str {
+        match self {
+            TransferWalk::Controller => "controller",
+            TransferWalk::Search => "search",
+        }
+    }
+}
+
 /// What `qualitative` reads of the manifest (the catalogue builds it).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Inputs {
     pub model: ModelParams,
     pub searches: std::collections::BTreeMap<String, SearchParams>,
     pub qualitative: QualitativeParams,
+    /// gaitfarm's controller, for the transfer walk.
+    pub gaitfarm_control: GaitfarmControlParams,
 }
 
 const STRENGTHS: [&str; 2] = ["strong", "weak"];
@@ -254,12 +283,41 @@ impl TypedStage for Lift {
             })
             .take(2)
             .collect();
+        let depths: Vec<usize> = climbs
+            .iter()
+            .filter(|cl| !cl.path_peaks_m.is_empty())
+            .map(|cl| cl.path_peaks_m.len() - 1)
+            .collect();
+        let at_limit = depths
+            .iter()
+            .filter(|&&d| d as u64 >= c.params.lift.max_depth)
+            .count();
+        let deepest = depths.iter().copied().max().unwrap_or(0);
+        let stops = if depths.is_empty() {
+            String::new()
+        } else if at_limit == 0 {
+            format!(
+                " Every climb stopped at a local maximum, where no modification lifts the foot \
+                 higher: at depth {} to {} of the {} allowed (`lift.max-depth`).",
+                depths.iter().copied().min().unwrap_or(0),
+                deepest,
+                c.params.lift.max_depth
+            )
+        } else {
+            format!(
+                " {} of {} climbs reached the depth limit ({}, `lift.max-depth`); the others \
+                 stopped at a local maximum, where no modification lifts the foot higher.",
+                at_limit,
+                depths.len(),
+                c.params.lift.max_depth
+            )
+        };
         out.notes.push(format!(
             "Lifting gaits: the climb over modified gaits started from {} forward base steps \
              (the named forward gaits and gait discovery's candidates whose recorded commands are \
              codes); as recorded they lift the swinging foot at most {:.1} mm (peak clearance; {}). \
              It evaluated {} executable gaits; the highest lifts the foot {:.1} mm. \
-             `qualitative-lift.csv` gives the peak at each depth of each climb.",
+             `qualitative-lift.csv` gives the peak at each depth of each climb.{stops}",
             c.bases.len(),
             1000.0 * base_peak,
             base_peaks.join(", "),
@@ -472,19 +530,38 @@ impl TypedStage for Pairs {
             }
             pairs.push(match (first, second) {
                 (Some((bi, f)), Some(s)) => {
+                    let base_of = |l: &Lifted| {
+                        if l.base == n {
+                            "the first gait".to_string()
+                        } else {
+                            format!("`{}`", c.bases[l.base].name)
+                        }
+                    };
+                    let target = 1000.0 * [c.params.lift.strong_m, c.params.lift.weak_m][k];
                     out.notes.push(format!(
-                        "The {} pair: {} lifts the swinging foot {:.1} mm and steps {:.1} mm; {} (from \
-                         where it ends) lifts it {:.1} mm and steps {:.1} mm (target {:.0} mm, 8.2.1). \
-                         Both are climbed from `{}`; neither lets the foot below {:.1} mm.",
+                        "The {} pair (thesis: its gaits lift the foot about {:.0} mm, 8.2.1; here \
+                         {:.1} mm and {:.1} mm): the first gait {} lifts the swinging foot {:.1} mm \
+                         ({:+.1} mm from the thesis's {:.0} mm) and steps {:.1} mm, climbed from {} \
+                         at depth {}; the second {} (from where the first ends) lifts it {:.1} mm \
+                         ({:+.1} mm) and steps {:.1} mm, climbed from {} at depth {}. Neither lets \
+                         the foot below {:.1} mm.",
                         STRENGTHS[k],
+                        target,
+                        1000.0 * f.peak_m,
+                        1000.0 * s.peak_m,
                         triplets(&f.codes),
                         1000.0 * f.peak_m,
+                        1000.0 * f.peak_m - target,
+                        target,
                         1000.0 * f.step_m,
+                        base_of(f),
+                        f.path.len(),
                         triplets(&s.codes),
                         1000.0 * s.peak_m,
+                        1000.0 * s.peak_m - target,
                         1000.0 * s.step_m,
-                        1000.0 * [c.params.lift.strong_m, c.params.lift.weak_m][k],
-                        c.bases[*bi].name,
+                        base_of(&s),
+                        s.path.len(),
                         1000.0 * f.low_m.min(s.low_m),
                     ));
                     for (leg, l) in [("first", f), ("second", &s)] {
@@ -514,8 +591,82 @@ impl TypedStage for Pairs {
             });
         }
         out.tables.push(t);
+        out.tables.push(code_table(&pairs));
+        if let Some(note) = code_note(&pairs) {
+            out.notes.push(note);
+        }
         a.qualitative.get_or_insert_with(Default::default).pairs = pairs;
     }
+}
+
+/// Every code 0-9 and its torque on each motor, N m, as each pair's
+/// gaits translate them (8.1.2).
+fn code_table(pairs: &[Option<Pair>]) -> Table {
+    let mut t = Table::new(
+        "qualitative-codes",
+        &["pair", "code", "u1_nm", "u2_nm", "u3_nm"],
+    );
+    for p in pairs.iter().flatten() {
+        for code in 0..=crate::skills::codes::MAX_CODE {
+            let u = p.table.command([code; 3]).u;
+            t.push(vec![
+                p.strength.as_str().into(),
+                u64::from(code).into(),
+                u[0].into(),
+                u[1].into(),
+                u[2].into(),
+            ]);
+        }
+    }
+    t
+}
+
+/// The code-to-torque mapping in words, from the pairs' tables.
+fn code_note(pairs: &[Option<Pair>]) -> Option<String> {
+    let all: Vec<&Pair> = pairs.iter().flatten().collect();
+    let same = all.windows(2).all(|w| w[0].table == w[1].table);
+    let shown: Vec<&Pair> = if same {
+        all.iter().take(1).copied().collect()
+    } else {
+        all.clone()
+    };
+    let parts: Vec<String> = shown
+        .iter()
+        .map(|p| {
+            let t = &p.table;
+            let row = |m: usize| {
+                format!(
+                    "u{} {:.3} to {:.3} N m in steps of {:.3}",
+                    m + 1,
+                    t.torque(m, 0),
+                    t.torque(m, crate::skills::codes::MAX_CODE),
+                    t.per_code_nm[m]
+                )
+            };
+            format!(
+                "{} code {} is the neutral torque ({:.3}, {:.3}, {:.3} N m) of the search that \
+                 found its base; {}, {}, {}",
+                if same && all.len() > 1 {
+                    "for both pairs".to_string()
+                } else {
+                    format!("for the {} pair", p.strength)
+                },
+                t.neutral_code,
+                t.neutral_nm[0],
+                t.neutral_nm[1],
+                t.neutral_nm[2],
+                row(0),
+                row(1),
+                row(2)
+            )
+        })
+        .collect();
+    (!parts.is_empty()).then(|| {
+        format!(
+            "Torque codes (8.1.2, `model.codes`): {}. `qualitative-codes.csv` lists every code 0-9.",
+            parts.join("; ")
+        )
+    })
 }
 
 // ---------------------------------------------------------------- cross
@@ -654,6 +805,9 @@ pub struct CrossContext {
     units: Vec<(usize, Option<usize>)>,
     transfer_search: SearchParams,
     transfer_weights: [f64; 7],
+    control: GaitfarmControlParams,
+    /// The code table of the thesis's example gait (figures 8.1, 8.6-8.7).
+    example_table: CodeTable,
 }
 
 /// One obstacle tried.
@@ -670,9 +824,101 @@ pub struct Attempt {
 /// A unit's output.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CrossOutput {
-    /// Transfer: the step ends of the walk toward the obstacle.
+    /// Transfer: the step ends of the walk toward the obstacle, and what
+    /// walked each step.
     pub approach: Vec<Walker>,
+    pub approach_by: Vec<TransferWalk>,
+    /// Transfer with the controller: why it stopped before
+    /// `transfer-steps`, when it did.
+    pub controller_stop: Option<String>,
     pub attempts: Vec<Attempt>,
+}
+
+/// The pair's first gait as a [`Gait`] from the pair's start, for
+/// gaitfarm's controller.
+pub fn first_gait(pair: &Pair) -> Gait {
+    let commands: Vec<[f64; 3]> = pair
+        .table
+        .commands(&pair.first.codes)
+        .iter()
+        .map(|u| u.u)
+        .collect();
+    Gait {
+        name: format!("{}-first", pair.strength),
+        direction: Direction::Forward,
+        selection: format!("the {} pair's first gait", pair.strength),
+        search: String::new(),
+        cell: 0,
+        step: 0,
+        start: pair.start,
+        recorded: commands.clone(),
+        commands,
+        linearised: false,
+        step_length_m: pair.first.step_m,
+        recorded_repeats: 0,
+        repeats: 0,
+    }
+}
+
+/// The walk toward the obstacle (8.2.3): up to `steps` executions of the
+/// pair's first gait under gaitfarm's controller (with `walk` =
+/// controller), then the search for the steps left. Returns the step ends,
+/// what walked each, and why the controller stopped early.
+#[allow(clippy::too_many_arguments)]
+pub fn approach(
+    model: &Model,
+    pair: &Pair,
+    how: TransferWalk,
+    control: &GaitfarmControlParams,
+    search: &SearchParams,
+    weights: [f64; 7],
+    start: Walker,
+    steps: u64,
+) -> (Vec<Walker>, Vec<TransferWalk>, Option<String>) {
+    let flat = Terrain::flat();
+    let mut ends = Vec::new();
+    let mut stop = None;
+    if how == TransferWalk::Controller {
+        let gait = first_gait(pair);
+        match crate::skills::step_feedback::controller(model, &gait, control) {
+            Ok((ctl, _)) => {
+                let track = Track::of(model, &gait);
+                // One run per length, so that each step end is the end of a
+                // run with the controller's memory carried through.
+                for k in 1..=steps {
+                    let r = run_controlled(
+                        model,
+                        &flat,
+                        &track,
+                        Some(&ctl),
+                        &Plant::default(),
+                        start,
+                        k,
+                        false,
+                    );
+                    if r.repeats < k {
+                        stop = Some(format!(
+                            "gaitfarm's controller failed in execution {k} of the first gait ({})",
+                            r.failure.map_or("none".into(), |f| f.name())
+                        ));
+                        break;
+                    }
+                    ends.push(r.end);
+                }
+            }
+            Err(e) => stop = Some(format!("gaitfarm's controller has no design: {e}")),
+        }
+    }
+    let mut by = vec![TransferWalk::Controller; ends.len()];
+    let here = ends.last().copied().unwrap_or(start);
+    let rest = steps - ends.len() as u64;
+    if rest > 0 {
+        let s = Searcher::new(model, &flat, search, weights, &here);
+        let w = walk(&s, here, rest);
+        ends.extend(w.steps.iter().map(|s| s.end));
+        by.resize(ends.len(), TransferWalk::Search);
+    }
+    (ends, by, stop)
 }
 
 #[derive(Debug)]
@@ -725,6 +971,8 @@ impl TypedStage for Cross {
         let ts = m.searches[&m.qualitative.transfer_search].clone();
         let survival = a.weights.as_ref().map_or([1.0; 7], |w| w.inner7());
         CrossContext {
+            control: m.gaitfarm_control.clone(),
+            example_table: CodeTable::new(&m.model, ts.neutral_nm),
             model: m.model.crossing(),
             params: m.qualitative.clone(),
             pairs: q.pairs.clone(),
@@ -744,20 +992,20 @@ impl TypedStage for Cross {
             .as_ref()
             .expect("units only for pairs that exist");
         let model = Model::new(c.model);
-        let flat = Terrain::flat();
         let mut start = Walker::at_origin(pair.start);
-        let mut approach = Vec::new();
+        let (mut approach_ends, mut approach_by, mut controller_stop) = (Vec::new(), Vec::new(), None);
         if case.transfer {
-            let s = Searcher::new(
+            (approach_ends, approach_by, controller_stop) = approach(
                 &model,
-                &flat,
+                pair,
+                c.params.transfer_walk,
+                &c.control,
                 &c.transfer_search,
                 c.transfer_weights,
-                &start,
+                start,
+                c.params.transfer_steps,
             );
-            let w = walk(&s, start, c.params.transfer_steps);
-            approach = w.steps.iter().map(|s| s.end).collect();
-            if let Some(last) = approach.last() {
+            if let Some(last) = approach_ends.last() {
                 start = *last;
             }
         }
@@ -791,7 +1039,12 @@ impl TypedStage for Cross {
                 }
             })
             .collect();
-        CrossOutput { approach, attempts }
+        CrossOutput {
+            approach: approach_ends,
+            approach_by,
+            controller_stop,
+            attempts,
+        }
     }
     fn gather(
         c: &CrossContext,
@@ -835,11 +1088,36 @@ fn gather_cross(
     let model = Model::new(c.model);
     // Attempts per case, in obstacle order.
     let mut by_case: Vec<Vec<&Attempt>> = vec![Vec::new(); c.cases.len()];
-    let mut approach: Vec<Option<&Vec<Walker>>> = vec![None; c.cases.len()];
+    let mut approach: Vec<Option<&CrossOutput>> = vec![None; c.cases.len()];
     for (o, &(ci, _)) in outputs.iter().zip(&c.units) {
         by_case[ci].extend(o.attempts.iter());
         if c.cases[ci].transfer && approach[ci].is_none() {
-            approach[ci] = Some(&o.approach);
+            approach[ci] = Some(o);
+        }
+    }
+    let mut transfer_t = Table::new(
+        "qualitative-transfer",
+        &[
+            "case",
+            "step",
+            "walked_with",
+            "support_foot_x_mm",
+            "free_foot_x_mm",
+            "free_foot_height_mm",
+        ],
+    );
+    for (case, o) in c.cases.iter().zip(&approach) {
+        let Some(o) = o else { continue };
+        for (k, (w, by)) in o.approach.iter().zip(&o.approach_by).enumerate() {
+            let f = w.free_foot(&model);
+            transfer_t.push(vec![
+                case.name.as_str().into(),
+                (k + 1).into(),
+                by.name().into(),
+                (1000.0 * w.foot[0]).into(),
+                (1000.0 * f[0]).into(),
+                (1000.0 * f[2]).into(),
+            ]);
         }
     }
     let mut trials = Table::new(
@@ -1050,15 +1328,15 @@ fn gather_cross(
             out.metrics
                 .push(crate::stage::thesis::metric("qualitative", k, both));
         }
-        let walked = approach[ci].map_or(0, |a| a.len());
         out.notes.push(case_note(
+            &model,
             case,
             atts,
             both,
             one,
             thesis,
-            walked,
-            &c.params.transfer_search,
+            approach[ci],
+            &c.params,
         ));
         if atts
             .iter()
@@ -1104,6 +1382,9 @@ fn gather_cross(
             out.figures.push(transfer_figure(&model, case, ap, first));
         }
     }
+    let (fig, note) = example_crossing(c, &model);
+    out.figures.push(fig);
+    out.notes.push(note);
     if let Some((ci, at)) = c.cases.iter().enumerate().find_map(|(ci, case)| {
         (case.name == "strong-no-training")
             .then(|| {
@@ -1155,18 +1436,31 @@ fn gather_cross(
          code-to-torque mapping is `model.codes` (see the model of record); a gait of odd length \
          n is amplified with its first ⌊n/2⌋ slices as the first half; `lengthen` appends each \
          motor's mean code rounded half away from zero; the evaluation (\"displacement toward and \
-         across\") is the swinging foot's forward displacement, to the end of the step or to the \
-         last slice before a failure; ties in the hill climb go to the gait generated first \
-         (repertoire order, then add, sub, shorten, lengthen, amplify-up, amplify-down, motors \
-         1-3), and no gait is evaluated twice in one search; a search gives up after depth {} \
+         across\") is `crossing.evaluation = \"{}\"`: {}, to the end of the step or to the last \
+         slice before a failure; ties in the hill climb are `crossing.tie-break = \"{}\"`: {}, and \
+         no gait is evaluated twice in one search; a search gives up after depth {} \
          (`crossing.max-depth`), a crossing after {} executed gaits (`crossing.max-steps`, the \
-         step limit); a foot is across when it stands beyond a fence's or trench's far edge or a \
-         step's or slope's near edge at a step end, and an obstacle is crossed when both feet are; \
-         the obstacle's near edge is {} mm ahead of the front foot (`gap-m`), closer and further \
-         by {} mm; training keeps `{}` gaits; transfer walks {} steps with the `{}` search first; \
-         a modified gait has at most {} slices; the free foot may sink {} mm (the crossing limit).",
+         step limit); crossed is `crossing.crossed = \"{}\"`: a foot is across when it stands \
+         beyond a fence's or trench's far edge or a step's or slope's near edge at a step end, and \
+         an obstacle is crossed when both feet are; the obstacle's near edge is {} mm ahead of the \
+         front foot (`gap-m`), closer and further by {} mm; training keeps `{}` gaits; transfer \
+         walks {} steps toward the fence with {} (`transfer-walk = \"{}\"`); a modified gait has \
+         at most {} slices; the free foot may sink {} mm (the crossing limit).",
+        p.crossing.evaluation.name(),
+        match p.crossing.evaluation {
+            Evaluation::SwingFootForward => "the swinging foot's forward displacement",
+            Evaluation::HipForward => "the hip's forward displacement",
+        },
+        p.crossing.tie_break.name(),
+        match p.crossing.tie_break {
+            TieBreak::FirstGenerated =>
+                "the gait generated first wins (repertoire order, then add, sub, shorten, \
+                 lengthen, amplify-up, amplify-down, motors 1-3)",
+            TieBreak::LastGenerated => "the gait generated last wins",
+        },
         p.crossing.max_depth,
         p.crossing.max_steps,
+        p.crossing.crossed.name(),
         fmt_mm(p.gap_m),
         fmt_mm(p.shift_m),
         match p.training_keeps {
@@ -1174,12 +1468,20 @@ fn gather_cross(
             TrainingKeeps::Crossings => "crossings",
         },
         p.transfer_steps,
-        p.transfer_search,
+        match p.transfer_walk {
+            TransferWalk::Controller => format!(
+                "gaitfarm's controller on the pair's first gait (a departure), the `{}` search \
+                 where it cannot hold the gait",
+                p.transfer_search
+            ),
+            TransferWalk::Search => format!("the `{}` search", p.transfer_search),
+        },
+        p.transfer_walk.name(),
         p.crossing.max_slices,
         fmt_mm(c.model.contact.max_sink_m),
     ));
     out.tables
-        .extend([summary, trials, steps_t, depths_t, usage_t]);
+        .extend([summary, trials, steps_t, depths_t, usage_t, transfer_t]);
     let lib = ExemplarLibrary::new(c.model.dt_s, exemplars);
     out.documents.push(Document {
         name: EXEMPLARS_FILE.into(),
@@ -1188,17 +1490,45 @@ fn gather_cross(
     a.qualitative.get_or_insert_with(Default::default).exemplars = Some(lib);
 }
 
+#[allow(clippy::too_many_arguments)]
 fn case_note(
+    model: &Model,
     case: &Case,
     atts: &[&Attempt],
     both: f64,
     one: f64,
     thesis: Option<crate::stage::thesis::ThesisValue>,
-    walked: usize,
-    search: &str,
+    approach: Option<&CrossOutput>,
+    p: &QualitativeParams,
 ) -> String {
+    let transfer = match (case.transfer, approach) {
+        (true, Some(o)) => {
+            let by = |k: TransferWalk| o.approach_by.iter().filter(|&&b| b == k).count();
+            format!(
+                ", after walking {} of {} steps toward it: {} with gaitfarm's controller on the \
+                 pair's first gait (a departure: the thesis walks with its chapter 7 gait \
+                 controller; on this model those hold a named gait at most 6 executions, see \
+                 `gaitfarm-control-hold.csv`){}, {} with \
+                 the `{}` search; the start was reached {}",
+                o.approach.len(),
+                p.transfer_steps,
+                by(TransferWalk::Controller),
+                o.controller_stop
+                    .as_ref()
+                    .map_or(String::new(), |s| format!(" ({s})")),
+                by(TransferWalk::Search),
+                p.transfer_search,
+                match o.approach_by.last() {
+                    Some(TransferWalk::Controller) => "by the controller",
+                    Some(TransferWalk::Search) => "by the search",
+                    None => "by neither: it is the pair's own start",
+                }
+            )
+        }
+        _ => String::new(),
+    };
     let mut s = format!(
-        "`{}` ({} pair, {}, start {} mm before the obstacle{}): ",
+        "`{}` ({} pair, {}, start {} mm before the obstacle{transfer}): ",
         case.name,
         STRENGTHS[case.pair],
         if case.training {
@@ -1207,16 +1537,10 @@ fn case_note(
             "no training"
         },
         fmt_mm(case.gap_m),
-        if case.transfer {
-            format!(
-                ", after walking {walked} steps toward it with the `{search}` search, not with a \
-                 chapter 7 controller: on this model neither controller holds a gait (see \
-                 inertial-control)"
-            )
-        } else {
-            String::new()
-        },
     );
+    let fences = atts
+        .iter()
+        .any(|a| case.obstacles[a.obstacle].height_mm.is_finite());
     if atts
         .iter()
         .any(|a| case.obstacles[a.obstacle].height_mm.is_nan())
@@ -1233,10 +1557,7 @@ fn case_note(
             crossed.join(", ")
         );
     }
-    if atts
-        .iter()
-        .any(|a| case.obstacles[a.obstacle].height_mm.is_finite())
-    {
+    if fences {
         s += &format!(
             "highest fence crossed with both legs {} mm{}, with at least one leg {} mm. ",
             both,
@@ -1244,8 +1565,19 @@ fn case_note(
             one
         );
     }
-    // The first obstacle not crossed: why, measured.
-    if let Some(at) = atts.iter().find(|a| a.trial.end != TrialEnd::Crossed) {
+    // Why the metric stops where it does: the fence just above it (for the
+    // other obstacle kinds, the first one not crossed), measured.
+    let next = if fences {
+        atts.iter()
+            .filter(|a| case.obstacles[a.obstacle].height_mm > both)
+            .min_by(|a, b| {
+                let h = |x: &Attempt| case.obstacles[x.obstacle].height_mm;
+                h(a).total_cmp(&h(b)).then(a.obstacle.cmp(&b.obstacle))
+            })
+    } else {
+        atts.iter().find(|a| a.trial.end != TrialEnd::Crossed)
+    };
+    if let Some(at) = next {
         let tr = &at.trial;
         let all: Vec<&DepthStat> = tr
             .steps
@@ -1291,13 +1623,31 @@ fn case_note(
         } else {
             String::new()
         };
+        let o = &at.terrain.obstacles[0];
+        let last = tr
+            .steps
+            .last()
+            .and_then(|s| s.execution.result.as_ref().ok())
+            .unwrap_or(&tr.start);
+        let rel = |x: f64| format!("{:.1}", 1000.0 * (x - o.x));
         s += &format!(
-            "At the {} it ended `{}` after {} steps with {} feet across; the highest the swinging \
-             foot rose in any gait its searches evaluated was {:.1} mm (by modification depth, mm: {}).{why}",
+            "{} {}: it ended `{}` after {} steps with {} feet across (at most {}), the support \
+             foot at {} mm and the free foot at {} mm from its near edge (across beyond {} mm); \
+             the highest the swinging foot rose in any gait its searches evaluated, executable or \
+             not, was {:.1} mm (by modification depth, mm: {}).{why}",
+            if fences {
+                "The fence just above,"
+            } else {
+                "At the first not crossed,"
+            },
             case.obstacles[at.obstacle].label,
             tr.end.name(),
             tr.steps.len(),
+            last_across(model, last, at.beyond_x, &p.crossing),
             tr.most_feet_across,
+            rel(last.foot[0]),
+            rel(last.free_foot(model)[0]),
+            rel(at.beyond_x),
             1000.0 * peak,
             by_depth.join(", ")
         );
@@ -1305,10 +1655,67 @@ fn case_note(
     s
 }
 
+fn last_across(model: &Model, w: &Walker, beyond_x: f64, p: &CrossingParams) -> u8 {
+    p.crossed.feet_across(model, w, beyond_x)
+}
+
 const PANEL_MM: f64 = 80.0;
 
+/// What a step executed: `gait k` (the repertoire's k-th, from 1) or its
+/// modifications in order.
+fn step_used(s: &crate::skills::crossing::TrialStep) -> String {
+    if s.candidate.path.is_empty() {
+        format!("gait {}", s.candidate.origin + 1)
+    } else {
+        mods(&s.candidate.path)
+    }
+}
+
+/// A short mark for a step in a panel: `k: G<n>` and its modifications
+/// in the key of [`MARK_KEY`], repeats run-length coded (`A↓3×2`).
+fn step_mark(k: usize, s: &crate::skills::crossing::TrialStep) -> String {
+    let short = |m: &Modification| match *m {
+        Modification::Add(i) => format!("+{}", i + 1),
+        Modification::Sub(i) => format!("-{}", i + 1),
+        Modification::Shorten => "S".into(),
+        Modification::Lengthen => "L".into(),
+        Modification::AmplifyUp(i) => format!("A↑{}", i + 1),
+        Modification::AmplifyDown(i) => format!("A↓{}", i + 1),
+    };
+    let mut parts = vec![format!("G{}", s.candidate.origin + 1)];
+    let mut run: Option<(String, usize)> = None;
+    for m in &s.candidate.path {
+        let t = short(m);
+        match &mut run {
+            Some((r, n)) if *r == t => *n += 1,
+            _ => {
+                if let Some((r, n)) = run.take() {
+                    parts.push(if n > 1 { format!("{r}×{n}") } else { r });
+                }
+                run = Some((t, 1));
+            }
+        }
+    }
+    if let Some((r, n)) = run {
+        parts.push(if n > 1 { format!("{r}×{n}") } else { r });
+    }
+    let full = format!("{k}: {}", parts.join(" "));
+    if full.chars().count() > 14 {
+        let mut t: String = full.chars().take(13).collect();
+        t.push('…');
+        t
+    } else {
+        full
+    }
+}
+
+/// The key of the step marks.
+const MARK_KEY: &str = "k: step k's gait: Gn repertoire gait n, then +i/-i add/sub on motor i, \
+                        A↑i/A↓i amplify up/down, S shorten, L lengthen (qualitative-steps.csv)";
+
 /// Free-foot dots over the obstacle's profile, one panel per obstacle
-/// (left to right in the case's order), one series per step number.
+/// (left to right in the case's order), one series per step number; each
+/// panel is labelled with its obstacle and each step with what it used.
 fn case_figures(model: &Model, case: &Case, atts: &[&Attempt]) -> Vec<Figure> {
     let fig = if case.figure.is_empty() {
         String::new()
@@ -1334,20 +1741,41 @@ fn case_figures(model: &Model, case: &Case, atts: &[&Attempt]) -> Vec<Figure> {
                 points: Vec::new(),
             })
             .collect();
+        // Per panel, its x and its steps' marks.
+        let mut marks: Vec<(f64, Vec<String>)> = Vec::new();
+        let mut top = f64::NEG_INFINITY;
+        let mut bottom = f64::INFINITY;
         for (p, at) in atts.iter().enumerate() {
             let off = PANEL_MM * p as f64;
             let ox = at.terrain.obstacles[0].x;
             let oy = at.trial.start.foot[1];
+            marks.push((
+                off - 30.0,
+                at.trial
+                    .steps
+                    .iter()
+                    .enumerate()
+                    .map(|(k, s)| step_mark(k + 1, s))
+                    .collect(),
+            ));
             for (k, s) in at.trial.steps.iter().enumerate() {
-                for w in &s.execution.trace {
-                    let f = w.free_foot(model);
-                    let h = if view == "pitch" {
-                        1000.0 * (f[0] - ox)
-                    } else {
-                        1000.0 * (f[1] - oy)
-                    };
-                    series[k].points.push((off + h, 1000.0 * f[2]));
-                }
+                let pts: Vec<(f64, f64)> = s
+                    .execution
+                    .trace
+                    .iter()
+                    .map(|w| {
+                        let f = w.free_foot(model);
+                        let h = if view == "pitch" {
+                            1000.0 * (f[0] - ox)
+                        } else {
+                            1000.0 * (f[1] - oy)
+                        };
+                        (off + h, 1000.0 * f[2])
+                    })
+                    .collect();
+                top = pts.iter().map(|p| p.1).fold(top, f64::max);
+                bottom = pts.iter().map(|p| p.1).fold(bottom, f64::min);
+                series[k].points.extend(pts);
             }
             let profile: Vec<(f64, f64)> = if view == "pitch" {
                 (-40..=40)
@@ -1364,6 +1792,8 @@ fn case_figures(model: &Model, case: &Case, atts: &[&Attempt]) -> Vec<Figure> {
                 let h = 1000.0 * case.obstacles[at.obstacle].height.max(0.0);
                 vec![(off - 30.0, h), (off + 30.0, h)]
             };
+            top = profile.iter().map(|p| p.1).fold(top, f64::max);
+            bottom = profile.iter().map(|p| p.1).fold(bottom, f64::min);
             series.push(Series {
                 label: String::new(),
                 style: if view == "pitch" {
@@ -1373,6 +1803,30 @@ fn case_figures(model: &Model, case: &Case, atts: &[&Attempt]) -> Vec<Figure> {
                 },
                 points: profile,
             });
+        }
+        // Above the data: each panel's obstacle, then its steps' marks,
+        // one row each (a row is 1/25 of the data's height).
+        let row = ((top - bottom) / 25.0).max(0.5);
+        let rows = marks.iter().map(|m| m.1.len()).max().unwrap_or(0);
+        let head = top + row * (rows as f64 + 2.0);
+        series.push(Series {
+            label: MARK_KEY.into(),
+            style: SeriesStyle::Text,
+            points: vec![(-30.0, head + 2.0 * row)],
+        });
+        for ((x, steps), at) in marks.into_iter().zip(atts) {
+            series.push(Series {
+                label: case.obstacles[at.obstacle].label.clone(),
+                style: SeriesStyle::Text,
+                points: vec![(x, head)],
+            });
+            for (k, m) in steps.into_iter().enumerate() {
+                series.push(Series {
+                    label: m,
+                    style: SeriesStyle::Text,
+                    points: vec![(x, head - row * (k as f64 + 1.0))],
+                });
+            }
         }
         let labels: Vec<&str> = atts
             .iter()
@@ -1406,15 +1860,7 @@ fn single_crossing_figure(model: &Model, case: &Case, at: &Attempt) -> Figure {
         .iter()
         .enumerate()
         .map(|(k, s)| Series {
-            label: format!(
-                "step {}: {}",
-                k + 1,
-                if s.candidate.path.is_empty() {
-                    "gait".into()
-                } else {
-                    mods(&s.candidate.path)
-                }
-            ),
+            label: format!("step {}: {}", k + 1, step_used(s)),
             style: SeriesStyle::Points,
             points: s
                 .execution
@@ -1440,7 +1886,106 @@ fn single_crossing_figure(model: &Model, case: &Case, at: &Attempt) -> Figure {
     }
 }
 
-fn transfer_figure(model: &Model, case: &Case, approach: &[Walker], first: &Attempt) -> Figure {
+/// Figures 8.6-8.7 as the thesis ran them: the crossing search from the
+/// example gait of figure 8.1 alone, at its printed start, over the lowest
+/// fence, without training.
+fn example_crossing(c: &CrossContext, model: &Model) -> (Figure, String) {
+    let q = c.params.example_start_deg.map(f64::to_radians);
+    let start = Walker::at_origin(BipedState::at_rest(q));
+    let h = c
+        .params
+        .fence_heights_m
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    let spec = ObstacleSpec {
+        kind: ObstacleKind::Wall,
+        height: h,
+        width: 0.0,
+        label: format!("fence {} mm", fmt_mm(h)),
+        height_mm: (1e6 * h).round() / 1e3,
+    };
+    let (terrain, beyond_x) = place(model, &start, &spec, c.params.gap_m);
+    let mut repertoire = vec![EXAMPLE_GAIT.to_vec()];
+    let tr = trial(
+        model,
+        &terrain,
+        &c.example_table,
+        &mut repertoire,
+        start,
+        beyond_x,
+        &c.params.crossing,
+        None,
+    );
+    let ox = terrain.obstacles[0].x;
+    let mut series: Vec<Series> = tr
+        .steps
+        .iter()
+        .enumerate()
+        .map(|(k, s)| Series {
+            label: format!("step {}: {}", k + 1, step_used(s)),
+            style: SeriesStyle::Points,
+            points: s
+                .execution
+                .trace
+                .iter()
+                .map(|w| {
+                    let f = w.free_foot(model);
+                    (1000.0 * (f[0] - ox), 1000.0 * f[2])
+                })
+                .collect(),
+        })
+        .collect();
+    series.push(Series::ground(&terrain, ox, -40..=40));
+    let outcome = match tr.end {
+        TrialEnd::Crossed => "crosses".to_string(),
+        e => format!("does not cross (`{}`)", e.name()),
+    };
+    let fig = Figure {
+        name: "qualitative-fig8-6-8-7-example-gait".into(),
+        title: format!(
+            "Figures 8.6-8.7 from the example gait {}: the search {outcome} the {}",
+            triplets(&EXAMPLE_GAIT),
+            spec.label
+        ),
+        x_label: "x from the fence's near edge (mm)".into(),
+        y_label: "free foot height (mm)".into(),
+        series,
+    };
+    let nodes: u64 = tr
+        .steps
+        .iter()
+        .flat_map(|s| &s.depths)
+        .chain(tr.failed_search.iter().flatten())
+        .map(|d| u64::from(d.nodes))
+        .sum();
+    let note = format!(
+        "Figures 8.6-8.7 as the thesis ran them (8.2.1: \"the search started from the gait displayed \
+         in Figure 8.1\"): from the example gait {} alone, at its printed start read as degrees, \
+         with the {} {} mm ahead of the front foot and no training, the search {outcome} the fence: \
+         it ended `{}` after {} steps with at most {} feet across, evaluating {nodes} gaits ({}). \
+         `qualitative-fig8-6-8-7-small-fence` shows the strong pair's first crossing instead.",
+        triplets(&EXAMPLE_GAIT),
+        spec.label,
+        fmt_mm(c.params.gap_m),
+        tr.end.name(),
+        tr.steps.len(),
+        tr.most_feet_across,
+        if tr.steps.is_empty() {
+            "no step".to_string()
+        } else {
+            tr.steps
+                .iter()
+                .enumerate()
+                .map(|(k, s)| format!("step {}: {}", k + 1, step_used(s)))
+                .collect::<Vec<_>>()
+                .join("; ")
+        }
+    );
+    (fig, note)
+}
+
+fn transfer_figure(model: &Model, case: &Case, approach: &CrossOutput, first: &Attempt) -> Figure {
     let ox = first.terrain.obstacles[0].x;
     let feet = |w: &Walker| {
         [(1000.0 * (w.foot[0] - ox), 0.0), {
@@ -1448,18 +1993,32 @@ fn transfer_figure(model: &Model, case: &Case, approach: &[Walker], first: &Atte
             (1000.0 * (f[0] - ox), 1000.0 * f[2])
         }]
     };
-    let mut series = vec![Series {
-        label: "feet at the approach's step ends".into(),
-        style: SeriesStyle::Squares,
-        points: approach.iter().flat_map(feet).collect(),
-    }];
+    let mut series = Vec::new();
+    for by in [TransferWalk::Controller, TransferWalk::Search] {
+        let points: Vec<(f64, f64)> = approach
+            .approach
+            .iter()
+            .zip(&approach.approach_by)
+            .filter(|(_, b)| **b == by)
+            .flat_map(|(w, _)| feet(w))
+            .collect();
+        if !points.is_empty() {
+            series.push(Series {
+                label: format!(
+                    "feet at the approach's step ends ({})",
+                    match by {
+                        TransferWalk::Controller => "controller",
+                        TransferWalk::Search => "search",
+                    }
+                ),
+                style: SeriesStyle::Squares,
+                points,
+            });
+        }
+    }
     for (k, s) in first.trial.steps.iter().enumerate() {
         series.push(Series {
-            label: format!(
-                "attempt at the {}: step {}",
-                case.obstacles[first.obstacle].label,
-                k + 1
-            ),
+            label: format!("step {}: {}", k + 1, step_used(s)),
             style: SeriesStyle::Points,
             points: s
                 .execution
@@ -1473,11 +2032,18 @@ fn transfer_figure(model: &Model, case: &Case, approach: &[Walker], first: &Atte
         });
     }
     series.push(Series::ground(&first.terrain, ox, -60..=40));
+    let reached = match approach.approach_by.last() {
+        Some(TransferWalk::Controller) => "with gaitfarm's controller",
+        Some(TransferWalk::Search) => "with the search",
+        None => "(no step walked)",
+    };
     Figure {
         name: "qualitative-fig8-15-transfer-start".into(),
-        title:
-            "Figure 8.15: the transfer start, reached by walking toward the fence with the search"
-                .into(),
+        title: format!(
+            "Figure 8.15: the transfer start, reached by walking toward the fence {reached}; \
+             then the attempt at the {}",
+            case.obstacles[first.obstacle].label
+        ),
         x_label: "x from the fence's near edge (mm)".into(),
         y_label: "height (mm)".into(),
         series,
@@ -1504,8 +2070,12 @@ pub const EXPERIMENT: Experiment = Experiment {
              an executable gait, or after `max-steps` steps. Training keeps every executed gait in the \
              repertoire for the rest of the trial, whose fences grow from 2 to 20 mm. Cases without \
              training are one unit per fence, training cases one unit per trial. Transfer walks \
-             `transfer-steps` steps with the `transfer-search` search (gaitfarm's beam search: chapter \
-             7's controllers do not hold a gait on this model) from the pair's start, then crosses from \
-             there. Departures: the thesis's 16 modifications are 14 here (it does not list them); the \
-             pairs are found by this project's climb, not taken from the thesis's gaits.",
+             `transfer-steps` steps toward the fence from the pair's start, then crosses from there: \
+             with `transfer-walk = \"controller\"` (the default) it executes the pair's first gait \
+             under gaitfarm's controller (`[gaitfarm-control]`: the thesis uses its chapter 7 gait \
+             controller, which holds no gait on this model) for as many steps as the controller holds \
+             it, and the `transfer-search` search for the rest; `qualitative-transfer.csv` says what \
+             walked each step. Departures: the thesis's 16 modifications are 14 here (it does not list \
+             them); the pairs are found by this project's climb, not taken from the thesis's gaits; \
+             transfer walks with gaitfarm's controller.",
 };
