@@ -95,6 +95,18 @@ fn each_bad_manifest_names_its_file_line_and_field() {
             ":3:",
             "operator-subspaces.threshold",
         ),
+        (
+            "unknown-transfer-walk.toml",
+            "seed = 1\n[qualitative]\ntransfer-walk = \"walking\"\n",
+            ":3:",
+            "walking",
+        ),
+        (
+            "unknown-tie-break.toml",
+            "seed = 1\n[qualitative.crossing]\ntie-break = \"random\"\n",
+            ":3:",
+            "random",
+        ),
         ("float-seed.toml", "seed = 1.5\n", ":1:", "seed"),
         ("string-seed.toml", "seed = \"1991\"\n", ":1:", "seed"),
         (

@@ -32,6 +32,94 @@ fn run_dir() -> &'static Path {
     .1
 }
 
+/// The transfer walk's rows of a run: (case, walked_with).
+fn transfer_rows(dir: &Path) -> Vec<(String, String)> {
+    let rows = csv_rows(&dir.join("qualitative-transfer.csv"));
+    assert_eq!(
+        rows[0],
+        [
+            "case",
+            "step",
+            "walked_with",
+            "support_foot_x_mm",
+            "free_foot_x_mm",
+            "free_foot_height_mm"
+        ]
+    );
+    rows[1..]
+        .iter()
+        .map(|r| (r[0].clone(), r[2].clone()))
+        .collect()
+}
+
+#[test]
+fn transfer_walks_with_the_controller_first_and_says_what_walked_each_step() {
+    let rows = transfer_rows(run_dir());
+    for case in ["strong-transfer", "weak-transfer"] {
+        let by: Vec<&str> = rows
+            .iter()
+            .filter(|(c, _)| c == case)
+            .map(|(_, b)| b.as_str())
+            .collect();
+        // The default transfer-steps; the controller's steps come first.
+        assert!(by.len() <= 3, "{case}: {by:?}");
+        assert!(
+            by.iter().all(|b| *b == "controller" || *b == "search"),
+            "{case}: {by:?}"
+        );
+        let first_search = by.iter().position(|b| *b == "search").unwrap_or(by.len());
+        assert!(
+            by[first_search..].iter().all(|b| *b == "search"),
+            "{case}: {by:?}"
+        );
+    }
+    let report = std::fs::read_to_string(run_dir().join("report.md")).unwrap();
+    for echo in [
+        "`transfer-walk = \"controller\"`",
+        "`crossing.evaluation = \"swing-foot-forward\"`",
+        "`crossing.tie-break = \"first-generated\"`",
+        "`crossing.crossed = \"both-feet-beyond\"`",
+        "the start was reached by",
+    ] {
+        assert!(report.contains(echo), "report.md lacks {echo}");
+    }
+    let manifest = std::fs::read_to_string(run_dir().join("manifest.toml")).unwrap();
+    for key in [
+        "transfer-walk = \"controller\"",
+        "tie-break = \"first-generated\"",
+    ] {
+        assert!(manifest.contains(key), "manifest.toml lacks {key}");
+    }
+    // Every code 0-9 of each pair, one row each.
+    let codes = csv_rows(&run_dir().join("qualitative-codes.csv"));
+    assert_eq!(codes[0], ["pair", "code", "u1_nm", "u2_nm", "u3_nm"]);
+    assert_eq!((codes.len() - 1) % 10, 0);
+}
+
+#[test]
+fn transfer_walk_search_walks_every_step_with_the_search() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = format!("{SMALL_MANIFEST}\n[qualitative]\ntransfer-walk = \"search\"\n");
+    let manifest = write_file(tmp.path(), "search.toml", &text);
+    let out = tmp.path().join("run");
+    run_ok(&[
+        "run",
+        &manifest,
+        "--workers",
+        "0",
+        "--only",
+        "qualitative",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let rows = transfer_rows(&out);
+    assert!(rows.iter().all(|(_, b)| b == "search"), "{rows:?}");
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("`transfer-walk = \"search\"`"));
+    assert!(!report.contains("the start was reached by the controller"));
+}
+
 /// A library of one two-step exemplar, independent of what a run finds.
 fn one_exemplar() -> ExemplarLibrary {
     let w = Walker::at_origin(BipedState::at_rest([0.05, 0.1, 0.03, 0.1, -0.1]));

@@ -231,7 +231,8 @@ fn draw(
             }
             SeriesStyle::Text => {
                 let font = ("sans-serif", 11).into_font().color(&colour);
-                chart.draw_series(data.map(|p| Text::new(series.label.clone(), p, font.clone())))?;
+                chart
+                    .draw_series(data.map(|p| Text::new(series.label.clone(), p, font.clone())))?;
             }
         }
     }
@@ -318,6 +319,7 @@ mod tests {
 
     #[test]
     fn a_text_series_writes_its_label_at_each_point_and_has_no_legend_entry() {
+        use experiments::stage::Series;
         let f = Figure {
             name: "t".into(),
             title: "t".into(),

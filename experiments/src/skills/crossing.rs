@@ -129,10 +129,9 @@ impl Evaluation {
     pub fn of(self, model: &Model, before: &Walker, e: &Execution) -> f64 {
         match self {
             Evaluation::SwingFootForward => e.value,
-            Evaluation::HipForward => e
-                .trace
-                .last()
-                .map_or(f64::NEG_INFINITY, |w| w.hip(model)[0] - before.hip(model)[0]),
+            Evaluation::HipForward => e.trace.last().map_or(f64::NEG_INFINITY, |w| {
+                w.hip(model)[0] - before.hip(model)[0]
+            }),
         }
     }
 }
@@ -560,11 +559,19 @@ mod tests {
         }
         let ok = [true, true, true, true, false];
         assert_eq!(
-            best_index(&[2.0, 2.0, 0.0, 2.0, 9.0], Some(&ok), TieBreak::LastGenerated),
+            best_index(
+                &[2.0, 2.0, 0.0, 2.0, 9.0],
+                Some(&ok),
+                TieBreak::LastGenerated
+            ),
             Some(3)
         );
         assert_eq!(
-            best_index(&[2.0, 2.0, 0.0, 2.0, 9.0], Some(&ok), TieBreak::FirstGenerated),
+            best_index(
+                &[2.0, 2.0, 0.0, 2.0, 9.0],
+                Some(&ok),
+                TieBreak::FirstGenerated
+            ),
             Some(0)
         );
     }

@@ -993,7 +993,8 @@ impl TypedStage for Cross {
             .expect("units only for pairs that exist");
         let model = Model::new(c.model);
         let mut start = Walker::at_origin(pair.start);
-        let (mut approach_ends, mut approach_by, mut controller_stop) = (Vec::new(), Vec::new(), None);
+        let (mut approach_ends, mut approach_by, mut controller_stop) =
+            (Vec::new(), Vec::new(), None);
         if case.transfer {
             (approach_ends, approach_by, controller_stop) = approach(
                 &model,
@@ -1959,15 +1960,39 @@ fn example_crossing(c: &CrossContext, model: &Model) -> (Figure, String) {
         .chain(tr.failed_search.iter().flatten())
         .map(|d| u64::from(d.nodes))
         .sum();
+    let mut fails = [0u32; 4];
+    for d in tr.failed_search.iter().flatten() {
+        for (f, n) in fails.iter_mut().zip(d.failures) {
+            *f += n;
+        }
+    }
+    let why = if tr.end == TrialEnd::NoExecutableGait {
+        format!(
+            "; its last search found no executable gait: {}",
+            FAILURE_CLASSES
+                .iter()
+                .zip(fails)
+                .map(|(c, n)| format!("{n} {c}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    } else {
+        String::new()
+    };
     let note = format!(
         "Figures 8.6-8.7 as the thesis ran them (8.2.1: \"the search started from the gait displayed \
          in Figure 8.1\"): from the example gait {} alone, at its printed start read as degrees, \
-         with the {} {} mm ahead of the front foot and no training, the search {outcome} the fence: \
-         it ended `{}` after {} steps with at most {} feet across, evaluating {nodes} gaits ({}). \
+         with a {} mm fence {} mm ahead of the front foot and no training, the search {}: it \
+         ended `{}` after {} steps with at most {} feet across, evaluating {nodes} gaits ({}){why}. \
          `qualitative-fig8-6-8-7-small-fence` shows the strong pair's first crossing instead.",
         triplets(&EXAMPLE_GAIT),
-        spec.label,
+        fmt_mm(h),
         fmt_mm(c.params.gap_m),
+        if tr.end == TrialEnd::Crossed {
+            "crosses it"
+        } else {
+            "does not cross it"
+        },
         tr.end.name(),
         tr.steps.len(),
         tr.most_feet_across,
