@@ -130,7 +130,8 @@ impl QualitativeParams {
 #[serde(rename_all = "kebab-case")]
 pub enum TransferWalk {
     /// gaitfarm's controller (`[gaitfarm-control]`, a departure: the
-    /// thesis's chapter 7 controllers do not hold a gait on this model) on
+    /// thesis's chapter 7 controllers hold a named gait at most a few
+    /// executions on this model) on
     /// the pair's first gait, for as many steps as it holds it; the
     /// `transfer-search` search for the rest.
     Controller,
@@ -2098,9 +2099,9 @@ pub const EXPERIMENT: Experiment = Experiment {
              `transfer-steps` steps toward the fence from the pair's start, then crosses from there: \
              with `transfer-walk = \"controller\"` (the default) it executes the pair's first gait \
              under gaitfarm's controller (`[gaitfarm-control]`: the thesis uses its chapter 7 gait \
-             controller, which holds no gait on this model) for as many steps as the controller holds \
-             it, and the `transfer-search` search for the rest; `qualitative-transfer.csv` says what \
-             walked each step. Departures: the thesis's 16 modifications are 14 here (it does not list \
+             controller, which holds a named gait at most a few executions on this model) for as \
+             many steps as the controller holds it, and the `transfer-search` search for the rest; \
+             `qualitative-transfer.csv` says what walked each step. Departures: the thesis's 16 modifications are 14 here (it does not list \
              them); the pairs are found by this project's climb, not taken from the thesis's gaits; \
              transfer walks with gaitfarm's controller.",
 };
