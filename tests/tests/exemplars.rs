@@ -62,7 +62,7 @@ fn transfer_walks_with_the_controller_first_and_says_what_walked_each_step() {
             .map(|(_, b)| b.as_str())
             .collect();
         // The default transfer-steps; the controller's steps come first.
-        assert!(by.len() <= 3, "{case}: {by:?}");
+        assert!(!by.is_empty() && by.len() <= 3, "{case}: {by:?}");
         assert!(
             by.iter().all(|b| *b == "controller" || *b == "search"),
             "{case}: {by:?}"
@@ -114,7 +114,10 @@ fn transfer_walk_search_walks_every_step_with_the_search() {
         "--quiet",
     ]);
     let rows = transfer_rows(&out);
-    assert!(rows.iter().all(|(_, b)| b == "search"), "{rows:?}");
+    assert!(
+        !rows.is_empty() && rows.iter().all(|(_, b)| b == "search"),
+        "{rows:?}"
+    );
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("`transfer-walk = \"search\"`"));
     assert!(!report.contains("the start was reached by the controller"));
