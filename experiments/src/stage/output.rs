@@ -40,6 +40,9 @@ pub enum SeriesStyle {
     Terrain,
     /// Vertical error bars: the points in pairs, (x, low) then (x, high).
     ErrorBars,
+    /// The label written at each point (no legend entry): a panel's or a
+    /// step's name.
+    Text,
 }
 
 #[derive(Debug, Clone, PartialEq)]
