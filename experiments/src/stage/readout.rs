@@ -276,7 +276,10 @@ pub fn stick_strip(
             .enumerate()
             .flat_map(|(i, w)| {
                 let off = spacing * i as f64;
-                [(off - spacing / 2.0, mm(w.foot[2])), (off + spacing / 2.0, mm(w.foot[2]))]
+                [
+                    (off - spacing / 2.0, mm(w.foot[2])),
+                    (off + spacing / 2.0, mm(w.foot[2])),
+                ]
             })
             .collect(),
     };
