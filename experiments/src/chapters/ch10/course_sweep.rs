@@ -144,7 +144,7 @@ impl TypedStage for Points {
 
     fn prepare(m: &Inputs, a: &Artifacts) -> SweepContext {
         let base = random_courses::Inputs {
-            model: m.model.clone(),
+            model: m.model,
             searches: m.searches.clone(),
             random_courses: m.random_courses.clone(),
             rough_terrain: RoughTerrainParams::default(),
