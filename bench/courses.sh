@@ -3,8 +3,8 @@
 #
 #   bench/courses.sh [RUN_DIR]
 #
-# RUN_DIR is a complete default run made by this build (one is made when
-# omitted). For each worker count the run is copied, the `random-courses`
+# RUN_DIR is a complete default run made by this very build (journals are
+# keyed to the build's fingerprint; one is made when omitted). For each worker count the run is copied, the `random-courses`
 # journal and gathered mark are removed, and `gaitfarm run --resume` walks
 # the 175 courses again (each at 90 and 120 mm: two walks, where the
 # thesis's 120 s is one walk) while every other stage only

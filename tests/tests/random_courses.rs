@@ -39,11 +39,19 @@ fn each_course_is_one_row_per_spacing_and_the_metrics_are_reported() {
     let crossed = rows[0].iter().position(|c| c == "crossed").unwrap();
     let failed_at = rows[0].iter().position(|c| c == "failed_at_kind").unwrap();
     let failure = rows[0].iter().position(|c| c == "failure").unwrap();
+    let stopped = rows[0].iter().position(|c| c == "stopped").unwrap();
     for r in &rows[1..] {
-        // A failed walk names the obstacle it stopped at and what ended
-        // it; a crossed one neither.
-        assert_eq!(r[crossed] == "1", r[failed_at].is_empty(), "{r:?}");
+        // A failed walk says what ended it and where it stopped, and names
+        // the obstacle it stopped at unless it was past the last one; a
+        // crossed walk says none of it.
+        let past_last = r[stopped] == "past-last";
+        assert_eq!(
+            r[crossed] == "1" || past_last,
+            r[failed_at].is_empty(),
+            "{r:?}"
+        );
         assert_eq!(r[crossed] == "1", r[failure].is_empty(), "{r:?}");
+        assert_eq!(r[crossed] == "1", r[stopped].is_empty(), "{r:?}");
     }
     // The causes table counts every failed walk once, per spacing.
     let causes = csv_rows(&out.join("random-courses-causes.csv"));

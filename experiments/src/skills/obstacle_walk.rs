@@ -19,6 +19,11 @@
 //! * **No candidate matches the VEF** (9.1.2 leaves it open): the
 //!   candidates whose difference from the standard successor differs from
 //!   the VEF in the fewest parameters, then the furthest of them.
+//! * **A wider beam near obstacles** (gaitfarm's): while an obstacle is in
+//!   sight, and wherever the normal search finds no step, the step is
+//!   planned with a beam and candidate step ends `widen` times wider. The
+//!   search's own beam, pruned by the evaluation, keeps only the strides
+//!   that run into the obstacle and then finds no step end.
 //! * **Step-length adjustment** (9.3): skipping the first local minimum has
 //!   no analogue in a beam, which looks at every step end at once. A
 //!   backtrack returns to the start of the last step planned by the normal
@@ -84,6 +89,9 @@ pub struct WalkParams {
     pub max_step_slices: u64,
     /// How many slices longer (or shorter) an adjusted step is at least.
     pub length_change: u64,
+    /// When the normal search finds no step, it searches again with its
+    /// beam and its candidate step ends this many times wider (1: never).
+    pub widen: u64,
 }
 
 impl Default for WalkParams {
@@ -95,6 +103,7 @@ impl Default for WalkParams {
             max_steps: 40,
             max_step_slices: 30,
             length_change: 2,
+            widen: 4,
         }
     }
 }
@@ -107,6 +116,7 @@ impl WalkParams {
         c.count("max-steps", self.max_steps, 1, 10_000);
         c.count("max-step-slices", self.max_step_slices, 1, 1000);
         c.count("length-change", self.length_change, 1, 50);
+        c.count("widen", self.widen, 1, 100);
     }
 }
 
@@ -323,6 +333,26 @@ impl Walking<'_> {
         let real = Searcher::with_goal(self.model, self.terrain, self.search, self.weights, goal);
         let flat = Searcher::with_goal(self.model, &flat_terrain, self.search, self.weights, goal);
         let p = self.params;
+        // The normal search, and the same `widen` times wider: for the
+        // steps planned while an obstacle is in sight, and wherever the
+        // narrow one finds no step (in front of an obstacle a narrow beam
+        // keeps only the strides that run into it).
+        let wider = |sp: &SearchParams| SearchParams {
+            beam_width: sp.beam_width * p.widen,
+            candidates: sp.candidates * p.widen,
+            ..sp.clone()
+        };
+        let wide_search = wider(self.search);
+        let wide = Searcher::with_goal(self.model, self.terrain, &wide_search, self.weights, goal);
+        let plan_step = |narrow: &Searcher<'_>, wide: &Searcher<'_>, w: Walker| {
+            if p.widen > 1 && seen(self.model, self.terrain, &w, p).is_some() {
+                return wide.plan(w).ok();
+            }
+            narrow
+                .plan(w)
+                .ok()
+                .or_else(|| (p.widen > 1).then(|| wide.plan(w).ok()).flatten())
+        };
         let mut stack: Vec<Decision> = Vec::new();
         let mut dots: Vec<Dot> = Vec::new();
         let (mut vef_slices, mut unmatched, mut backtracks) = (0, 0, 0);
@@ -376,7 +406,7 @@ impl Walking<'_> {
                         None => (0, 0),
                     };
                     let step = match variant {
-                        0 => real.plan(cur).ok(),
+                        0 => plan_step(&real, &wide, cur),
                         v => {
                             let mut sp = self.search.clone();
                             if v == 1 {
@@ -388,9 +418,24 @@ impl Walking<'_> {
                             } else {
                                 break 'attempt (WalkEnd::NoStep, Cause::NoStep);
                             }
-                            Searcher::with_goal(self.model, self.terrain, &sp, self.weights, goal)
-                                .plan(cur)
-                                .ok()
+                            let wide_sp = wider(&sp);
+                            plan_step(
+                                &Searcher::with_goal(
+                                    self.model,
+                                    self.terrain,
+                                    &sp,
+                                    self.weights,
+                                    goal,
+                                ),
+                                &Searcher::with_goal(
+                                    self.model,
+                                    self.terrain,
+                                    &wide_sp,
+                                    self.weights,
+                                    goal,
+                                ),
+                                cur,
+                            )
                         }
                     };
                     let Some(step) = step else {
@@ -428,9 +473,9 @@ impl Walking<'_> {
                         }
                         None => {
                             if plan.is_none() {
-                                match real.plan(cur) {
-                                    Ok(s) => plan = Some(s.commands.into_iter().collect()),
-                                    Err(_) => break 'attempt (WalkEnd::NoStep, Cause::NoStep),
+                                match plan_step(&real, &wide, cur) {
+                                    Some(s) => plan = Some(s.commands.into_iter().collect()),
+                                    None => break 'attempt (WalkEnd::NoStep, Cause::NoStep),
                                 }
                             }
                             let u = plan.as_mut().and_then(|q| q.pop_front()).unwrap_or(0);

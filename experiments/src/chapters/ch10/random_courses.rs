@@ -447,10 +447,11 @@ impl TypedStage for Courses {
                 let [theta, _psi, phi, eta, _zeta] = w.last.q;
                 let front = last.map_or(f64::NEG_INFINITY, |d| d.free[0].max(d.support[0]));
                 // Where the walk stopped at the obstacle it did not cross.
-                let stopped = match at.filter(|_| !w.crossed()) {
+                let stopped = match at {
+                    _ if w.crossed() => "",
                     Some(k) if front < marks[k].0 => "before",
                     Some(_) => "astride",
-                    None => "",
+                    None => "past-last",
                 };
                 if s == 0 && !stopped.is_empty() {
                     *places.entry(stopped).or_default() += 1;
@@ -832,8 +833,8 @@ pub const EXPERIMENT: Experiment = Experiment {
              furthest attempt (of the first try and every backtrack): what ended it (`failure`: \
              the model's failure, the legs spread in roll or the support leg past the fall limit \
              in roll or pitch, or the walker's own ends: no step found, no command surviving a \
-             VEF, the foot not down, the step limit), whether it stopped before the obstacle or \
-             astride it, and its posture there; a step start leans the wrong way (10.1) when the \
+             VEF, the foot not down, the step limit), whether it stopped before the obstacle, \
+             astride it or past the last one, and its posture there; a step start leans the wrong way (10.1) when the \
              support hip moves back over its foot just after the exchange (η' < 0). Figures 10.8 \
              and 10.9 stack the first courses not crossed 90 mm apart, and the same courses 120 mm \
              apart.",

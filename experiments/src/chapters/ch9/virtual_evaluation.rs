@@ -1190,7 +1190,11 @@ pub const EXPERIMENT: Experiment = Experiment {
              parameters, then the furthest), and adjusts step length by backtracking (9.3: back to \
              the last step the normal search planned, which is planned again at least \
              `walk.length-change` slices longer, then as much shorter; at most \
-             `walk.max-backtracks` per walk). A slope starts 20 mm ahead of the front foot and is \
+             `walk.max-backtracks` per walk). While an obstacle is in sight, and wherever the \
+             normal search finds no step, it plans with a beam and candidate step ends \
+             `walk.widen` (4) times wider (gaitfarm's: with the search's own beam of 20 it found no \
+             step in front of most steps and fences, the narrow beam keeping only strides that run \
+             into them; `widen = 1` is the plain search). A slope starts 20 mm ahead of the front foot and is \
              crossed with both feet 30 mm up it. The crossings of 9.4 are walked three ways: by the \
              normal search alone, with the boxes before adjustment and with them after. \
              Departures: the normal search is gaitfarm's; the thesis learns from 10 step exemplars, \
