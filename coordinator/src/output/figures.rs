@@ -236,11 +236,9 @@ fn draw(
                         PathElement::new(vec![bar[0], bar[1]], colour.stroke_width(1))
                     }))?;
                 // Caps: short horizontal strokes at both ends.
-                for p in &ends {
-                    chart.draw_series(std::iter::once(
-                        EmptyElement::at(*p) + PathElement::new(vec![(-4, 0), (4, 0)], colour),
-                    ))?;
-                }
+                chart.draw_series(ends.iter().map(|&p| {
+                    EmptyElement::at(p) + PathElement::new(vec![(-4, 0), (4, 0)], colour)
+                }))?;
             }
             SeriesStyle::Text => {
                 let font = ("sans-serif", 11).into_font().color(&colour);

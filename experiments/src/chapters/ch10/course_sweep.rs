@@ -14,8 +14,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use super::random_courses::{
-    self, CoursesContext, Kind, RandomCoursesParams, RoughTerrainParams, course_start, draw,
-    failure_class, lay,
+    self, CoursesContext, Kind, RandomCoursesParams, course_start, draw, failure_class, lay,
 };
 use crate::base::check::Checker;
 use crate::base::rng::UnitRng;
@@ -143,14 +142,8 @@ impl TypedStage for Points {
     };
 
     fn prepare(m: &Inputs, a: &Artifacts) -> SweepContext {
-        let base = random_courses::Inputs {
-            model: m.model,
-            searches: m.searches.clone(),
-            random_courses: m.random_courses.clone(),
-            rough_terrain: RoughTerrainParams::default(),
-        };
         SweepContext {
-            courses: random_courses::context(&base, a),
+            courses: random_courses::context(&m.model, &m.searches, &m.random_courses, a),
             sweep: m.course_sweep.clone(),
         }
     }

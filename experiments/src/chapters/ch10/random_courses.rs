@@ -9,7 +9,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::base::check::Checker;
 use crate::base::rng::UnitRng;
-use crate::model::{Failure, Model, ModelParams, Obstacle, ObstacleKind, Terrain};
+use crate::model::{
+    BipedState, Failure, Joint, Model, ModelParams, Obstacle, ObstacleKind, Terrain,
+};
 use crate::skills::obstacle_space::ObstacleBox;
 use crate::skills::obstacle_walk::{Cause, CourseWalk, WalkParams, WalkSetup};
 use crate::skills::search::{SearchParams, weights_for};
@@ -268,28 +270,40 @@ pub(super) fn draw(p: &RandomCoursesParams, rng: &mut UnitRng, x0: f64) -> Vec<K
 pub struct CoursesContext {
     pub walk: WalkSetup,
     pub params: RandomCoursesParams,
-    pub rough: RoughTerrainParams,
     /// Chapter 9's adjusted boxes.
     pub boxes: Vec<ObstacleBox>,
 }
 
-pub(super) fn context(m: &Inputs, a: &Artifacts) -> CoursesContext {
+/// What every chapter 10 walk needs: chapter 9's walker, start and boxes
+/// with `[random-courses]`'s search and walk parameters.
+pub(super) fn context(
+    model: &ModelParams,
+    searches: &BTreeMap<String, SearchParams>,
+    p: &RandomCoursesParams,
+    a: &Artifacts,
+) -> CoursesContext {
     let v = a.virtual_evaluation.as_ref();
-    let search = m.searches[&m.random_courses.search].clone();
+    let search = searches[&p.search].clone();
     let survival = a.weights.as_ref().map_or([1.0; 7], |w| w.inner7());
     CoursesContext {
         walk: WalkSetup {
-            model: m.model.crossing(),
+            model: model.crossing(),
             weights: weights_for(&search.weights, survival),
             search,
             theta: v.map_or(0.0, |v| v.threshold),
-            params: m.random_courses.walk,
+            params: p.walk,
             start: v.map(|v| v.start),
         },
-        params: m.random_courses.clone(),
-        rough: m.rough_terrain.clone(),
+        params: p.clone(),
         boxes: v.map(|v| v.adjuster.boxes.clone()).unwrap_or_default(),
     }
+}
+
+/// The rough surfaces' context: the courses' walker and the surfaces.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RoughContext {
+    pub courses: CoursesContext,
+    pub rough: RoughTerrainParams,
 }
 
 /// A course laid at one spacing: its terrain, where each obstacle starts
@@ -332,8 +346,8 @@ fn is_roll(class: &str) -> bool {
 
 /// A step that starts leaning the wrong way: just after the exchange the
 /// support hip moves back over its foot (η' < 0) instead of forward.
-fn leans_back(start: &crate::model::BipedState) -> bool {
-    start.v[crate::model::Joint::Eta as usize] < 0.0
+fn leans_back(start: &BipedState) -> bool {
+    start.v[Joint::Eta as usize] < 0.0
 }
 
 #[derive(Debug)]
@@ -349,7 +363,7 @@ impl TypedStage for Courses {
     };
 
     fn prepare(m: &Inputs, a: &Artifacts) -> CoursesContext {
-        context(m, a)
+        context(&m.model, &m.searches, &m.random_courses, a)
     }
 
     fn units(c: &CoursesContext) -> u64 {
@@ -489,7 +503,7 @@ impl TypedStage for Courses {
                     Value::Text(stopped.into()),
                     failed((theta - phi).abs().to_degrees()),
                     failed(eta.to_degrees()),
-                    failed(w.last.v[crate::model::Joint::Eta as usize].to_degrees()),
+                    failed(w.last.v[Joint::Eta as usize].to_degrees()),
                     Value::Int(backward as i64),
                     Value::Int(i64::from(last_backward)),
                 ]);
@@ -748,36 +762,40 @@ pub struct Rough;
 
 impl TypedStage for Rough {
     type Inputs = Inputs;
-    type Context = CoursesContext;
+    type Context = RoughContext;
     type Output = CourseWalk;
     const KEY: StageKey = StageKey {
         experiment: ROUGH,
         stage: "surfaces",
     };
 
-    fn prepare(m: &Inputs, a: &Artifacts) -> CoursesContext {
-        context(m, a)
+    fn prepare(m: &Inputs, a: &Artifacts) -> RoughContext {
+        RoughContext {
+            courses: context(&m.model, &m.searches, &m.random_courses, a),
+            rough: m.rough_terrain.clone(),
+        }
     }
 
-    fn units(c: &CoursesContext) -> u64 {
-        if c.walk.start.is_some() {
+    fn units(c: &RoughContext) -> u64 {
+        if c.courses.walk.start.is_some() {
             c.rough.surfaces
         } else {
             0
         }
     }
 
-    fn run_unit(c: &CoursesContext, _unit: u64, rng: &mut UnitRng) -> CourseWalk {
-        let model = Model::new(c.walk.model);
-        let start = c.walk.start.expect("units exist only with a start");
-        let x0 = course_start(&model, &start, &c.params);
+    fn run_unit(c: &RoughContext, _unit: u64, rng: &mut UnitRng) -> CourseWalk {
+        let (walk, p) = (&c.courses.walk, &c.courses.params);
+        let model = Model::new(walk.model);
+        let start = walk.start.expect("units exist only with a start");
+        let x0 = course_start(&model, &start, p);
         let r = &c.rough;
         let terrain = Terrain::rough(rng, x0, r.length_m, r.segment_m, r.max_gradient);
-        c.walk.walk(&model, &terrain, &c.boxes, x0 + r.length_m)
+        walk.walk(&model, &terrain, &c.courses.boxes, x0 + r.length_m)
     }
 
     fn gather(
-        _c: &CoursesContext,
+        _c: &RoughContext,
         outputs: Vec<CourseWalk>,
         _a: &mut Artifacts,
         out: &mut StageOutput,

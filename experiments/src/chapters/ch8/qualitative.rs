@@ -12,7 +12,7 @@ use crate::skills::codes::{CodeTable, Codes, EXAMPLE_GAIT, triplets};
 use crate::skills::control::{Plant, Track, run_controlled};
 use crate::skills::crossing::{
     CrossingParams, DepthStat, Evaluation, Execution, FAILURE_CLASSES, TieBreak, TrainingKeeps,
-    Trial, TrialEnd, trial, usage,
+    Trial, TrialEnd, TrialStep, trial, usage,
 };
 use crate::skills::exemplars::{EXEMPLARS_FILE, Exemplar, ExemplarLibrary, ExemplarStep};
 use crate::skills::gaits::{Direction, Gait};
@@ -1665,7 +1665,7 @@ const PANEL_MM: f64 = 80.0;
 
 /// What a step executed: `gait k` (the repertoire's k-th, from 1) or its
 /// modifications in order.
-fn step_used(s: &crate::skills::crossing::TrialStep) -> String {
+fn step_used(s: &TrialStep) -> String {
     if s.candidate.path.is_empty() {
         format!("gait {}", s.candidate.origin + 1)
     } else {
@@ -1675,7 +1675,7 @@ fn step_used(s: &crate::skills::crossing::TrialStep) -> String {
 
 /// A short mark for a step in a panel: `k: G<n>` and its modifications
 /// in the key of [`MARK_KEY`], repeats run-length coded (`A↓3×2`).
-fn step_mark(k: usize, s: &crate::skills::crossing::TrialStep) -> String {
+fn step_mark(k: usize, s: &TrialStep) -> String {
     let short = |m: &Modification| match *m {
         Modification::Add(i) => format!("+{}", i + 1),
         Modification::Sub(i) => format!("-{}", i + 1),
@@ -1854,11 +1854,10 @@ fn case_figures(model: &Model, case: &Case, atts: &[&Attempt]) -> Vec<Figure> {
     out
 }
 
-fn single_crossing_figure(model: &Model, case: &Case, at: &Attempt) -> Figure {
-    let ox = at.terrain.obstacles[0].x;
-    let mut series: Vec<Series> = at
-        .trial
-        .steps
+/// The free foot's dots of each step, x from `ox`, labelled with what the
+/// step executed.
+fn step_dots(model: &Model, steps: &[TrialStep], ox: f64) -> Vec<Series> {
+    steps
         .iter()
         .enumerate()
         .map(|(k, s)| Series {
@@ -1874,7 +1873,12 @@ fn single_crossing_figure(model: &Model, case: &Case, at: &Attempt) -> Figure {
                 })
                 .collect(),
         })
-        .collect();
+        .collect()
+}
+
+fn single_crossing_figure(model: &Model, case: &Case, at: &Attempt) -> Figure {
+    let ox = at.terrain.obstacles[0].x;
+    let mut series = step_dots(model, &at.trial.steps, ox);
     series.push(Series::ground(&at.terrain, ox, -40..=40));
     Figure {
         name: "qualitative-fig8-6-8-7-small-fence".into(),
@@ -1920,24 +1924,7 @@ fn example_crossing(c: &CrossContext, model: &Model) -> (Figure, String) {
         None,
     );
     let ox = terrain.obstacles[0].x;
-    let mut series: Vec<Series> = tr
-        .steps
-        .iter()
-        .enumerate()
-        .map(|(k, s)| Series {
-            label: format!("step {}: {}", k + 1, step_used(s)),
-            style: SeriesStyle::Points,
-            points: s
-                .execution
-                .trace
-                .iter()
-                .map(|w| {
-                    let f = w.free_foot(model);
-                    (1000.0 * (f[0] - ox), 1000.0 * f[2])
-                })
-                .collect(),
-        })
-        .collect();
+    let mut series = step_dots(model, &tr.steps, ox);
     series.push(Series::ground(&terrain, ox, -40..=40));
     let outcome = match tr.end {
         TrialEnd::Crossed => "crosses".to_string(),
