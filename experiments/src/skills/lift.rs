@@ -21,6 +21,7 @@ use super::crossing::execute;
 use super::modify::{Modification, successors};
 use crate::base::check::Checker;
 use crate::model::{Model, Terrain, Walker};
+use crate::skills::gaits::{Direction, Gait};
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
@@ -180,6 +181,34 @@ pub struct Pair {
     pub table: CodeTable,
     pub first: Lifted,
     pub second: Lifted,
+}
+
+impl Pair {
+    /// The pair's first gait as a [`Gait`] from the pair's start, for
+    /// gaitfarm's controller (chapter 8's transfer, chapter 10's courses).
+    pub fn first_gait(&self) -> Gait {
+        let commands: Vec<[f64; 3]> = self
+            .table
+            .commands(&self.first.codes)
+            .iter()
+            .map(|u| u.u)
+            .collect();
+        Gait {
+            name: format!("{}-first", self.strength),
+            direction: Direction::Forward,
+            selection: format!("the {} pair's first gait", self.strength),
+            search: String::new(),
+            cell: 0,
+            step: 0,
+            start: self.start,
+            recorded: commands.clone(),
+            commands,
+            linearised: false,
+            step_length_m: self.first.step_m,
+            recorded_repeats: 0,
+            repeats: 0,
+        }
+    }
 }
 
 /// What chapter 8 hands to later stages.

@@ -18,6 +18,14 @@
 //! at least as well as the current boxes and is preferred by (more
 //! successes, fewer bounding planes, narrower). It stops when every box in
 //! turn kept its bounds.
+//!
+//! **Compound moves** (gaitfarm's, `compound`): a round that keeps a move
+//! of a box's bounds also remembers every other move of that box that
+//! scored as well; the next round adds one more candidate, all of them at
+//! once (a bound dropped by any of them is dropped, the others take the
+//! innermost of their moves). It is scored like every other candidate and
+//! kept only when it is preferred, so the adjuster still only climbs, in
+//! fewer rounds where the moves are independent.
 
 use serde::{Deserialize, Serialize};
 
@@ -125,6 +133,11 @@ pub struct Adjuster {
     min_steps: Vec<f64>,
     phase: Phase,
     pub rounds: u64,
+    /// Whether to try compound moves.
+    compound: bool,
+    /// The compound move the next round tries: box `boxed` with every
+    /// move of the last round that scored as well as the one kept.
+    pending: Option<ObstacleBox>,
 }
 
 /// Whether box `i` of `set` overlaps another box of it.
@@ -149,7 +162,15 @@ impl Adjuster {
             min_steps,
             phase: Phase::Overlaps,
             rounds: 0,
+            compound: false,
+            pending: None,
         }
+    }
+
+    /// The same adjuster trying compound moves (see the module doc).
+    pub fn with_compound_moves(mut self, on: bool) -> Adjuster {
+        self.compound = on;
+        self
     }
 
     /// Whether the adjuster has finished: every box kept its bounds for a
@@ -235,6 +256,11 @@ impl Adjuster {
                         }
                     }
                 }
+                if let Some(c) = &self.pending
+                    && !out.iter().any(|set| set.get(boxed) == Some(c))
+                {
+                    out.push(replace(boxed, Some(c.clone())));
+                }
                 out.retain(|set| set.len() < self.boxes.len() || !overlaps_another(set, boxed));
                 out
             }
@@ -261,6 +287,7 @@ impl Adjuster {
             return;
         };
         let phase = self.phase;
+        self.pending = None;
         let best = (0..candidates.len())
             .filter(|&i| phase == Phase::Overlaps || scores[i] >= current)
             .min_by(|&a, &b| {
@@ -282,6 +309,18 @@ impl Adjuster {
                 });
                 match better {
                     Some(i) => {
+                        if self.compound && candidates[i].len() == self.boxes.len() {
+                            self.pending = compound(
+                                &self.boxes[boxed],
+                                (0..candidates.len())
+                                    .filter(|&j| {
+                                        candidates[j].len() == self.boxes.len()
+                                            && scores[j] >= scores[i]
+                                    })
+                                    .map(|j| &candidates[j][boxed]),
+                            )
+                            .filter(|c| *c != candidates[i][boxed]);
+                        }
                         self.boxes = candidates[i].clone();
                         self.score = Some(scores[i]);
                         let boxed = if self.boxes.is_empty() {
@@ -313,6 +352,31 @@ impl Adjuster {
             };
         }
     }
+}
+
+/// `old` with every one of `moved` (each `old` with one bound dropped or
+/// moved) at once: a dimension any of them dropped is dropped, the others
+/// take the innermost of their bounds; `None` when that leaves a bound
+/// empty.
+fn compound<'a>(
+    old: &ObstacleBox,
+    moved: impl Iterator<Item = &'a ObstacleBox>,
+) -> Option<ObstacleBox> {
+    let mut out = old.clone();
+    for m in moved {
+        out.bounds
+            .retain(|b| m.bounds.iter().any(|x| x.dim == b.dim));
+        for b in &mut out.bounds {
+            let x = m
+                .bounds
+                .iter()
+                .find(|x| x.dim == b.dim)
+                .expect("kept above");
+            b.lo = b.lo.max(x.lo);
+            b.hi = b.hi.min(x.hi);
+        }
+    }
+    out.bounds.iter().all(|b| b.lo <= b.hi).then_some(out)
 }
 
 /// The file a run writes its learned obstacle spaces to.
@@ -462,6 +526,63 @@ mod tests {
         assert!(b.bounds.iter().all(|x| x.dim == 0), "x1 dropped: {b:?}");
         let x0 = b.bounds[0];
         assert!(x0.lo <= 2.0 && (4.0..6.0).contains(&x0.hi), "{x0:?}");
+    }
+
+    /// Compound moves reach the same kind of box as single moves, in
+    /// fewer rounds, and the adjuster still only climbs.
+    #[test]
+    fn compound_moves_take_fewer_rounds_to_the_same_kind_of_box() {
+        let start = ObstacleBox {
+            vef: vef(),
+            bounds: vec![
+                Bound {
+                    dim: 0,
+                    lo: 0.0,
+                    hi: 40.0,
+                },
+                Bound {
+                    dim: 1,
+                    lo: -40.0,
+                    hi: 40.0,
+                },
+            ],
+        };
+        // The box must cover x0 ∈ [10, 12] (any x1) and nothing of x0 > 30.
+        let score = |set: &[ObstacleBox]| -> u64 {
+            let Some(b) = set.first() else { return 1 };
+            let covers =
+                (10..=12).all(|x| (-4..=4).all(|y| b.contains(&[x as f64, 10.0 * y as f64])));
+            u64::from(covers) + u64::from(!b.contains(&[35.0, 0.0]))
+        };
+        let run = |compound: bool| {
+            let mut a =
+                Adjuster::new(vec![start.clone()], vec![1.0, 1.0]).with_compound_moves(compound);
+            let mut scores = Vec::new();
+            while !a.done() {
+                let s: Vec<u64> = a.candidates().iter().map(|c| score(c)).collect();
+                a.advance(&s);
+                scores.push(a.score.unwrap());
+                assert!(a.rounds < 1000);
+            }
+            assert!(scores.windows(2).all(|w| w[0] <= w[1]), "{scores:?}");
+            a
+        };
+        let (plain, compound) = (run(false), run(true));
+        for a in [&plain, &compound] {
+            assert_eq!(a.score, Some(2));
+            let b = &a.boxes[0];
+            assert!(b.bounds.iter().all(|x| x.dim == 0), "x1 dropped: {b:?}");
+            assert!(
+                b.bounds[0].lo <= 10.0 && (12.0..35.0).contains(&b.bounds[0].hi),
+                "{b:?}"
+            );
+        }
+        assert!(
+            compound.rounds < plain.rounds,
+            "{} vs {}",
+            compound.rounds,
+            plain.rounds
+        );
     }
 
     #[test]

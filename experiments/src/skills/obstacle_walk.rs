@@ -19,6 +19,15 @@
 //! * **No candidate matches the VEF** (9.1.2 leaves it open): the
 //!   candidates whose difference from the standard successor differs from
 //!   the VEF in the fewest parameters, then the furthest of them.
+//! * **The normal gait** (gaitfarm's controller, a departure): where no
+//!   obstacle is in sight and no box holds the biped, and `normal` is
+//!   `controller`, a step is one execution of the walk's gait (chapter 8's
+//!   strong pair's first gait) under gaitfarm's step-to-step controller,
+//!   taken when the controller holds it: the execution completes on the
+//!   real terrain, and the controller then completes `hold-check` more on
+//!   flat ground (predicted with the model, as the search predicts). Where
+//!   it does not hold, the search plans the step. Step-length adjustment
+//!   returns to a gait step as to a search step.
 //! * **A wider beam near obstacles** (gaitfarm's): while an obstacle is in
 //!   sight, and wherever the normal search finds no step, the step is
 //!   planned with a beam and candidate step ends `widen` times wider. The
@@ -34,12 +43,17 @@
 
 use serde::{Deserialize, Serialize};
 
+use std::collections::VecDeque;
+
+use super::gaits::execute;
 use super::obstacle_space::{Adjuster, ObstacleBox};
+use super::return_map::{HEIGHT, point_of};
 use super::search::{Goal, SearchParams, Searcher};
+use super::step_feedback::{Memory, StepFeedback};
 use super::vef::Vef;
 use crate::base::check::Checker;
 use crate::model::terrain::WALL_WIDTH_M;
-use crate::model::{BipedState, Failure, Model, ObstacleKind, Terrain, Walker};
+use crate::model::{BipedState, Command, Failure, Model, ObstacleKind, Terrain, Walker};
 
 /// The dimensions of the obstacle space, in order: the inner state in the
 /// thesis's order of 9.4 (η ζ θ ψ φ, rad), the free foot's height above
@@ -92,6 +106,32 @@ pub struct WalkParams {
     /// When the normal search finds no step, it searches again with its
     /// beam and its candidate step ends this many times wider (1: never).
     pub widen: u64,
+    /// What walks where no obstacle is in sight and no box holds the biped.
+    pub normal: NormalWalk,
+    /// The controller takes a step only if it then holds the gait this
+    /// many further executions on flat ground (predicted).
+    pub hold_check: u64,
+}
+
+/// What walks the normal steps (`walk.normal`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NormalWalk {
+    /// gaitfarm's controller holding the walk's gait where it holds it,
+    /// the search otherwise (a departure).
+    #[default]
+    Controller,
+    /// The normal search alone.
+    Search,
+}
+
+impl NormalWalk {
+    pub fn name(self) -> &'static str {
+        match self {
+            NormalWalk::Controller => "controller",
+            NormalWalk::Search => "search",
+        }
+    }
 }
 
 impl Default for WalkParams {
@@ -104,6 +144,8 @@ impl Default for WalkParams {
             max_step_slices: 30,
             length_change: 2,
             widen: 4,
+            normal: NormalWalk::Controller,
+            hold_check: 3,
         }
     }
 }
@@ -117,6 +159,7 @@ impl WalkParams {
         c.count("max-step-slices", self.max_step_slices, 1, 1000);
         c.count("length-change", self.length_change, 1, 50);
         c.count("widen", self.widen, 1, 100);
+        c.count("hold-check", self.hold_check, 0, 1000);
     }
 }
 
@@ -264,6 +307,9 @@ pub struct CourseWalk {
     pub starts: Vec<BipedState>,
     /// What ended that attempt, when it did not cross.
     pub cause: Option<Cause>,
+    /// Steps of that attempt walked by the gait under gaitfarm's
+    /// controller (the rest: the search, or a VEF).
+    pub gait_steps: u64,
     /// The last state that attempt reached (after a failing slice: the
     /// failed state).
     pub last: BipedState,
@@ -275,6 +321,7 @@ struct Attempt {
     cause: Cause,
     dots: Vec<Dot>,
     starts: Vec<BipedState>,
+    by_gait: Vec<bool>,
     last: BipedState,
     steps: u64,
     reached: f64,
@@ -322,9 +369,55 @@ pub struct Walking<'a> {
     pub boxes: &'a [ObstacleBox],
     pub theta: f64,
     pub params: &'a WalkParams,
+    /// The walk's gait under gaitfarm's controller (with `normal` =
+    /// `controller`).
+    pub gait: Option<&'a StepFeedback>,
+}
+
+/// The torques of the next execution under `f` from `before` (a walker
+/// before its exchange), its support foot's height taken above the ground
+/// under it.
+fn controlled(
+    f: &StepFeedback,
+    memory: &mut Memory,
+    terrain: &Terrain,
+    before: &Walker,
+) -> Vec<Command> {
+    let mut x = point_of(before);
+    x[HEIGHT] -= terrain.surface(before.foot[0]).height;
+    f.commands_with(memory, &x)
 }
 
 impl Walking<'_> {
+    /// The torques of a planned step's command indices.
+    fn torques(&self, s: &Searcher<'_>, commands: &[u8]) -> Vec<Command> {
+        commands.iter().map(|&u| s.commands[u as usize]).collect()
+    }
+
+    /// One execution of the gait under the controller from `before`, when
+    /// the controller holds it: the execution completes on the terrain, and
+    /// `hold-check` more complete on flat ground after it. Updates the
+    /// controller's memory only when it returns the step.
+    fn gait_step(&self, memory: &mut Memory, before: &Walker) -> Option<Vec<Command>> {
+        let f = match (self.params.normal, self.gait) {
+            (NormalWalk::Controller, Some(f)) => f,
+            _ => return None,
+        };
+        let mut m = memory.clone();
+        let commands = controlled(f, &mut m, self.terrain, before);
+        let end = execute(self.model, self.terrain, before, &commands).ok()?;
+        let flat = Terrain::flat();
+        let mut ahead = end;
+        ahead.foot[2] -= self.terrain.surface(end.foot[0]).height;
+        let mut predicted = m.clone();
+        for _ in 0..self.params.hold_check {
+            let c = controlled(f, &mut predicted, &flat, &ahead);
+            ahead = execute(self.model, &flat, &ahead, &c).ok()?;
+        }
+        *memory = m;
+        Some(commands)
+    }
+
     /// Walks from `start` (a walker before its exchange) until both feet
     /// stand beyond `goal_x`.
     pub fn walk(&self, start: Walker, goal_x: f64) -> CourseWalk {
@@ -359,6 +452,9 @@ impl Walking<'_> {
         let mut w = start;
         let mut steps = 0;
         let mut starts: Vec<BipedState> = Vec::new();
+        // Per step start: whether the controller walked the step.
+        let mut by_gait: Vec<bool> = Vec::new();
+        let mut memory = Memory::default();
         let mut furthest: Option<Attempt> = None;
         // The last state the attempt reached.
         let mut last = start.state;
@@ -377,6 +473,7 @@ impl Walking<'_> {
                         dots,
                         starts,
                         cause: None,
+                        gait_steps: by_gait.iter().filter(|&&g| g).count() as u64,
                         last: w.state,
                     };
                 }
@@ -390,6 +487,7 @@ impl Walking<'_> {
                 let mut cur = w.exchange(self.model);
                 last = cur.state;
                 starts.push(cur.state);
+                by_gait.push(false);
                 if let Some(f) = cur.posture_failure(self.model, self.terrain) {
                     break 'attempt (WalkEnd::Fell, Cause::Model(f));
                 }
@@ -397,17 +495,28 @@ impl Walking<'_> {
                     let c = coordinates(self.model, self.terrain, x, p);
                     self.boxes.iter().position(|b| b.contains(&c))
                 };
-                // The step's plan: commands still to run, when the normal
-                // search plans the step.
-                let mut plan: Option<std::collections::VecDeque<u8>> = None;
+                // The step's plan: commands still to run, when the gait or
+                // the normal search plans the step.
+                let mut plan: Option<VecDeque<Command>> = None;
+                let mut gait = None;
                 if boxed(&cur).is_none() {
                     let (variant, planned) = match redo.take() {
                         Some(d) => (d.variant, d.planned),
                         None => (0, 0),
                     };
-                    let step = match variant {
-                        0 => plan_step(&real, &wide, cur),
-                        v => {
+                    let clear = seen(self.model, self.terrain, &cur, p).is_none();
+                    if variant == 0 && clear {
+                        gait = self.gait_step(&mut memory, &before);
+                    }
+                    let step = match (variant, gait.take()) {
+                        (0, Some(commands)) => {
+                            *by_gait.last_mut().expect("pushed above") = true;
+                            Some(commands)
+                        }
+                        (0, None) => {
+                            plan_step(&real, &wide, cur).map(|s| self.torques(&real, &s.commands))
+                        }
+                        (v, _) => {
                             let mut sp = self.search.clone();
                             if v == 1 {
                                 sp.min_slices = planned + p.length_change;
@@ -436,6 +545,7 @@ impl Walking<'_> {
                                 ),
                                 cur,
                             )
+                            .map(|s| self.torques(&real, &s.commands))
                         }
                     };
                     let Some(step) = step else {
@@ -447,12 +557,17 @@ impl Walking<'_> {
                         steps,
                         variant,
                         planned: if variant == 0 {
-                            step.commands.len() as u64
+                            step.len() as u64
                         } else {
                             planned
                         },
                     });
-                    plan = Some(step.commands.into_iter().collect());
+                    plan = Some(step.into());
+                }
+                // The controller's memory holds only over consecutive
+                // executions of its gait.
+                if !by_gait.last().copied().unwrap_or(false) {
+                    memory = Memory::default();
                 }
                 let mut slices = 0;
                 loop {
@@ -474,12 +589,14 @@ impl Walking<'_> {
                         None => {
                             if plan.is_none() {
                                 match plan_step(&real, &wide, cur) {
-                                    Some(s) => plan = Some(s.commands.into_iter().collect()),
+                                    Some(s) => plan = Some(self.torques(&real, &s.commands).into()),
                                     None => break 'attempt (WalkEnd::NoStep, Cause::NoStep),
                                 }
                             }
-                            let u = plan.as_mut().and_then(|q| q.pop_front()).unwrap_or(0);
-                            let command = real.commands[u as usize];
+                            let command = plan
+                                .as_mut()
+                                .and_then(|q| q.pop_front())
+                                .unwrap_or(real.commands[0]);
                             match cur.advance(self.model, self.terrain, command) {
                                 Ok(n) => (n, None),
                                 Err(f) => {
@@ -514,6 +631,7 @@ impl Walking<'_> {
                     cause,
                     dots: dots.clone(),
                     starts: starts.clone(),
+                    by_gait: by_gait.clone(),
                     last,
                     steps,
                     reached,
@@ -527,6 +645,7 @@ impl Walking<'_> {
                         w = d.before;
                         dots.truncate(d.dots);
                         starts.truncate(d.steps as usize);
+                        by_gait.truncate(d.steps as usize);
                         steps = d.steps;
                         last = w.state;
                         redo = Some(Decision {
@@ -548,6 +667,7 @@ impl Walking<'_> {
                     vef_slices,
                     unmatched,
                     dots: a.dots,
+                    gait_steps: a.by_gait.iter().filter(|&&g| g).count() as u64,
                     starts: a.starts,
                     cause: Some(a.cause),
                     last: a.last,
@@ -571,6 +691,9 @@ pub struct WalkSetup {
     pub params: WalkParams,
     /// Where every walk starts (before its exchange); `None`: no walks.
     pub start: Option<Walker>,
+    /// The walk's gait under gaitfarm's controller (chapter 8's strong
+    /// pair's first gait); `None`: the search walks the normal steps.
+    pub gait: Option<StepFeedback>,
 }
 
 impl WalkSetup {
@@ -593,6 +716,7 @@ impl WalkSetup {
             boxes,
             theta: self.theta,
             params: &self.params,
+            gait: self.gait.as_ref(),
         }
         .walk(self.start.expect("units exist only with a start"), goal_x)
     }
@@ -615,6 +739,8 @@ pub struct Course {
 pub struct VirtualEvaluationArtifacts {
     /// Where every walk of this experiment starts (before its exchange).
     pub start: Walker,
+    /// The walks' gait under gaitfarm's controller, when one was designed.
+    pub gait: Option<StepFeedback>,
     /// The obstacle space's dimensions (indices into [`DIMS`]).
     pub dims: Vec<usize>,
     /// The boxes as spanned by the annotated states (9.2.2).
@@ -737,6 +863,7 @@ mod tests {
             boxes: &[],
             theta: 0.03,
             params: &p,
+            gait: None,
         };
         let goal = start.foot[0].max(start.free_foot(&model)[0]) + 0.03;
         let r = walking.walk(start, goal);
@@ -747,5 +874,42 @@ mod tests {
         assert!(last.support[0].min(last.free[0]) > goal - 0.02);
         // The same walk again: deterministic.
         assert_eq!(walking.walk(start, goal), r);
+    }
+
+    #[test]
+    fn on_flat_ground_the_controller_walks_every_step_and_search_mode_none() {
+        use crate::skills::step_feedback::{GaitfarmControlParams, design};
+        let model = model();
+        let g = gait_from_walk(189, 3);
+        let f = design(&model, &g, &GaitfarmControlParams::default())
+            .unwrap()
+            .feedback;
+        let search = SearchParams::gaitfarm();
+        let start = g.walker();
+        let flat = Terrain::flat();
+        let goal = start.foot[0].max(start.free_foot(&model)[0]) + 0.08;
+        let walk = |p: &WalkParams, gait: Option<&StepFeedback>| {
+            Walking {
+                model: &model,
+                terrain: &flat,
+                search: &search,
+                weights: [1.0; 7],
+                boxes: &[],
+                theta: 0.03,
+                params: p,
+                gait,
+            }
+            .walk(start, goal)
+        };
+        let mut p = WalkParams::default();
+        let held = walk(&p, Some(&f));
+        assert_eq!(held.end, WalkEnd::Crossed, "{held:?}");
+        assert!(held.steps >= 4, "{held:?}");
+        assert_eq!(held.gait_steps, held.steps, "{held:?}");
+        p.normal = NormalWalk::Search;
+        let searched = walk(&p, Some(&f));
+        assert_eq!(searched.gait_steps, 0);
+        assert_eq!(searched, walk(&p, None), "`search` ignores the gait");
+        assert_ne!(searched.dots, held.dots);
     }
 }

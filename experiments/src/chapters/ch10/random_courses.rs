@@ -13,7 +13,7 @@ use crate::model::{
     BipedState, Failure, Joint, Model, ModelParams, Obstacle, ObstacleKind, Terrain,
 };
 use crate::skills::obstacle_space::ObstacleBox;
-use crate::skills::obstacle_walk::{Cause, CourseWalk, WalkParams, WalkSetup};
+use crate::skills::obstacle_walk::{Cause, CourseWalk, NormalWalk, WalkParams, WalkSetup};
 use crate::skills::search::{SearchParams, weights_for};
 use crate::stage::thesis::metric;
 use crate::stage::{
@@ -293,6 +293,7 @@ pub(super) fn context(
             theta: v.map_or(0.0, |v| v.threshold),
             params: p.walk,
             start: v.map(|v| v.start),
+            gait: v.and_then(|v| v.gait.clone()),
         },
         params: p.clone(),
         boxes: v.map(|v| v.adjuster.boxes.clone()).unwrap_or_default(),
@@ -420,8 +421,12 @@ impl TypedStage for Courses {
                 "eta_rate_deg_s",
                 "backward_step_starts",
                 "last_start_backward",
+                "gait_steps",
             ],
         );
+        // Steps of the 90 mm walks (the attempt shown), and of them the
+        // steps the gait walked under gaitfarm's controller.
+        let (mut all_steps, mut gait_steps) = (0u64, 0u64);
         // Per failure class: failed walks at 90 and 120 mm.
         let mut classes: BTreeMap<&str, [usize; 2]> = BTreeMap::new();
         // Failed walks at 90 mm whose last step started leaning back, and
@@ -506,7 +511,12 @@ impl TypedStage for Courses {
                     failed(w.last.v[Joint::Eta as usize].to_degrees()),
                     Value::Int(backward as i64),
                     Value::Int(i64::from(last_backward)),
+                    Value::Int(w.gait_steps as i64),
                 ]);
+                if s == 0 {
+                    all_steps += w.steps;
+                    gait_steps += w.gait_steps;
+                }
             }
         }
         let n = outputs.len();
@@ -537,6 +547,18 @@ impl TypedStage for Courses {
         for (k, v) in &fail_kinds {
             by_kind.push(vec![Value::Text((*k).into()), Value::Int(*v as i64)]);
         }
+        out.notes.push(format!(
+            "Between obstacles the normal steps are walked by {}: of the {all_steps} steps of the \
+             90 mm walks, {gait_steps} were executions of the strong pair's first gait under \
+             gaitfarm's controller, the rest the search's or a VEF's.",
+            match (c.walk.params.normal, c.walk.gait.is_some()) {
+                (NormalWalk::Search, _) => "the search alone (`walk.normal = \"search\"`)",
+                (NormalWalk::Controller, true) =>
+                    "gaitfarm's controller holding chapter 8's strong pair's first gait where it holds it, the search otherwise",
+                (NormalWalk::Controller, false) =>
+                    "the search: chapter 9 designed no controller for the strong pair's first gait",
+            }
+        ));
         out.notes.push(format!(
             "Of {n} courses, {} were not crossed with 90 mm between obstacles and {} with 120 mm. \
              The obstacle each failed walk stopped at (90 mm): {}.",
@@ -639,8 +661,8 @@ impl TypedStage for Courses {
             title:
                 "Figure 9.1: backtracks needed per course (90 mm apart); at 21: not crossed with 20"
                     .into(),
-            x_label: "backtracks".into(),
-            y_label: "courses".into(),
+            x_label: "backtracks (count)".into(),
+            y_label: "courses (count)".into(),
             series: vec![Series {
                 label: "courses".into(),
                 style: SeriesStyle::Squares,
@@ -809,6 +831,7 @@ impl TypedStage for Rough {
                 "backtracks",
                 "steps",
                 "vef_slices",
+                "gait_steps",
             ],
         );
         for (i, w) in outputs.iter().enumerate() {
@@ -819,6 +842,7 @@ impl TypedStage for Rough {
                 Value::Int(w.backtracks as i64),
                 Value::Int(w.steps as i64),
                 Value::Int(w.vef_slices as i64),
+                Value::Int(w.gait_steps as i64),
             ]);
         }
         let n = outputs.len();
@@ -844,9 +868,14 @@ pub const EXPERIMENT: Experiment = Experiment {
              9's start with chapter 9's walker and adjusted boxes: the normal search (gaitfarm's beam \
              search) outside the boxes, their VEFs inside, step-length adjustment with at most \
              `walk.max-backtracks` (20) backtracks. A course fails when the walker falls, finds no \
-             step or gets stuck with no backtrack left. Departures: the walker is chapter 9's, whose \
-             normal search is gaitfarm's (no controlled gait holds on this model's reading, chapter 7); \
-             the backtracking histogram counts the crossed courses by their backtracks, and \
+             step or gets stuck with no backtrack left. Departures: the walker is chapter 9's. Its normal \
+             steps (no obstacle in sight, no box) are, with `walk.normal = \"controller\"`, executions \
+             of chapter 8's strong pair's first gait under gaitfarm's controller (chapter 7's \
+             departure: the thesis's controllers hold no gait on this model) wherever the controller \
+             holds it (the execution completes, and the controller then holds `walk.hold-check` more \
+             executions on flat ground, predicted with the model as the search predicts), and \
+             otherwise gaitfarm's search (the thesis's search walks from no start cell); \
+             `gait_steps` counts the gait's steps. The backtracking histogram counts the crossed courses by their backtracks, and \
              `not_crossed_under_20` the courses not crossed. A failed walk is described by its \
              furthest attempt (of the first try and every backtrack): what ended it (`failure`: \
              the model's failure, the legs spread in roll or the support leg past the fall limit \

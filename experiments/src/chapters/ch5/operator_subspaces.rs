@@ -291,8 +291,8 @@ impl TypedStage for Tests {
         out.figures.push(Figure {
             name: "operator-subspaces-detection".into(),
             title: "5.3.1: share of test series that find all of R(u), by series length".into(),
-            x_label: "tests in the series".into(),
-            y_label: "share finding the whole subspace".into(),
+            x_label: "tests in the series (n)".into(),
+            y_label: "share finding the whole subspace (fraction)".into(),
             series: vec![Series {
                 label: "measured".into(),
                 style: SeriesStyle::Line,

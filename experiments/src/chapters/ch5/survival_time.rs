@@ -410,8 +410,8 @@ impl TypedStage for TestsStage {
                 title: format!(
                     "Figure {fig}: parameters above θ = {th} against the number of tests"
                 ),
-                x_label: "tests".into(),
-                y_label: "parameters above threshold".into(),
+                x_label: "tests (n)".into(),
+                y_label: "parameters above threshold (count)".into(),
                 series: vec![
                     Series {
                         label: "max".into(),

@@ -536,7 +536,7 @@ impl TypedStage for Rank {
             name: "gait-discovery-ranking".into(),
             title: "Long walks: displacement against regularity (the ranking of 6.3)".into(),
             x_label: "net forward displacement per step (mm)".into(),
-            y_label: "mean evaluation at the step ends".into(),
+            y_label: "mean evaluation E at the step ends (dimensionless)".into(),
             series,
         });
         out.tables.push(gait_table);

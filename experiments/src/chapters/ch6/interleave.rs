@@ -433,7 +433,7 @@ impl TypedStage for Trials {
                     "Figure 6.15: interleaving search and `{}` (trials end after {max})",
                     gait.name
                 ),
-                x_label: "step or gait execution".into(),
+                x_label: "step or gait execution (n)".into(),
                 y_label: "tolerance Θ (distance in the inner state space)".into(),
                 series: vec![
                     Series {

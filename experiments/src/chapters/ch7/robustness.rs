@@ -345,7 +345,7 @@ impl TypedStage for Sweeps {
                         format!("Fig. {figure}{part}: {name} control, {kind}")
                     },
                     x_label: x_label.into(),
-                    y_label: "gait executions survived".into(),
+                    y_label: "gait executions survived (count)".into(),
                     series: vec![series(k, SeriesStyle::Line), series(0, SeriesStyle::Dashed)],
                 });
             }

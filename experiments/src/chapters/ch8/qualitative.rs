@@ -15,7 +15,7 @@ use crate::skills::crossing::{
     Trial, TrialEnd, TrialStep, trial, usage,
 };
 use crate::skills::exemplars::{EXEMPLARS_FILE, Exemplar, ExemplarLibrary, ExemplarStep};
-use crate::skills::gaits::{Direction, Gait};
+use crate::skills::gaits::Direction;
 use crate::skills::lift::{
     Base, Climb, LiftParams, Lifted, Pair, QualitativeArtifacts, climb, nearest,
 };
@@ -835,32 +835,6 @@ pub struct CrossOutput {
     pub attempts: Vec<Attempt>,
 }
 
-/// The pair's first gait as a [`Gait`] from the pair's start, for
-/// gaitfarm's controller.
-pub fn first_gait(pair: &Pair) -> Gait {
-    let commands: Vec<[f64; 3]> = pair
-        .table
-        .commands(&pair.first.codes)
-        .iter()
-        .map(|u| u.u)
-        .collect();
-    Gait {
-        name: format!("{}-first", pair.strength),
-        direction: Direction::Forward,
-        selection: format!("the {} pair's first gait", pair.strength),
-        search: String::new(),
-        cell: 0,
-        step: 0,
-        start: pair.start,
-        recorded: commands.clone(),
-        commands,
-        linearised: false,
-        step_length_m: pair.first.step_m,
-        recorded_repeats: 0,
-        repeats: 0,
-    }
-}
-
 /// The walk toward the obstacle (8.2.3): up to `steps` executions of the
 /// pair's first gait under gaitfarm's controller (with `walk` =
 /// controller), then the search for the steps left. Returns the step ends,
@@ -880,7 +854,7 @@ pub fn approach(
     let mut ends = Vec::new();
     let mut stop = None;
     if how == TransferWalk::Controller {
-        let gait = first_gait(pair);
+        let gait = pair.first_gait();
         match crate::skills::step_feedback::controller(model, &gait, control) {
             Ok((ctl, _)) => {
                 let track = Track::of(model, &gait);

@@ -32,6 +32,7 @@ use crate::skills::obstacle_walk::{
     VirtualEvaluationArtifacts, WalkParams, WalkSetup, coordinates, inner, standard_successor,
 };
 use crate::skills::search::{SearchParams, Searcher, weights_for};
+use crate::skills::step_feedback::{GaitfarmControlParams, StepFeedback};
 use crate::skills::vef::Vef;
 use crate::stage::thesis::metric;
 use crate::stage::{
@@ -68,6 +69,9 @@ pub struct VirtualEvaluationParams {
     pub test_positions_m: Vec<f64>,
     /// The most rounds the boundary adjuster may take.
     pub max_rounds: u64,
+    /// Whether the adjuster also tries, each round, every move of the last
+    /// round that scored as well as the one kept, at once (gaitfarm's).
+    pub compound_moves: bool,
     /// 9.4: where steps up, steps down and trenches are placed, m ahead of
     /// the front foot (5 positions over 5-50 mm).
     pub positions_m: Vec<f64>,
@@ -97,6 +101,7 @@ impl Default for VirtualEvaluationParams {
             min_step_distance_m: 0.001,
             test_positions_m: vec![0.008, 0.022, 0.036],
             max_rounds: 40,
+            compound_moves: true,
             positions_m: vec![0.005, 0.01625, 0.0275, 0.03875, 0.05],
             random_fences: 5,
             step_height_m: 0.01,
@@ -166,6 +171,8 @@ pub struct Inputs {
     pub model: ModelParams,
     pub searches: BTreeMap<String, SearchParams>,
     pub virtual_evaluation: VirtualEvaluationParams,
+    /// The design of gaitfarm's controller, which holds the walks' gait.
+    pub gaitfarm_control: GaitfarmControlParams,
 }
 
 impl Default for Inputs {
@@ -174,6 +181,7 @@ impl Default for Inputs {
             model: ModelParams::default(),
             searches: crate::skills::search::default_searches(),
             virtual_evaluation: VirtualEvaluationParams::default(),
+            gaitfarm_control: GaitfarmControlParams::default(),
         }
     }
 }
@@ -247,6 +255,9 @@ pub struct AnnotateContext {
     pub params: VirtualEvaluationParams,
     pub exemplars: Vec<Exemplar>,
     pub start: Option<Walker>,
+    /// The walks' gait (the strong pair's first) under gaitfarm's
+    /// controller, or why none was designed.
+    pub gait: Result<StepFeedback, String>,
 }
 
 /// One state of an exemplar where the biped sees its obstacle.
@@ -323,13 +334,24 @@ impl TypedStage for Annotate {
             .and_then(|q| q.exemplars.as_ref())
             .map(|l| l.exemplars.clone())
             .unwrap_or_default();
-        // Walks start where chapter 8's strong pair starts.
-        let start = q
-            .and_then(|q| q.pairs.iter().flatten().next())
+        // Walks start where chapter 8's strong pair starts, and walk its
+        // first gait under gaitfarm's controller where that holds it.
+        let pair = q.and_then(|q| q.pairs.iter().flatten().next());
+        let start = pair
             .map(|p| Walker::at_origin(p.start))
             .or_else(|| exemplars.first().map(|e| e.start));
+        let gait = match pair {
+            Some(p) => crate::skills::step_feedback::design(
+                &Model::new(m.model.crossing()),
+                &p.first_gait(),
+                &m.gaitfarm_control,
+            )
+            .map(|d| d.feedback),
+            None => Err("chapter 8 made no strong pair".into()),
+        };
         let search = m.searches[&m.virtual_evaluation.search].clone();
         AnnotateContext {
+            gait,
             model: m.model.crossing(),
             weights: weights_for(&search.weights, survival(a)),
             search,
@@ -617,8 +639,10 @@ impl TypedStage for Annotate {
             .collect();
         a.virtual_evaluation = Some(VirtualEvaluationArtifacts {
             start,
+            gait: c.gait.clone().ok(),
             dims,
-            adjuster: Adjuster::new(initial.clone(), p.min_steps()),
+            adjuster: Adjuster::new(initial.clone(), p.min_steps())
+                .with_compound_moves(p.compound_moves),
             initial,
             max_rounds: p.max_rounds,
             threshold: p.threshold,
@@ -687,7 +711,7 @@ fn annotation_figures(c: &AnnotateContext, outputs: &[AnnotateOutput], theta: f6
 
 /// How this experiment's units walk: the crossing model, the normal
 /// search with the run's survival weights, θ and the walker's settings.
-fn walk_setup(m: &Inputs, a: &Artifacts, start: Option<Walker>) -> WalkSetup {
+fn walk_setup(m: &Inputs, a: &Artifacts, v: Option<&VirtualEvaluationArtifacts>) -> WalkSetup {
     let search = m.searches[&m.virtual_evaluation.search].clone();
     WalkSetup {
         model: m.model.crossing(),
@@ -695,7 +719,8 @@ fn walk_setup(m: &Inputs, a: &Artifacts, start: Option<Walker>) -> WalkSetup {
         search,
         theta: m.virtual_evaluation.threshold,
         params: m.virtual_evaluation.walk,
-        start,
+        start: v.map(|v| v.start),
+        gait: v.and_then(|v| v.gait.clone()),
     }
 }
 
@@ -727,7 +752,7 @@ impl TypedStage for Adjust {
     fn prepare(m: &Inputs, a: &Artifacts) -> AdjustContext {
         let v = a.virtual_evaluation.as_ref();
         AdjustContext {
-            walk: walk_setup(m, a, v.map(|v| v.start)),
+            walk: walk_setup(m, a, v),
             candidates: v.map(|v| v.adjuster.candidates()).unwrap_or_default(),
             tests: v.map(|v| v.tests.clone()).unwrap_or_default(),
         }
@@ -966,7 +991,7 @@ impl TypedStage for Crossings {
             trials.extend(p.positions_m.iter().map(|&g| ("trench".to_string(), g)));
         }
         CrossingsContext {
-            walk: walk_setup(m, a, v.map(|v| v.start)),
+            walk: walk_setup(m, a, v),
             params: p.clone(),
             before: v.map(|v| v.initial.clone()).unwrap_or_default(),
             after: v.map(|v| v.adjuster.boxes.clone()).unwrap_or_default(),
@@ -1185,12 +1210,17 @@ pub const EXPERIMENT: Experiment = Experiment {
              that crosses most), then, box by box, tries removing the box, dropping one of its \
              bounds, or moving one bound a quarter of its width inward, and keeps the candidate with \
              at least as many successes and fewest bounding planes, then the narrowest. The walker \
-             walks by the normal search outside every box and by the box's VEF inside it (9.1.2's \
+             walks normally outside every box and by the box's VEF inside it (9.1.2's \
              rule over the search's 27 commands; when none matches, the fewest mismatched \
              parameters, then the furthest), and adjusts step length by backtracking (9.3: back to \
-             the last step the normal search planned, which is planned again at least \
+             the last normal step, which is planned again at least \
              `walk.length-change` slices longer, then as much shorter; at most \
-             `walk.max-backtracks` per walk). While an obstacle is in sight, and wherever the \
+             `walk.max-backtracks` per walk). A normal step with no obstacle in sight is, with \
+             `walk.normal = \"controller\"` (gaitfarm's), one execution of chapter 8's strong pair's \
+             first gait (where the walks start) under gaitfarm's controller of chapter 7, when the \
+             controller holds it: the execution completes, and the controller then holds \
+             `walk.hold-check` more executions on flat ground (predicted with the model); otherwise \
+             the normal search plans it. While an obstacle is in sight, and wherever the \
              normal search finds no step, it plans with a beam and candidate step ends \
              `walk.widen` (4) times wider (gaitfarm's: with the search's own beam of 20 it found no \
              step in front of most steps and fences, the narrow beam keeping only strides that run \

@@ -195,7 +195,7 @@ impl<K: Kind> TypedStage for Starts<K> {
                 s.controller.name
             ),
             x_label: "search steps toward the gait's start, n".into(),
-            y_label: "start positions".into(),
+            y_label: "start positions (count)".into(),
             series: vec![
                 Series {
                     label: "controllable after n steps, cumulative".into(),
