@@ -185,6 +185,17 @@ impl Adjuster {
             }
     }
 
+    /// The least score a candidate of this round needs to be kept: the
+    /// current boxes' while adjusting bounds, 0 (every score counts)
+    /// before and while cutting overlaps. A candidate's count may stop as
+    /// soon as it cannot reach it.
+    pub fn needed(&self) -> u64 {
+        match (self.score, self.phase) {
+            (Some(s), Phase::Bounds { .. }) => s,
+            _ => 0,
+        }
+    }
+
     /// The box sets to score this round: the current boxes alone first;
     /// then the ways of cutting apart the first overlapping pair; then
     /// every move of one box: removing it, dropping one of its bounds, or
@@ -583,6 +594,41 @@ mod tests {
             compound.rounds,
             plain.rounds
         );
+    }
+
+    /// Two moves that each keep the score but together lose it: the
+    /// compound is tried and not kept.
+    #[test]
+    fn a_compound_move_that_scores_worse_than_its_parts_is_not_kept() {
+        let start = ObstacleBox {
+            vef: vef(),
+            bounds: vec![Bound {
+                dim: 0,
+                lo: 0.0,
+                hi: 40.0,
+            }],
+        };
+        // Crosses when the box holds x = 5 or x = 35, and never x = 100.
+        let score = |set: &[ObstacleBox]| -> u64 {
+            let Some(b) = set.first() else { return 0 };
+            u64::from((b.contains(&[5.0]) || b.contains(&[35.0])) && !b.contains(&[100.0]))
+        };
+        let mut a = Adjuster::new(vec![start], vec![1.0]).with_compound_moves(true);
+        let mut tried = false;
+        while !a.done() {
+            let candidates = a.candidates();
+            tried |= candidates.iter().any(|set| {
+                set.first()
+                    .and_then(|b| b.bounds.first())
+                    .is_some_and(|x| x.lo == 10.0 && x.hi == 30.0)
+            });
+            let s: Vec<u64> = candidates.iter().map(|c| score(c)).collect();
+            a.advance(&s);
+            assert_eq!(a.score, Some(1), "never worse");
+            assert!(a.rounds < 1000);
+        }
+        assert!(tried, "the compound of the first two moves was a candidate");
+        assert_eq!(score(&a.boxes), 1);
     }
 
     #[test]

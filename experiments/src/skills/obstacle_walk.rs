@@ -577,6 +577,14 @@ impl Walking<'_> {
                     let (next, in_box) = match boxed(&cur) {
                         Some(b) => {
                             plan = None;
+                            // A box took over: the step is not the gait's,
+                            // and the controller's memory of it is void.
+                            if let Some(g) = by_gait.last_mut()
+                                && *g
+                            {
+                                *g = false;
+                                memory = Memory::default();
+                            }
                             let Some((_, n, matched)) =
                                 vef_successor(&real, &flat, &cur, &self.boxes[b].vef, self.theta)
                             else {
@@ -667,7 +675,12 @@ impl Walking<'_> {
                     vef_slices,
                     unmatched,
                     dots: a.dots,
-                    gait_steps: a.by_gait.iter().filter(|&&g| g).count() as u64,
+                    gait_steps: a
+                        .by_gait
+                        .iter()
+                        .take(a.steps as usize)
+                        .filter(|&&g| g)
+                        .count() as u64,
                     starts: a.starts,
                     cause: Some(a.cause),
                     last: a.last,
@@ -751,8 +764,9 @@ pub struct VirtualEvaluationArtifacts {
     pub threshold: f64,
     /// The adjuster's test crossings.
     pub tests: Vec<Course>,
-    /// Per round: candidates, the best score among them, boxes after it.
-    pub history: Vec<[u64; 3]>,
+    /// Per round: candidates, the best score among them, boxes after it,
+    /// and the test crossings walked.
+    pub history: Vec<[u64; 4]>,
 }
 
 #[cfg(test)]

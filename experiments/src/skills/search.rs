@@ -95,6 +95,11 @@ pub struct SearchParams {
     /// A step has at most this many slices.
     #[serde(default = "twelve")]
     pub max_slices: u64,
+    /// The unit the evaluation measures the free foot's and the hip's
+    /// heights in, m (6.2.4 does not print it; default: the leg length,
+    /// so that they weigh like the angles in rad).
+    #[serde(default)]
+    pub height_unit_m: Option<f64>,
 }
 
 fn one() -> u64 {
@@ -132,6 +137,7 @@ impl SearchParams {
             neutral_nm: None,
             min_slices: 1,
             max_slices: 12,
+            height_unit_m: None,
         }
     }
 
@@ -151,6 +157,7 @@ impl SearchParams {
             neutral_nm: Some([0.0, 0.657, 0.0]),
             min_slices: 1,
             max_slices: 12,
+            height_unit_m: None,
         }
     }
 
@@ -172,6 +179,9 @@ impl SearchParams {
         }
         c.count("min-slices", self.min_slices, 1, 100);
         c.count("max-slices", self.max_slices, self.min_slices.max(1), 100);
+        if let Some(u) = self.height_unit_m {
+            c.real("height-unit-m", u, 1e-6, 10.0);
+        }
     }
 }
 
@@ -204,6 +214,8 @@ pub struct Evaluation {
     pub rate_weights: [f64; 5],
     pub goal: Goal,
     pub foot_placement: f64,
+    /// The heights' unit, m (`None`: the leg length).
+    pub height_unit_m: Option<f64>,
 }
 
 const OMEGA_ROLL: f64 = 5.830_951_894_845_301; // √34
@@ -217,7 +229,9 @@ impl Evaluation {
 
     /// [`Evaluation::eval`] given the walker's kinematics.
     pub fn eval_of(&self, model: &Model, terrain: &Terrain, w: &Walker, kin: &Kinematics) -> f64 {
-        let l = model.params().leg_length_m;
+        let l = self
+            .height_unit_m
+            .unwrap_or_else(|| model.params().leg_length_m);
         let q = w.state.q;
         let v = w.state.v;
         let g = self.goal.0;
@@ -387,6 +401,7 @@ impl<'a> Searcher<'a> {
                 rate_weights: [0.0; 5],
                 goal,
                 foot_placement: params.foot_placement,
+                height_unit_m: params.height_unit_m,
             },
         }
     }

@@ -865,8 +865,8 @@ pub const EXPERIMENT: Experiment = Experiment {
              `slope-length-m`), as many as fit `length-m` at the wider spacing, the first \
              `first-gap-m` ahead of the front foot. The same course is laid with `spacing-m` (90 mm) \
              and `wide-spacing-m` (120 mm) of flat ground between obstacles and walked from chapter \
-             9's start with chapter 9's walker and adjusted boxes: the normal search (gaitfarm's beam \
-             search) outside the boxes, their VEFs inside, step-length adjustment with at most \
+             9's start with chapter 9's walker and adjusted boxes: the normal steps (see the \
+             departures) outside the boxes, their VEFs inside, step-length adjustment with at most \
              `walk.max-backtracks` (20) backtracks. A course fails when the walker falls, finds no \
              step or gets stuck with no backtrack left. Departures: the walker is chapter 9's. Its normal \
              steps (no obstacle in sight, no box) are, with `walk.normal = \"controller\"`, executions \

@@ -154,6 +154,46 @@ fn ablation(m: &Inputs) -> Vec<(String, ModelParams, SearchParams)> {
         base,
         SearchParams::thesis(true),
     ));
+    // The thesis's own greedy search, plain and with backtracking, under
+    // every model reading above and under readings of its evaluation.
+    let models: Vec<(String, ModelParams)> = out
+        .iter()
+        .filter(|(name, ..)| name.starts_with("model: "))
+        .map(|(name, p, _)| (name["model: ".len()..].to_owned(), *p))
+        .collect();
+    let evaluations: [(&str, &dyn Fn(&mut SearchParams)); 5] = [
+        ("unit weights", &|s| s.weights = WeightSource::Unit),
+        ("heights in m", &|s| s.height_unit_m = Some(1.0)),
+        ("heights in mm", &|s| s.height_unit_m = Some(0.001)),
+        (
+            // 6.2.4's step lasts about 0.2 s: a local minimum ends a step
+            // only from then on.
+            "a step ends at a local minimum after 0.2 s",
+            &|s| s.min_slices = (0.2 / base.dt_s).round().max(1.0) as u64,
+        ),
+        ("centred torques (gaitfarm's)", &|s| {
+            s.neutral_nm = SearchParams::gaitfarm().neutral_nm
+        }),
+    ];
+    for backtrack in [false, true] {
+        let label = if backtrack {
+            "thesis search with backtracking"
+        } else {
+            "thesis search"
+        };
+        for (name, p) in &models {
+            out.push((
+                format!("{label}, model: {name}"),
+                *p,
+                SearchParams::thesis(backtrack),
+            ));
+        }
+        for (name, f) in &evaluations {
+            let mut s = SearchParams::thesis(backtrack);
+            f(&mut s);
+            out.push((format!("{label}, evaluation: {name}"), base, s));
+        }
+    }
     out
 }
 
@@ -301,6 +341,50 @@ impl TypedStage for Walks {
             c.starts.len(),
             c.cells
         ));
+        // The thesis's own search under every reading tried (6.2.4: 35%
+        // plain, 58% with backtracking).
+        let thesis: Vec<(&str, usize)> = c
+            .readings
+            .iter()
+            .enumerate()
+            .filter(|(_, (name, _, s))| {
+                name.starts_with("thesis search") && s.algorithm == Algorithm::Greedy
+            })
+            .map(|(i, (name, ..))| {
+                let ok = walks
+                    .iter()
+                    .filter(|w| w.reading as usize == i && w.steps >= c.steps)
+                    .count();
+                (name.as_str(), ok)
+            })
+            .collect();
+        if !thesis.is_empty() {
+            let walking: Vec<String> = thesis
+                .iter()
+                .filter(|(_, ok)| *ok > 0)
+                .map(|(name, ok)| format!("{name} {ok}/{}", c.cells))
+                .collect();
+            out.notes.push(format!(
+                "The thesis's own greedy search ran under {} readings (the model of record, every model \
+                 reading of the ablation, and readings of its evaluation: unit weights, the heights in \
+                 m or mm instead of leg lengths, a step ended only by a local minimum after 0.2 s, \
+                 centred torques), plain and with backtracking. {}",
+                thesis.len(),
+                if walking.is_empty() {
+                    format!(
+                        "It walks {} steps from no start cell under any of them (thesis 35% and 58%).",
+                        c.steps
+                    )
+                } else {
+                    format!(
+                        "It walks {} steps from some cells under: {} (thesis 35% and 58%); under the \
+                         others from none.",
+                        c.steps,
+                        walking.join(", ")
+                    )
+                }
+            ));
+        }
         out.tables.push(ablation);
         out.tables.push(per);
     }
@@ -314,6 +398,11 @@ pub const EXPERIMENT: Experiment = Experiment {
     method: "Units are (reading, start cell) pairs, so a sweep of many readings is an ordinary run. By \
              default the readings are the ablation of the model of record: the model of record with \
              gaitfarm's search, then each model option and each of the search's departures from the \
-             thesis switched back in turn, and the thesis's own search. All readings start from the \
-             start positions of the model of record.",
+             thesis switched back in turn, and the thesis's own search; then the thesis's own search \
+             (plain and with backtracking) under each model option and under readings of its \
+             evaluation (6.2.4 prints neither the units of the heights nor what ends a step): unit \
+             weights instead of the survival-time weights, the free foot's and the hip's heights in m \
+             or mm instead of leg lengths (`height-unit-m`), a step ended by a local minimum only from \
+             0.2 s on (the thesis's step duration; `min-slices`), and gaitfarm's centred torques. All \
+             readings start from the start positions of the model of record.",
 };

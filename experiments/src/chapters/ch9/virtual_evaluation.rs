@@ -8,10 +8,11 @@
 //!    The unit also re-executes the exemplar with each outer parameter of
 //!    its obstacle changed, to find the obstacle space's dimensions.
 //! 2. `adjust` (9.2.3, 9.2.4): the boundary adjuster, one round per stage
-//!    round; each round's units are its candidate box sets × the test
-//!    crossings, its score the number of crossings that succeed.
+//!    round; each round's units are its candidate box sets, each walking
+//!    the test crossings in order until it has walked them all or can no
+//!    longer reach the score it needs; its score the number that succeed.
 //! 3. `crossings` (9.4): steps up and down, fences, trenches and slopes,
-//!    walked by the normal search alone, with the boxes before adjustment
+//!    walked by the normal walk alone, with the boxes before adjustment
 //!    and with them after.
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -28,8 +29,9 @@ use crate::skills::obstacle_space::{
     ObstacleSpaces,
 };
 use crate::skills::obstacle_walk::{
-    self, Course, CourseWalk, DIMS, DISTANCE, FOOT_HEIGHT, INNER, OBSTACLE_HEIGHT, OBSTACLE_WIDTH,
-    VirtualEvaluationArtifacts, WalkParams, WalkSetup, coordinates, inner, standard_successor,
+    self, Course, CourseWalk, DIMS, DISTANCE, FOOT_HEIGHT, INNER, NormalWalk, OBSTACLE_HEIGHT,
+    OBSTACLE_WIDTH, VirtualEvaluationArtifacts, WalkParams, WalkSetup, coordinates, inner,
+    standard_successor,
 };
 use crate::skills::search::{SearchParams, Searcher, weights_for};
 use crate::skills::step_feedback::{GaitfarmControlParams, StepFeedback};
@@ -625,6 +627,18 @@ impl TypedStage for Annotate {
         out.tables
             .extend([functions, sensitivity, dims_table, states]);
         out.figures.extend(annotation_figures(c, &outputs, theta));
+        out.notes.push(match (&c.gait, p.walk.normal) {
+            (_, NormalWalk::Search) => {
+                "The walks' normal steps are the search's (`walk.normal = \"search\"`).".into()
+            }
+            (Ok(_), NormalWalk::Controller) => "The walks' normal steps are the strong pair's first gait \
+                under gaitfarm's controller where it holds the gait (designed from `[gaitfarm-control]`), \
+                the search's otherwise."
+                .into(),
+            (Err(e), NormalWalk::Controller) => format!(
+                "No controller for the walks' normal gait ({e}): the search walks every normal step."
+            ),
+        });
         let Some(start) = c.start else {
             return;
         };
@@ -734,6 +748,17 @@ pub struct AdjustContext {
     pub walk: WalkSetup,
     pub candidates: Vec<Vec<ObstacleBox>>,
     pub tests: Vec<Course>,
+    /// The least score a candidate needs ([`Adjuster::needed`]).
+    pub needed: u64,
+}
+
+/// One candidate's test crossings: how many it crossed of those it walked
+/// (it stops when it can no longer reach the score it needs, so a score
+/// below that is a lower bound).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Scored {
+    pub score: u64,
+    pub walked: u64,
 }
 
 #[derive(Debug)]
@@ -742,7 +767,7 @@ pub struct Adjust;
 impl TypedStage for Adjust {
     type Inputs = Inputs;
     type Context = AdjustContext;
-    type Output = bool;
+    type Output = Scored;
     const KEY: StageKey = StageKey {
         experiment: EXPERIMENT_NAME,
         stage: "adjust",
@@ -755,21 +780,29 @@ impl TypedStage for Adjust {
             walk: walk_setup(m, a, v),
             candidates: v.map(|v| v.adjuster.candidates()).unwrap_or_default(),
             tests: v.map(|v| v.tests.clone()).unwrap_or_default(),
+            needed: v.map_or(0, |v| v.adjuster.needed()),
         }
     }
 
     fn units(c: &AdjustContext) -> u64 {
-        (c.candidates.len() * c.tests.len()) as u64
+        c.candidates.len() as u64
     }
 
-    fn run_unit(c: &AdjustContext, unit: u64, _rng: &mut UnitRng) -> bool {
+    /// One candidate's test crossings, in order, until it has crossed them
+    /// all or can no longer reach `needed`.
+    fn run_unit(c: &AdjustContext, unit: u64, _rng: &mut UnitRng) -> Scored {
         let model = Model::new(c.walk.model);
+        let set = &c.candidates[unit as usize];
         let n = c.tests.len() as u64;
-        let (set, test) = ((unit / n) as usize, (unit % n) as usize);
-        let course = &c.tests[test];
-        c.walk
-            .walk(&model, &course.terrain, &c.candidates[set], course.goal_x)
-            .crossed()
+        let mut s = Scored { score: 0, walked: 0 };
+        for course in &c.tests {
+            if s.score + (n - s.walked) < c.needed {
+                break;
+            }
+            s.walked += 1;
+            s.score += u64::from(c.walk.walk(&model, &course.terrain, set, course.goal_x).crossed());
+        }
+        s
     }
 
     fn again(a: &Artifacts) -> bool {
@@ -778,20 +811,18 @@ impl TypedStage for Adjust {
             .is_some_and(|v| !v.adjuster.done() && v.adjuster.rounds < v.max_rounds)
     }
 
-    fn gather(c: &AdjustContext, outputs: Vec<bool>, a: &mut Artifacts, out: &mut StageOutput) {
+    fn gather(c: &AdjustContext, outputs: Vec<Scored>, a: &mut Artifacts, out: &mut StageOutput) {
         let Some(v) = a.virtual_evaluation.as_mut() else {
             return;
         };
         if !c.candidates.is_empty() {
-            let n = c.tests.len();
-            let scores: Vec<u64> = (0..c.candidates.len())
-                .map(|k| outputs[k * n..(k + 1) * n].iter().filter(|&&x| x).count() as u64)
-                .collect();
+            let scores: Vec<u64> = outputs.iter().map(|s| s.score).collect();
             v.adjuster.advance(&scores);
             v.history.push([
                 c.candidates.len() as u64,
                 scores.iter().copied().max().unwrap_or(0),
                 v.adjuster.boxes.len() as u64,
+                outputs.iter().map(|s| s.walked).sum(),
             ]);
         }
         if Self::again(a) {
@@ -878,20 +909,23 @@ fn adjusted_outputs(v: &VirtualEvaluationArtifacts, out: &mut StageOutput) {
             "best_score",
             "tests",
             "boxes",
+            "test_walks",
         ],
     );
-    for (i, [cands, best, nboxes]) in v.history.iter().enumerate() {
+    for (i, [cands, best, nboxes, walks]) in v.history.iter().enumerate() {
         rounds.push(vec![
             Value::Int(i as i64 + 1),
             Value::Int(*cands as i64),
-            Value::Int((*cands * v.tests.len() as u64) as i64),
+            Value::Int(*cands as i64),
             Value::Int(*best as i64),
             Value::Int(v.tests.len() as i64),
             Value::Int(*nboxes as i64),
+            Value::Int(*walks as i64),
         ]);
     }
     out.notes.push(format!(
-        "The boundary adjuster took {} rounds ({}) with {} test crossings per candidate; its boxes \
+        "The boundary adjuster took {} rounds ({}) with {} test crossings per candidate ({} walked: \
+         a candidate stops at the failure that leaves it short of the score it needs); its boxes \
          score {} of {} and are {} box(es) after adjustment (from {}).",
         v.adjuster.rounds,
         if v.adjuster.done() {
@@ -900,6 +934,7 @@ fn adjusted_outputs(v: &VirtualEvaluationArtifacts, out: &mut StageOutput) {
             "stopped at `max-rounds`"
         },
         v.tests.len(),
+        v.history.iter().map(|h| h[3]).sum::<u64>(),
         v.adjuster.score.unwrap_or(0),
         v.tests.len(),
         v.adjuster.boxes.len(),
@@ -1206,10 +1241,14 @@ pub const EXPERIMENT: Experiment = Experiment {
              (9.2.2, bounds inclusive). The boundary adjuster (9.2.3, 9.2.4) runs in rounds on the \
              farm (`virtual-evaluation/adjust`, as many rounds as it needs up to `max-rounds`): its \
              score is the number of test crossings (a fence and steps up and down at each of \
-             `test-positions-m`) that succeed; it first cuts overlapping boxes apart (keeping the cut \
+             `test-positions-m`) that succeed, each candidate one unit walking them in order until \
+             it has walked them all or can no longer reach the score it needs (while adjusting \
+             bounds, the current boxes'; so a score below it is a lower bound); it first cuts overlapping boxes apart (keeping the cut \
              that crosses most), then, box by box, tries removing the box, dropping one of its \
              bounds, or moving one bound a quarter of its width inward, and keeps the candidate with \
-             at least as many successes and fewest bounding planes, then the narrowest. The walker \
+             at least as many successes and fewest bounding planes, then the narrowest; with \
+             `compound-moves` (gaitfarm's) each round also tries every move of the last round's box \
+             that scored as well as the one kept, all at once, kept only when preferred. The walker \
              walks normally outside every box and by the box's VEF inside it (9.1.2's \
              rule over the search's 27 commands; when none matches, the fewest mismatched \
              parameters, then the furthest), and adjusts step length by backtracking (9.3: back to \
@@ -1226,7 +1265,9 @@ pub const EXPERIMENT: Experiment = Experiment {
              step in front of most steps and fences, the narrow beam keeping only strides that run \
              into them; `widen = 1` is the plain search). A slope starts 20 mm ahead of the front foot and is \
              crossed with both feet 30 mm up it. The crossings of 9.4 are walked three ways: by the \
-             normal search alone, with the boxes before adjustment and with them after. \
+             normal walk alone (the variant `normal-search`: no boxes; its normal steps are the \
+             gait's under the controller where that holds it and the search's otherwise, like every \
+             walk's), with the boxes before adjustment and with them after. \
              Departures: the normal search is gaitfarm's; the thesis learns from 10 step exemplars, \
              gaitfarm from every crossing chapter 8 made (no step up among them, so steps up test \
              what fences taught; the teacher of 9.1, gaitfarm's beam search with the obstacle's \
