@@ -545,7 +545,12 @@ impl<'a> Searcher<'a> {
             layers.push(Vec::new());
         }
         layers[0].push(root);
-        let mut beam: usize = 1; // the first `beam` nodes of the last layer
+        // A layer's nodes stay where they were made; the beam is the
+        // indices of the last layer's best `width`, best first. Sorting
+        // (E, index) keys, stably, orders exactly as sorting the nodes
+        // would, without moving them.
+        let mut beam: Vec<usize> = vec![0];
+        let mut keys: Vec<(f64, usize)> = Vec::with_capacity(width * 27);
         let mut ends: Vec<(f64, usize, usize)> = Vec::new(); // (E, depth, index)
         for depth in 1..=self.params.max_slices as usize {
             if layers.len() <= depth {
@@ -553,7 +558,8 @@ impl<'a> Searcher<'a> {
             }
             let (done, rest) = layers.split_at_mut(depth);
             let (prev, children) = (&done[depth - 1], &mut rest[0]);
-            for (b, node) in prev.iter().take(beam).enumerate() {
+            for &b in &beam {
+                let node = &prev[b];
                 self.each_successor(&node.walker, |command, r| {
                     if let Ok((walker, e)) = r {
                         let k = walker.kinematics(self.model);
@@ -574,17 +580,18 @@ impl<'a> Searcher<'a> {
                 break;
             }
             // Stable: ties keep beam order, then command order.
-            children.sort_by(|a, b| a.e.total_cmp(&b.e));
+            keys.clear();
+            keys.extend(children.iter().enumerate().map(|(i, c)| (c.e, i)));
+            keys.sort_by(|a, b| a.0.total_cmp(&b.0));
             if depth as u64 >= self.params.min_slices {
                 ends.extend(
-                    children
-                        .iter()
-                        .enumerate()
-                        .filter(|(_, c)| c.exchangeable)
-                        .map(|(i, c)| (c.e, depth, i)),
+                    keys.iter()
+                        .filter(|&&(_, i)| children[i].exchangeable)
+                        .map(|&(e, i)| (e, depth, i)),
                 );
             }
-            beam = children.len().min(width);
+            beam.clear();
+            beam.extend(keys.iter().take(width).map(|&(_, i)| i));
         }
         ends.sort_by(|a, b| a.0.total_cmp(&b.0));
         for (e, depth, index) in ends.into_iter().take(candidates) {
