@@ -327,6 +327,8 @@ struct Node {
     parent: usize,
     command: u8,
     walker: Walker,
+    /// The walker's free foot (the start of its successors' swing).
+    free: [f64; 3],
     exchangeable: bool,
 }
 
@@ -421,8 +423,8 @@ impl<'a> Searcher<'a> {
     fn successors(&self, w: &Walker) -> (Vec<Successor>, Option<Failure>) {
         let mut out = Vec::with_capacity(27);
         let mut last_failure = None;
-        self.each_successor(w, |i, r| match r {
-            Ok((n, e)) => out.push((e, i, n)),
+        self.each_successor(w, w.free_foot(self.model), |i, r| match r {
+            Ok((n, e, _)) => out.push((e, i, n)),
             Err(f) => last_failure = Some(f),
         });
         out.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -432,15 +434,19 @@ impl<'a> Searcher<'a> {
     /// Calls `f` with each command index and its successor of `w` (with E)
     /// or the failure it leads to. The parent's free foot and each
     /// successor's kinematics are computed once.
-    fn each_successor(&self, w: &Walker, mut f: impl FnMut(u8, Result<(Walker, f64), Failure>)) {
-        let from = w.free_foot(self.model);
+    fn each_successor(
+        &self,
+        w: &Walker,
+        from: [f64; 3],
+        mut f: impl FnMut(u8, Result<(Walker, f64, Kinematics), Failure>),
+    ) {
         for (i, &u) in self.commands.iter().enumerate() {
             let next = Walker {
                 state: self.model.step(&w.state, u),
                 ..*w
             };
             let r = Walker::checked_from(self.model, self.terrain, from, next)
-                .map(|(n, k)| (n, self.eval.eval_of(self.model, self.terrain, &n, &k)));
+                .map(|(n, k)| (n, self.eval.eval_of(self.model, self.terrain, &n, &k), k));
             f(i as u8, r);
         }
     }
@@ -535,6 +541,7 @@ impl<'a> Searcher<'a> {
             parent: 0,
             command: 0,
             walker: start,
+            free: start.free_foot(self.model),
             exchangeable: false,
         };
         let mut layers = std::mem::take(&mut *self.layers.borrow_mut());
@@ -560,9 +567,8 @@ impl<'a> Searcher<'a> {
             let (prev, children) = (&done[depth - 1], &mut rest[0]);
             for &b in &beam {
                 let node = &prev[b];
-                self.each_successor(&node.walker, |command, r| {
-                    if let Ok((walker, e)) = r {
-                        let k = walker.kinematics(self.model);
+                self.each_successor(&node.walker, node.free, |command, r| {
+                    if let Ok((walker, e, k)) = r {
                         let foot = walker.free_foot_of(&k);
                         let s = self.terrain.surface(foot[0]);
                         let exchangeable = s.solid && foot[2] - s.height <= window;
@@ -571,6 +577,7 @@ impl<'a> Searcher<'a> {
                             parent: b,
                             command,
                             walker,
+                            free: foot,
                             exchangeable,
                         });
                     }
@@ -579,21 +586,39 @@ impl<'a> Searcher<'a> {
             if children.is_empty() {
                 break;
             }
-            // Stable: ties keep beam order, then command order.
-            keys.clear();
-            keys.extend(children.iter().enumerate().map(|(i, c)| (c.e, i)));
-            keys.sort_by(|a, b| a.0.total_cmp(&b.0));
+            // Ties keep beam order, then command order: the index, which
+            // follows both, breaks them.
             if depth as u64 >= self.params.min_slices {
                 ends.extend(
-                    keys.iter()
-                        .filter(|&&(_, i)| children[i].exchangeable)
-                        .map(|&(e, i)| (e, depth, i)),
+                    children
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, c)| c.exchangeable)
+                        .map(|(i, c)| (c.e, depth, i)),
                 );
             }
+            keys.clear();
+            keys.extend(children.iter().enumerate().map(|(i, c)| (c.e, i)));
+            let by_key =
+                |a: &(f64, usize), b: &(f64, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+            if keys.len() > width {
+                keys.select_nth_unstable_by(width, by_key);
+                keys.truncate(width);
+            }
+            keys.sort_unstable_by(by_key);
             beam.clear();
-            beam.extend(keys.iter().take(width).map(|&(_, i)| i));
+            beam.extend(keys.iter().map(|&(_, i)| i));
         }
-        ends.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // By E, then depth, then place in the layer: the order in which
+        // the old stable sorts ranked them.
+        let by_rank = |a: &(f64, usize, usize), b: &(f64, usize, usize)| {
+            a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.cmp(&b.2))
+        };
+        if ends.len() > candidates {
+            ends.select_nth_unstable_by(candidates, by_rank);
+            ends.truncate(candidates);
+        }
+        ends.sort_unstable_by(by_rank);
         for (e, depth, index) in ends.into_iter().take(candidates) {
             let w = layers[depth][index].walker;
             let next = w.exchange(self.model);

@@ -794,13 +794,20 @@ impl TypedStage for Adjust {
         let model = Model::new(c.walk.model);
         let set = &c.candidates[unit as usize];
         let n = c.tests.len() as u64;
-        let mut s = Scored { score: 0, walked: 0 };
+        let mut s = Scored {
+            score: 0,
+            walked: 0,
+        };
         for course in &c.tests {
             if s.score + (n - s.walked) < c.needed {
                 break;
             }
             s.walked += 1;
-            s.score += u64::from(c.walk.walk(&model, &course.terrain, set, course.goal_x).crossed());
+            s.score += u64::from(
+                c.walk
+                    .walk(&model, &course.terrain, set, course.goal_x)
+                    .crossed(),
+            );
         }
         s
     }
