@@ -83,6 +83,9 @@ impl ModelSweepParams {
     }
 }
 
+/// A change to a search's settings.
+type Change<'a> = dyn Fn(&mut SearchParams) + 'a;
+
 /// The ablation: (name, model, search) with one change each.
 fn ablation(m: &Inputs) -> Vec<(String, ModelParams, SearchParams)> {
     let base = m.model;
@@ -161,7 +164,7 @@ fn ablation(m: &Inputs) -> Vec<(String, ModelParams, SearchParams)> {
         .filter(|(name, ..)| name.starts_with("model: "))
         .map(|(name, p, _)| (name["model: ".len()..].to_owned(), *p))
         .collect();
-    let evaluations: [(&str, &dyn Fn(&mut SearchParams)); 5] = [
+    let evaluations: [(&str, &Change<'_>); 5] = [
         ("unit weights", &|s| s.weights = WeightSource::Unit),
         ("heights in m", &|s| s.height_unit_m = Some(1.0)),
         ("heights in mm", &|s| s.height_unit_m = Some(0.001)),

@@ -102,7 +102,7 @@ impl Default for VirtualEvaluationParams {
             min_step_height_m: 0.0005,
             min_step_distance_m: 0.001,
             test_positions_m: vec![0.008, 0.022, 0.036],
-            max_rounds: 40,
+            max_rounds: 100,
             compound_moves: true,
             positions_m: vec![0.005, 0.01625, 0.0275, 0.03875, 0.05],
             random_fences: 5,
