@@ -862,6 +862,26 @@ mod tests {
         }
     }
 
+    /// A walk over `terrain` with no obstacle space.
+    fn without_boxes<'a>(
+        model: &'a Model,
+        terrain: &'a Terrain,
+        search: &'a SearchParams,
+        params: &'a WalkParams,
+        gait: Option<&'a StepFeedback>,
+    ) -> Walking<'a> {
+        Walking {
+            model,
+            terrain,
+            search,
+            weights: [1.0; 7],
+            boxes: &[],
+            theta: 0.03,
+            params,
+            gait,
+        }
+    }
+
     #[test]
     fn without_boxes_the_walk_is_the_normal_search_and_reaches_a_goal_on_flat_ground() {
         let model = model();
@@ -869,16 +889,7 @@ mod tests {
         let start = gait_from_walk(189, 3).walker();
         let p = WalkParams::default();
         let flat = Terrain::flat();
-        let walking = Walking {
-            model: &model,
-            terrain: &flat,
-            search: &search,
-            weights: [1.0; 7],
-            boxes: &[],
-            theta: 0.03,
-            params: &p,
-            gait: None,
-        };
+        let walking = without_boxes(&model, &flat, &search, &p, None);
         let goal = start.foot[0].max(start.free_foot(&model)[0]) + 0.03;
         let r = walking.walk(start, goal);
         assert_eq!(r.end, WalkEnd::Crossed, "{r:?}");
@@ -903,17 +914,7 @@ mod tests {
         let flat = Terrain::flat();
         let goal = start.foot[0].max(start.free_foot(&model)[0]) + 0.08;
         let walk = |p: &WalkParams, gait: Option<&StepFeedback>| {
-            Walking {
-                model: &model,
-                terrain: &flat,
-                search: &search,
-                weights: [1.0; 7],
-                boxes: &[],
-                theta: 0.03,
-                params: p,
-                gait,
-            }
-            .walk(start, goal)
+            without_boxes(&model, &flat, &search, p, gait).walk(start, goal)
         };
         let mut p = WalkParams::default();
         let held = walk(&p, Some(&f));
