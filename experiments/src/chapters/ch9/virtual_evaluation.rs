@@ -1278,7 +1278,7 @@ pub const EXPERIMENT: Experiment = Experiment {
              Departures: the normal search is gaitfarm's; the thesis learns from 10 step exemplars, \
              gaitfarm from every crossing chapter 8 made (no step up among them, so steps up test \
              what fences taught; the teacher of 9.1, gaitfarm's beam search with the obstacle's \
-             profile in its goal, was tried for steps up of 10 mm at 10-50 mm and crossed none: the \
+             profile in its goal, was tried, before the wider beam, for steps up of 10 mm at 10-50 mm and crossed none: the \
              beam finds no step end on the raised ground, so there are no teacher exemplars); the distance is to the nearest unpassed obstacle of any kind (the \
              thesis's distance-to-obstacle of 9.4.2).",
 };
