@@ -435,6 +435,20 @@ pub struct Trial {
     pub most_feet_across: u8,
 }
 
+impl Trial {
+    /// The failed search's failures per class ([`DepthStat::failures`]),
+    /// summed over its depths; zeros when no search failed.
+    pub fn failed_search_failures(&self) -> [u32; 4] {
+        let mut fails = [0u32; 4];
+        for d in self.failed_search.iter().flatten() {
+            for (f, n) in fails.iter_mut().zip(d.failures) {
+                *f += n;
+            }
+        }
+        fails
+    }
+}
+
 /// Feet of `w` beyond `beyond_x` (the default [`Crossed`] reading).
 pub fn feet_across(model: &Model, w: &Walker, beyond_x: f64) -> u8 {
     Crossed::BothFeetBeyond.feet_across(model, w, beyond_x)

@@ -389,11 +389,6 @@ fn controlled(
 }
 
 impl Walking<'_> {
-    /// The torques of a planned step's command indices.
-    fn torques(&self, s: &Searcher<'_>, commands: &[u8]) -> Vec<Command> {
-        commands.iter().map(|&u| s.commands[u as usize]).collect()
-    }
-
     /// One execution of the gait under the controller from `before`, when
     /// the controller holds it: the execution completes on the terrain, and
     /// `hold-check` more complete on flat ground after it. Updates the
@@ -498,23 +493,21 @@ impl Walking<'_> {
                 // The step's plan: commands still to run, when the gait or
                 // the normal search plans the step.
                 let mut plan: Option<VecDeque<Command>> = None;
-                let mut gait = None;
                 if boxed(&cur).is_none() {
                     let (variant, planned) = match redo.take() {
                         Some(d) => (d.variant, d.planned),
                         None => (0, 0),
                     };
-                    let clear = seen(self.model, self.terrain, &cur, p).is_none();
-                    if variant == 0 && clear {
-                        gait = self.gait_step(&mut memory, &before);
-                    }
-                    let step = match (variant, gait.take()) {
+                    let gait = (variant == 0 && seen(self.model, self.terrain, &cur, p).is_none())
+                        .then(|| self.gait_step(&mut memory, &before))
+                        .flatten();
+                    let step = match (variant, gait) {
                         (0, Some(commands)) => {
                             *by_gait.last_mut().expect("pushed above") = true;
                             Some(commands)
                         }
                         (0, None) => {
-                            plan_step(&real, &wide, cur).map(|s| self.torques(&real, &s.commands))
+                            plan_step(&real, &wide, cur).map(|s| real.torques(&s.commands))
                         }
                         (v, _) => {
                             let mut sp = self.search.clone();
@@ -545,7 +538,7 @@ impl Walking<'_> {
                                 ),
                                 cur,
                             )
-                            .map(|s| self.torques(&real, &s.commands))
+                            .map(|s| real.torques(&s.commands))
                         }
                     };
                     let Some(step) = step else {
@@ -597,7 +590,7 @@ impl Walking<'_> {
                         None => {
                             if plan.is_none() {
                                 match plan_step(&real, &wide, cur) {
-                                    Some(s) => plan = Some(self.torques(&real, &s.commands).into()),
+                                    Some(s) => plan = Some(real.torques(&s.commands).into()),
                                     None => break 'attempt (WalkEnd::NoStep, Cause::NoStep),
                                 }
                             }

@@ -327,8 +327,6 @@ struct Node {
     parent: usize,
     command: u8,
     walker: Walker,
-    /// The walker's free foot (the start of its successors' swing).
-    free: [f64; 3],
     exchangeable: bool,
 }
 
@@ -412,6 +410,14 @@ impl<'a> Searcher<'a> {
         self.eval.eval(self.model, self.terrain, w)
     }
 
+    /// The torques of a planned step's command indices.
+    pub fn torques(&self, commands: &[u8]) -> Vec<Command> {
+        commands
+            .iter()
+            .map(|&u| self.commands[u as usize])
+            .collect()
+    }
+
     /// The successor of `w` with the least E among those that have not
     /// failed, with its command index.
     pub fn best_successor(&self, w: &Walker) -> Option<(u8, Walker)> {
@@ -423,7 +429,7 @@ impl<'a> Searcher<'a> {
     fn successors(&self, w: &Walker) -> (Vec<Successor>, Option<Failure>) {
         let mut out = Vec::with_capacity(27);
         let mut last_failure = None;
-        self.each_successor(w, w.free_foot(self.model), |i, r| match r {
+        self.each_successor(w, |i, r| match r {
             Ok((n, e, _)) => out.push((e, i, n)),
             Err(f) => last_failure = Some(f),
         });
@@ -437,9 +443,9 @@ impl<'a> Searcher<'a> {
     fn each_successor(
         &self,
         w: &Walker,
-        from: [f64; 3],
         mut f: impl FnMut(u8, Result<(Walker, f64, Kinematics), Failure>),
     ) {
+        let from = w.free_foot(self.model);
         for (i, &u) in self.commands.iter().enumerate() {
             let next = Walker {
                 state: self.model.step(&w.state, u),
@@ -541,7 +547,6 @@ impl<'a> Searcher<'a> {
             parent: 0,
             command: 0,
             walker: start,
-            free: start.free_foot(self.model),
             exchangeable: false,
         };
         let mut layers = std::mem::take(&mut *self.layers.borrow_mut());
@@ -567,7 +572,7 @@ impl<'a> Searcher<'a> {
             let (prev, children) = (&done[depth - 1], &mut rest[0]);
             for &b in &beam {
                 let node = &prev[b];
-                self.each_successor(&node.walker, node.free, |command, r| {
+                self.each_successor(&node.walker, |command, r| {
                     if let Ok((walker, e, k)) = r {
                         let foot = walker.free_foot_of(&k);
                         let s = self.terrain.surface(foot[0]);
@@ -577,7 +582,6 @@ impl<'a> Searcher<'a> {
                             parent: b,
                             command,
                             walker,
-                            free: foot,
                             exchangeable,
                         });
                     }

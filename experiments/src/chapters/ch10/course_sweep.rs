@@ -149,11 +149,7 @@ impl TypedStage for Points {
     }
 
     fn units(c: &SweepContext) -> u64 {
-        if c.courses.walk.start.is_some() {
-            c.sweep.courses
-        } else {
-            0
-        }
+        c.courses.units(c.sweep.courses)
     }
 
     fn run_unit(c: &SweepContext, _unit: u64, rng: &mut UnitRng) -> SweepOutput {

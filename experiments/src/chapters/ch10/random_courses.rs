@@ -274,6 +274,13 @@ pub struct CoursesContext {
     pub boxes: Vec<ObstacleBox>,
 }
 
+impl CoursesContext {
+    /// `n` units when chapter 9 gave the walks a start, else none.
+    pub fn units(&self, n: u64) -> u64 {
+        if self.walk.start.is_some() { n } else { 0 }
+    }
+}
+
 /// What every chapter 10 walk needs: chapter 9's walker, start and boxes
 /// with `[random-courses]`'s search and walk parameters.
 pub(super) fn context(
@@ -368,11 +375,7 @@ impl TypedStage for Courses {
     }
 
     fn units(c: &CoursesContext) -> u64 {
-        if c.walk.start.is_some() {
-            c.params.courses
-        } else {
-            0
-        }
+        c.units(c.params.courses)
     }
 
     fn run_unit(c: &CoursesContext, _unit: u64, rng: &mut UnitRng) -> CourseOutput {
@@ -799,11 +802,7 @@ impl TypedStage for Rough {
     }
 
     fn units(c: &RoughContext) -> u64 {
-        if c.courses.walk.start.is_some() {
-            c.rough.surfaces
-        } else {
-            0
-        }
+        c.courses.units(c.rough.surfaces)
     }
 
     fn run_unit(c: &RoughContext, _unit: u64, rng: &mut UnitRng) -> CourseWalk {

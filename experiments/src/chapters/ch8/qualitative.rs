@@ -1576,12 +1576,7 @@ fn case_note(
                 p.is_finite().then(|| format!("{d}: {:.1}", 1000.0 * p))
             })
             .collect();
-        let mut fails = [0u32; 4];
-        for d in tr.failed_search.iter().flatten() {
-            for (f, n) in fails.iter_mut().zip(d.failures) {
-                *f += n;
-            }
-        }
+        let fails = tr.failed_search_failures();
         let why = if tr.end == TrialEnd::NoExecutableGait {
             format!(
                 " Its last search found no executable gait among {} (up to depth {}): {}.",
@@ -1922,12 +1917,7 @@ fn example_crossing(c: &CrossContext, model: &Model) -> (Figure, String) {
         .chain(tr.failed_search.iter().flatten())
         .map(|d| u64::from(d.nodes))
         .sum();
-    let mut fails = [0u32; 4];
-    for d in tr.failed_search.iter().flatten() {
-        for (f, n) in fails.iter_mut().zip(d.failures) {
-            *f += n;
-        }
-    }
+    let fails = tr.failed_search_failures();
     let why = if tr.end == TrialEnd::NoExecutableGait {
         format!(
             "; its last search found no executable gait: {}",
