@@ -1,9 +1,11 @@
-//! Chapter 8's exemplars of a run directory (`exemplars.toml`): loading
-//! them with located errors, and `gaitfarm exemplars show`.
+//! The exemplars of a run directory: chapter 8's (`exemplars.toml`) and
+//! chapter 9's teacher's (`teacher-exemplars.toml`): loading them with
+//! located errors, and `gaitfarm exemplars show`.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use experiments::chapters::ch9::teacher::TEACHER_EXEMPLARS_FILE;
 use experiments::skills::exemplars::{EXEMPLARS_FILE, ExemplarLibrary};
 
 use crate::manifest_file::{Located, one_line, position};
@@ -26,9 +28,21 @@ pub fn path(dir: &Path) -> PathBuf {
 
 /// Loads `DIR/exemplars.toml`.
 pub fn load(dir: &Path) -> Result<ExemplarLibrary, ExemplarsError> {
-    let p = path(dir);
+    load_from(&path(dir))
+}
+
+/// Loads `DIR/teacher-exemplars.toml`, when the teacher wrote one.
+pub fn load_teacher(dir: &Path) -> Result<Option<ExemplarLibrary>, ExemplarsError> {
+    let p = dir.join(TEACHER_EXEMPLARS_FILE);
+    if !p.exists() {
+        return Ok(None);
+    }
+    load_from(&p).map(Some)
+}
+
+fn load_from(p: &Path) -> Result<ExemplarLibrary, ExemplarsError> {
     let file = p.display().to_string();
-    let text = std::fs::read_to_string(&p).map_err(|error| ExemplarsError::Read {
+    let text = std::fs::read_to_string(p).map_err(|error| ExemplarsError::Read {
         file: file.clone(),
         error,
     })?;

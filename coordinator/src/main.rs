@@ -47,7 +47,8 @@ enum Command {
         #[command(subcommand)]
         command: GaitsCommand,
     },
-    /// Work with a run's exemplars (`DIR/exemplars.toml`, chapter 8).
+    /// Work with a run's exemplars (`DIR/exemplars.toml`, chapter 8, and
+    /// `DIR/teacher-exemplars.toml`, chapter 9's teacher).
     Exemplars {
         #[command(subcommand)]
         command: ExemplarsCommand,
@@ -107,7 +108,8 @@ enum GaitsCommand {
 #[derive(Debug, Subcommand)]
 enum ExemplarsCommand {
     /// List a run's exemplars: each successful crossing's obstacle, steps,
-    /// duration and the gaits (with their modifications) it executed.
+    /// duration and the gaits (with their modifications) it executed; then
+    /// the teacher's, when it taught.
     Show {
         /// A run directory (the `--out` of `gaitfarm run`).
         dir: PathBuf,
@@ -373,7 +375,14 @@ fn main() -> ExitCode {
         Command::Exemplars {
             command: ExemplarsCommand::Show { dir },
         } => coordinator::exemplars_file::load(&dir)
-            .map(|lib| print!("{}", coordinator::exemplars_file::show(&lib)))
+            .and_then(|lib| Ok((lib, coordinator::exemplars_file::load_teacher(&dir)?)))
+            .map(|(lib, teacher)| {
+                print!("{}", coordinator::exemplars_file::show(&lib));
+                if let Some(t) = teacher {
+                    println!("\nThe teacher's (chapter 9, gaitfarm's):");
+                    print!("{}", coordinator::exemplars_file::show(&t));
+                }
+            })
             .map_err(|e| RunError::Bad(e.into())),
         Command::Obstacles {
             command: ObstaclesCommand::Show { dir },

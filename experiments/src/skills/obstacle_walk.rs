@@ -310,6 +310,9 @@ pub struct CourseWalk {
     /// Steps of that attempt walked by the gait under gaitfarm's
     /// controller (the rest: the search, or a VEF).
     pub gait_steps: u64,
+    /// That attempt's torques, step by step and slice by slice (what an
+    /// exemplar records).
+    pub commands: Vec<Vec<Command>>,
     /// The last state that attempt reached (after a failing slice: the
     /// failed state).
     pub last: BipedState,
@@ -322,6 +325,7 @@ struct Attempt {
     dots: Vec<Dot>,
     starts: Vec<BipedState>,
     by_gait: Vec<bool>,
+    commands: Vec<Vec<Command>>,
     last: BipedState,
     steps: u64,
     reached: f64,
@@ -449,6 +453,8 @@ impl Walking<'_> {
         let mut starts: Vec<BipedState> = Vec::new();
         // Per step start: whether the controller walked the step.
         let mut by_gait: Vec<bool> = Vec::new();
+        // Per step: the torques of its slices.
+        let mut commands: Vec<Vec<Command>> = Vec::new();
         let mut memory = Memory::default();
         let mut furthest: Option<Attempt> = None;
         // The last state the attempt reached.
@@ -469,6 +475,7 @@ impl Walking<'_> {
                         starts,
                         cause: None,
                         gait_steps: by_gait.iter().filter(|&&g| g).count() as u64,
+                        commands,
                         last: w.state,
                     };
                 }
@@ -483,6 +490,7 @@ impl Walking<'_> {
                 last = cur.state;
                 starts.push(cur.state);
                 by_gait.push(false);
+                commands.push(Vec::new());
                 if let Some(f) = cur.posture_failure(self.model, self.terrain) {
                     break 'attempt (WalkEnd::Fell, Cause::Model(f));
                 }
@@ -578,11 +586,15 @@ impl Walking<'_> {
                                 *g = false;
                                 memory = Memory::default();
                             }
-                            let Some((_, n, matched)) =
+                            let Some((u, n, matched)) =
                                 vef_successor(&real, &flat, &cur, &self.boxes[b].vef, self.theta)
                             else {
                                 break 'attempt (WalkEnd::Fell, Cause::NoSurvivingCommand);
                             };
+                            commands
+                                .last_mut()
+                                .expect("pushed above")
+                                .push(real.commands[u as usize]);
                             vef_slices += 1;
                             unmatched += u64::from(!matched);
                             (n, Some(b as u16))
@@ -599,7 +611,10 @@ impl Walking<'_> {
                                 .and_then(|q| q.pop_front())
                                 .unwrap_or(real.commands[0]);
                             match cur.advance(self.model, self.terrain, command) {
-                                Ok(n) => (n, None),
+                                Ok(n) => {
+                                    commands.last_mut().expect("pushed above").push(command);
+                                    (n, None)
+                                }
                                 Err(f) => {
                                     last = self.model.step(&cur.state, command);
                                     break 'attempt (WalkEnd::Fell, Cause::Model(f));
@@ -633,6 +648,7 @@ impl Walking<'_> {
                     dots: dots.clone(),
                     starts: starts.clone(),
                     by_gait: by_gait.clone(),
+                    commands: commands.clone(),
                     last,
                     steps,
                     reached,
@@ -647,6 +663,7 @@ impl Walking<'_> {
                         dots.truncate(d.dots);
                         starts.truncate(d.steps as usize);
                         by_gait.truncate(d.steps as usize);
+                        commands.truncate(d.steps as usize);
                         steps = d.steps;
                         last = w.state;
                         redo = Some(Decision {
@@ -675,6 +692,7 @@ impl Walking<'_> {
                         .filter(|&&g| g)
                         .count() as u64,
                     starts: a.starts,
+                    commands: a.commands,
                     cause: Some(a.cause),
                     last: a.last,
                 };

@@ -100,6 +100,13 @@ pub struct SearchParams {
     /// so that they weigh like the angles in rad).
     #[serde(default)]
     pub height_unit_m: Option<f64>,
+    /// The obstacle's profile in the goal (gaitfarm's teacher of 9.1): the
+    /// free foot's height is measured above the highest ground from under
+    /// it to this far ahead of it, m, and the hip roll's goal is the roll
+    /// that lifts the free foot to that ground above the support foot's.
+    /// `None`: the ground under the foot and the goal's own roll.
+    #[serde(default)]
+    pub profile_lead_m: Option<f64>,
 }
 
 fn one() -> u64 {
@@ -138,6 +145,7 @@ impl SearchParams {
             min_slices: 1,
             max_slices: 12,
             height_unit_m: None,
+            profile_lead_m: None,
         }
     }
 
@@ -158,6 +166,7 @@ impl SearchParams {
             min_slices: 1,
             max_slices: 12,
             height_unit_m: None,
+            profile_lead_m: None,
         }
     }
 
@@ -181,6 +190,9 @@ impl SearchParams {
         c.count("max-slices", self.max_slices, self.min_slices.max(1), 100);
         if let Some(u) = self.height_unit_m {
             c.real("height-unit-m", u, 1e-6, 10.0);
+        }
+        if let Some(lead) = self.profile_lead_m {
+            c.real("profile-lead-m", lead, 0.0, 1.0);
         }
     }
 }
@@ -216,6 +228,8 @@ pub struct Evaluation {
     pub foot_placement: f64,
     /// The heights' unit, m (`None`: the leg length).
     pub height_unit_m: Option<f64>,
+    /// See [`SearchParams::profile_lead_m`].
+    pub profile_lead_m: Option<f64>,
 }
 
 const OMEGA_ROLL: f64 = 5.830_951_894_845_301; // √34
@@ -243,7 +257,18 @@ impl Evaluation {
         e[2] += k * v[0] / OMEGA_ROLL;
         e[4] += k * v[3] / OMEGA_PITCH;
         let foot = w.free_foot_of(kin);
-        e[5] = (foot[2] - terrain.surface(foot[0]).height - g[5]) / l;
+        let ground = match self.profile_lead_m {
+            None => terrain.surface(foot[0]).height,
+            Some(lead) => profile_height(terrain, foot[0], lead),
+        };
+        e[5] = (foot[2] - ground - g[5]) / l;
+        if self.profile_lead_m.is_some() {
+            // The hip roll lifts the free foot by 2r sin ψ (`Kinematics::foot_z`):
+            // its goal is the roll that lifts the foot to the ground ahead.
+            let rise = ground - terrain.surface(w.foot[0]).height;
+            let r2 = 2.0 * model.params().hip_half_width_m;
+            e[1] = q[1] - (g[1] + (rise / r2).clamp(-1.0, 1.0).asin());
+        }
         e[6] = (kin.hip_height - g[6]) / l;
         let rates: f64 = v
             .iter()
@@ -256,6 +281,15 @@ impl Evaluation {
             .sum::<f64>()
             + rates
     }
+}
+
+/// The highest ground from `x` to `lead` ahead of it, sampled every
+/// millimetre (the obstacle's profile as the teacher's goal reads it).
+pub fn profile_height(terrain: &Terrain, x: f64, lead: f64) -> f64 {
+    let mm = (lead / 0.001).round() as u64;
+    (0..=mm)
+        .map(|k| terrain.surface(x + k as f64 * 0.001).height)
+        .fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// Builds the goal of a search from the start walker.
@@ -402,6 +436,7 @@ impl<'a> Searcher<'a> {
                 goal,
                 foot_placement: params.foot_placement,
                 height_unit_m: params.height_unit_m,
+                profile_lead_m: params.profile_lead_m,
             },
         }
     }
@@ -786,6 +821,62 @@ mod tests {
         let ends = replay(&model, &Command::all(&torques), s, &w);
         let recorded: Vec<Walker> = w.steps.iter().map(|s| s.end).collect();
         assert_eq!(ends, recorded);
+    }
+
+    #[test]
+    fn the_profile_is_the_highest_ground_within_the_lead() {
+        use crate::model::{Obstacle, ObstacleKind};
+        let step = |height| Terrain {
+            obstacles: vec![Obstacle {
+                kind: ObstacleKind::Step,
+                x: 0.1,
+                height,
+                width: 1.0,
+            }],
+        };
+        let up = step(0.01);
+        assert_eq!(profile_height(&up, 0.07, 0.02), 0.0);
+        assert_eq!(profile_height(&up, 0.085, 0.02), 0.01);
+        assert_eq!(profile_height(&up, 0.12, 0.02), 0.01);
+        let down = step(-0.01);
+        assert_eq!(profile_height(&down, 0.09, 0.02), 0.0);
+        assert_eq!(profile_height(&down, 0.1, 0.02), -0.01);
+    }
+
+    /// The teacher's evaluation equals the normal one on flat ground; in
+    /// front of a step up it prefers a free foot (and a hip roll) raised
+    /// toward the step's top.
+    #[test]
+    fn the_teachers_goal_follows_the_obstacles_profile() {
+        use crate::model::{Obstacle, ObstacleKind};
+        let model = Model::new(ModelParams::default());
+        let s = start(200).exchange(&model);
+        let plain = SearchParams::gaitfarm();
+        let teacher = SearchParams {
+            profile_lead_m: Some(0.02),
+            ..plain.clone()
+        };
+        let flat = Terrain::flat();
+        let e = |p: &SearchParams, t: &Terrain, w: &Walker| {
+            Searcher::new(&model, t, p, [1.0; 7], &s).e(w)
+        };
+        assert_eq!(e(&teacher, &flat, &s), e(&plain, &flat, &s));
+        let foot = s.free_foot(&model)[0];
+        let up = Terrain {
+            obstacles: vec![Obstacle {
+                kind: ObstacleKind::Step,
+                x: foot + 0.01,
+                height: 0.01,
+                width: 1.0,
+            }],
+        };
+        // The same posture with the free hip rolled up by 0.1 rad: its foot
+        // 7.5 mm higher.
+        let mut raised = s;
+        raised.state.q[1] += 0.1;
+        let gain = |p: &SearchParams| e(p, &up, &s) - e(p, &up, &raised);
+        assert!(gain(&teacher) > 0.0, "the teacher prefers the raised foot");
+        assert!(gain(&plain) < 0.0, "the normal search prefers it down");
     }
 
     /// Pins gaitfarm's search from one start so a refactor cannot change

@@ -31,6 +31,9 @@ pub struct Artifacts {
     pub positional_lookup: Option<crate::skills::control::positional::PositionalTable>,
     /// Chapter 8: the strong and weak pairs and the exemplars.
     pub qualitative: Option<crate::skills::lift::QualitativeArtifacts>,
+    /// Chapter 9: the teacher's exemplars (9.1), for the obstacle kinds
+    /// chapter 8 crossed none of.
+    pub teacher: Option<Vec<crate::skills::exemplars::Exemplar>>,
     /// Chapter 9: the obstacle space, its boxes and their adjuster.
     pub virtual_evaluation: Option<crate::skills::obstacle_walk::VirtualEvaluationArtifacts>,
     /// The farm's test of stages in rounds: `diagnostics/converge`'s state.

@@ -6,5 +6,9 @@
 //!   with their VEFs, the obstacle space's dimensions, its boxes adjusted
 //!   in rounds of test crossings on the farm, and the crossings of 9.4;
 //!   figures 9.4-9.12.
+//! * [`teacher`] (9.1): exemplars of the kinds chapter 8 crossed none of,
+//!   walked by gaitfarm's teacher (the search with the obstacle's profile
+//!   in its goal); its first stage.
 
+pub mod teacher;
 pub mod virtual_evaluation;

@@ -37,6 +37,8 @@ use crate::skills::search::{SearchParams, Searcher, weights_for};
 use crate::skills::step_feedback::{GaitfarmControlParams, StepFeedback};
 use crate::skills::vef::Vef;
 use crate::stage::thesis::metric;
+
+pub use super::teacher::TeacherParams;
 use crate::stage::{
     Artifacts, Document, Experiment, Figure, Series, SeriesStyle, StageKey, StageOutput, Table,
     TypedStage, Value, erase,
@@ -86,6 +88,8 @@ pub struct VirtualEvaluationParams {
     pub slope_gradients: Vec<f64>,
     /// A walk succeeds when both feet stand this far beyond the obstacle, m.
     pub goal_margin_m: f64,
+    /// 9.1's teacher, for the kinds chapter 8 crossed none of.
+    pub teacher: TeacherParams,
 }
 
 impl Default for VirtualEvaluationParams {
@@ -111,6 +115,7 @@ impl Default for VirtualEvaluationParams {
             trench_width_m: 0.005,
             slope_gradients: vec![0.2, 0.5, 0.8, 1.0, 1.2, 1.5, 2.0],
             goal_margin_m: 0.02,
+            teacher: TeacherParams::default(),
         }
     }
 }
@@ -154,6 +159,7 @@ impl VirtualEvaluationParams {
             c.real(&format!("slope-gradients[{i}]"), *g, -10.0, 10.0);
         }
         c.real("goal-margin-m", self.goal_margin_m, 0.0, 1.0);
+        c.section("teacher", |c| self.teacher.check(c));
     }
 
     fn min_steps(&self) -> Vec<f64> {
@@ -188,7 +194,7 @@ impl Default for Inputs {
     }
 }
 
-fn course(kind: &str, o: Obstacle, margin: f64, name: String) -> Course {
+pub(super) fn course(kind: &str, o: Obstacle, margin: f64, name: String) -> Course {
     Course {
         name,
         kind: kind.into(),
@@ -212,7 +218,7 @@ fn obstacle(kind: ObstacleKind, x: f64, height: f64, width: f64) -> Obstacle {
 }
 
 /// A test or trial obstacle of `kind` `gap` ahead of the front foot.
-fn placed(
+pub(super) fn placed(
     p: &VirtualEvaluationParams,
     model: &Model,
     start: &Walker,
@@ -241,6 +247,39 @@ fn placed(
         _ => unreachable!("obstacle kinds are listed here"),
     };
     course(kind, o, p.goal_margin_m, name)
+}
+
+/// Chapter 8's exemplars.
+pub(super) fn chapter8_exemplars(a: &Artifacts) -> Vec<Exemplar> {
+    a.qualitative
+        .as_ref()
+        .and_then(|q| q.exemplars.as_ref())
+        .map(|l| l.exemplars.clone())
+        .unwrap_or_default()
+}
+
+/// Where this experiment's walks start (chapter 8's strong pair's start),
+/// and the gait they walk under gaitfarm's controller where it holds it
+/// (that pair's first gait), or why there is none.
+pub(super) fn walks_start(
+    m: &Inputs,
+    a: &Artifacts,
+) -> (Option<Walker>, Result<StepFeedback, String>) {
+    let q = a.qualitative.as_ref();
+    let pair = q.and_then(|q| q.pairs.iter().flatten().next());
+    let start = pair
+        .map(|p| Walker::at_origin(p.start))
+        .or_else(|| chapter8_exemplars(a).first().map(|e| e.start));
+    let gait = match pair {
+        Some(p) => crate::skills::step_feedback::design(
+            &Model::new(m.model.crossing()),
+            &p.first_gait(),
+            &m.gaitfarm_control,
+        )
+        .map(|d| d.feedback),
+        None => Err("chapter 8 made no strong pair".into()),
+    };
+    (start, gait)
 }
 
 /// The kinds the boundary adjuster tests on (the obstacles of chapter 10).
@@ -292,7 +331,7 @@ pub struct AnnotateOutput {
 }
 
 /// Whether `ex`'s recorded torques execute on `terrain` from its start.
-fn replays(model: &Model, terrain: &Terrain, ex: &Exemplar) -> bool {
+pub(super) fn replays(model: &Model, terrain: &Terrain, ex: &Exemplar) -> bool {
     let mut w = ex.start;
     for step in &ex.steps {
         let commands: Vec<Command> = step.commands.iter().map(|&u| Command { u }).collect();
@@ -305,7 +344,7 @@ fn replays(model: &Model, terrain: &Terrain, ex: &Exemplar) -> bool {
 }
 
 /// The obstacle kind of an exemplar, as the tables name it.
-fn kind_of(ex: &Exemplar) -> String {
+pub(super) fn kind_of(ex: &Exemplar) -> String {
     match ex.terrain.obstacles.first() {
         Some(o) => match o.kind {
             ObstacleKind::Wall => "fence".into(),
@@ -331,26 +370,9 @@ impl TypedStage for Annotate {
     };
 
     fn prepare(m: &Inputs, a: &Artifacts) -> AnnotateContext {
-        let q = a.qualitative.as_ref();
-        let exemplars = q
-            .and_then(|q| q.exemplars.as_ref())
-            .map(|l| l.exemplars.clone())
-            .unwrap_or_default();
-        // Walks start where chapter 8's strong pair starts, and walk its
-        // first gait under gaitfarm's controller where that holds it.
-        let pair = q.and_then(|q| q.pairs.iter().flatten().next());
-        let start = pair
-            .map(|p| Walker::at_origin(p.start))
-            .or_else(|| exemplars.first().map(|e| e.start));
-        let gait = match pair {
-            Some(p) => crate::skills::step_feedback::design(
-                &Model::new(m.model.crossing()),
-                &p.first_gait(),
-                &m.gaitfarm_control,
-            )
-            .map(|d| d.feedback),
-            None => Err("chapter 8 made no strong pair".into()),
-        };
+        let mut exemplars = chapter8_exemplars(a);
+        exemplars.extend(a.teacher.iter().flatten().cloned());
+        let (start, gait) = walks_start(m, a);
         let search = m.searches[&m.virtual_evaluation.search].clone();
         AnnotateContext {
             gait,
@@ -609,11 +631,13 @@ impl TypedStage for Annotate {
         ));
         let replayed = outputs.iter().filter(|o| o.replays).count();
         out.notes.push(format!(
-            "{} exemplars of chapter 8 give {} annotated states (where the biped sees the obstacle); \
+            "{} exemplars of chapter 8 and {} of the teacher give {} annotated states (where the \
+             biped sees the obstacle); \
              at θ = {theta} rad they carry {} virtual evaluation functions besides the normal one \
              ({}), and {} of them get a box. {replayed} exemplars replay as recorded and were tested \
              for the obstacle space's dimensions, which are the inner state, the foot height and {}.",
-            c.exemplars.len(),
+            c.exemplars.iter().filter(|e| e.case != "teacher").count(),
+            c.exemplars.iter().filter(|e| e.case == "teacher").count(),
             by_vef.values().map(Vec::len).sum::<usize>(),
             found.len(),
             found.iter().map(ToString::to_string).collect::<Vec<_>>().join(", "),
@@ -725,7 +749,11 @@ fn annotation_figures(c: &AnnotateContext, outputs: &[AnnotateOutput], theta: f6
 
 /// How this experiment's units walk: the crossing model, the normal
 /// search with the run's survival weights, θ and the walker's settings.
-fn walk_setup(m: &Inputs, a: &Artifacts, v: Option<&VirtualEvaluationArtifacts>) -> WalkSetup {
+pub(super) fn walk_setup(
+    m: &Inputs,
+    a: &Artifacts,
+    v: Option<&VirtualEvaluationArtifacts>,
+) -> WalkSetup {
     let search = m.searches[&m.virtual_evaluation.search].clone();
     WalkSetup {
         model: m.model.crossing(),
@@ -1231,8 +1259,21 @@ pub const EXPERIMENT: Experiment = Experiment {
     name: EXPERIMENT_NAME,
     section: "9.1-9.4 (figures 9.4-9.12)",
     requires: &["qualitative"],
-    stages: &[erase::<Annotate>(), erase::<Adjust>(), erase::<Crossings>()],
-    method: "The exemplars are chapter 8's successful crossings (`exemplars.toml`). Every state of a \
+    stages: &[
+        erase::<super::teacher::Teach>(),
+        erase::<Annotate>(),
+        erase::<Adjust>(),
+        erase::<Crossings>(),
+    ],
+    method: "The exemplars are chapter 8's successful crossings (`exemplars.toml`) and, for each \
+             kind in `teacher.kinds` that chapter 8 crossed none of, the crossings of 9.1's teacher \
+             (`virtual-evaluation/teach`, `teacher-exemplars.toml`; gaitfarm's teacher is the normal \
+             search with the obstacle's profile in its goal: the free foot's height is measured \
+             above the highest ground from under it to `teacher.profile-lead-m` ahead, and the hip \
+             roll's goal is the roll that lifts the free foot to that ground; each of \
+             `teacher.exemplars` walks per kind puts the obstacle at a random gap in \
+             `teacher.gap-m`, and a crossing that replays as recorded is an exemplar; the learner \
+             never sees the teacher's goal). Every state of a \
              crossing where the biped sees its obstacle (the ground between its feet and \
              `walk.look-ahead-m` ahead differs by more than `walk.detect-m` from the ground under \
              the support foot, 10.2's 2 mm) gets its standard successor: the first slice of the step \
@@ -1276,11 +1317,9 @@ pub const EXPERIMENT: Experiment = Experiment {
              gait's under the controller where that holds it and the search's otherwise, like every \
              walk's), with the boxes before adjustment and with them after. \
              Departures: the normal search is gaitfarm's; the thesis learns from 10 step exemplars, \
-             gaitfarm from every crossing chapter 8 made (no step up among them, so steps up test \
-             what fences taught; the teacher of 9.1, gaitfarm's beam search with the obstacle's \
-             profile in its goal, was tried, before the wider beam, for steps up of 10 mm at 10-50 mm and crossed none: the \
-             beam finds no step end on the raised ground, so there are no teacher exemplars); the distance is to the nearest unpassed obstacle of any kind (the \
-             thesis's distance-to-obstacle of 9.4.2).",
+             gaitfarm from every crossing chapter 8 made (fences, steps down, trenches and slopes) \
+             and the teacher's (by default steps up, which chapter 8 never crossed); the teacher is gaitfarm's; the distance is to the nearest \
+             unpassed obstacle of any kind (the thesis's distance-to-obstacle of 9.4.2).",
 };
 
 #[cfg(test)]
