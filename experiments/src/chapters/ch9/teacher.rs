@@ -80,7 +80,9 @@ pub struct TeachContext {
     pub params: super::virtual_evaluation::VirtualEvaluationParams,
     /// The kinds taught, one entry per unit.
     pub units: Vec<String>,
-    /// The kinds asked for that chapter 8 already crossed.
+    /// The kinds asked for that chapter 8 crossed none of, and those it
+    /// crossed some of.
+    pub needed: Vec<String>,
     pub not_needed: Vec<String>,
 }
 
@@ -183,6 +185,7 @@ impl TypedStage for Teach {
             walk,
             params: p.clone(),
             units,
+            needed,
             not_needed,
         }
     }
@@ -242,15 +245,18 @@ impl TypedStage for Teach {
         }
         let exemplars: Vec<Exemplar> = outputs.into_iter().filter_map(|o| o.exemplar).collect();
         let kinds = c.params.teacher.kinds.join(", ");
-        out.notes.push(if c.units.is_empty() {
+        out.notes.push(if c.params.teacher.kinds.is_empty() {
+            "The teacher of 9.1 (gaitfarm's) is off (`teacher.kinds = []`).".into()
+        } else if c.needed.is_empty() {
             format!(
                 "The teacher of 9.1 (gaitfarm's) was not needed: chapter 8 crossed some of every \
-                 kind asked for ({}).",
-                if kinds.is_empty() {
-                    "none".into()
-                } else {
-                    kinds
-                }
+                 kind asked for ({kinds})."
+            )
+        } else if c.units.is_empty() {
+            format!(
+                "The teacher of 9.1 (gaitfarm's) taught nothing: chapter 8 crossed none of {} but \
+                 made no strong pair for the walks to start from, or `teacher.exemplars` is 0.",
+                c.needed.join(", ")
             )
         } else {
             format!(
