@@ -151,6 +151,32 @@ fn ablation(m: &Inputs) -> Vec<(String, ModelParams, SearchParams)> {
         s.weights = WeightSource::Survival
     }));
     out.push(departure("no continuation check", &|s| s.lookahead = 0));
+    // No motor moves θ or η (4.1, 4.4): every state of a beam layer has
+    // the same, so their terms rank only one step length against another.
+    // With k = 1 the foot-placement terms are the next support leg's
+    // divergent components, θ + θ'/ω and η + η'/ω (the capture point).
+    let unweighted = |s: &mut SearchParams| {
+        if let Some(mut w) = match s.weights {
+            WeightSource::Unit => Some([1.0; 7]),
+            WeightSource::Fixed(w) => Some(w),
+            WeightSource::Survival => None,
+        } {
+            w[0] = 0.0;
+            w[3] = 0.0;
+            s.weights = WeightSource::Fixed(w);
+        }
+    };
+    out.push(departure("θ and η unweighted", &unweighted));
+    out.push(departure("foot-placement k = 1", &|s| {
+        s.foot_placement = 1.0
+    }));
+    out.push(departure(
+        "θ and η unweighted, k = 1 (the capture-point evaluation)",
+        &|s| {
+            unweighted(s);
+            s.foot_placement = 1.0;
+        },
+    ));
     out.push(("thesis search".into(), base, SearchParams::thesis(false)));
     out.push((
         "thesis search with backtracking".into(),
