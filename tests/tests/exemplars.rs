@@ -205,6 +205,33 @@ fn show_lists_a_library_with_its_gaits_and_modifications() {
 }
 
 #[test]
+fn show_lists_the_teachers_exemplars_after_chapter_8s_and_a_broken_file_is_bad_input() {
+    let tmp = tempfile::tempdir().unwrap();
+    write_file(tmp.path(), "exemplars.toml", &one_exemplar().to_toml());
+    let mut lib = one_exemplar();
+    lib.exemplars[0].name = "teacher/step-up-10-mm-at-21.9-mm".into();
+    lib.exemplars[0].case = "teacher".into();
+    write_file(tmp.path(), "teacher-exemplars.toml", &lib.to_toml());
+    let out = run_ok(&["exemplars", "show", tmp.path().to_str().unwrap()]);
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = stdout.lines().collect();
+    let at = |prefix: &str| lines.iter().position(|l| l.starts_with(prefix));
+    let (ch8, teacher, heading) = (
+        at("strong-no-training/fence-4-mm").expect(&stdout),
+        at("teacher/step-up-10-mm-at-21.9-mm").expect(&stdout),
+        at("The teacher's").expect(&stdout),
+    );
+    assert!(ch8 < heading && heading < teacher, "{stdout}");
+
+    write_file(tmp.path(), "teacher-exemplars.toml", "format = \"one\"\n");
+    let out = run(&["exemplars", "show", tmp.path().to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("teacher-exemplars.toml:1"), "{stderr}");
+}
+
+#[test]
 fn a_missing_or_broken_exemplars_file_is_bad_input_naming_file_and_line() {
     let tmp = tempfile::tempdir().unwrap();
     let out = run(&["exemplars", "show", tmp.path().to_str().unwrap()]);
