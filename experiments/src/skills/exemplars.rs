@@ -16,9 +16,11 @@ pub const EXEMPLARS_FILE: &str = "exemplars.toml";
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 pub struct ExemplarStep {
-    /// Its codes as the thesis prints them, `(9.7.3, ...)`.
+    /// Its codes as the thesis prints them, `(9.7.3, ...)`; `teacher` for
+    /// a step of chapter 9's teacher (planned by its search, no codes).
     pub gait: String,
-    /// The repertoire gait it was derived from (0: the pair's first).
+    /// The repertoire gait it was derived from (0: the pair's first; 0 for
+    /// the teacher's steps, which derive from none).
     pub origin: u64,
     /// The modifications that made it, in order (thesis notation).
     pub modifications: Vec<String>,
@@ -80,14 +82,20 @@ impl ExemplarLibrary {
         }
     }
 
+    /// Chapter 8's `exemplars.toml`.
     pub fn to_toml(&self) -> String {
-        let body = toml::to_string(self).expect("exemplars are plain data");
-        format!(
+        self.to_toml_headed(
             "# gaitfarm's exemplars (thesis chapter 8, for chapter 9): every crossing that got both\n\
              # feet beyond its obstacle. Each step is a gait (codes as the thesis prints them, the\n\
              # torques u1, u2, u3 in N m per 0.04 s slice) and the walkers it passed through (angles\n\
-             # in rad, rates in rad/s, support foot in m). List them with `gaitfarm exemplars show DIR`.\n{body}"
+             # in rad, rates in rad/s, support foot in m). List them with `gaitfarm exemplars show DIR`.\n",
         )
+    }
+
+    /// The library as TOML under a comment `header` (its lines start with #).
+    pub fn to_toml_headed(&self, header: &str) -> String {
+        let body = toml::to_string(self).expect("exemplars are plain data");
+        format!("{header}{body}")
     }
 
     /// Parses `exemplars.toml` and checks that every step has one state

@@ -912,6 +912,66 @@ mod tests {
         assert_eq!(walking.walk(start, goal), r);
     }
 
+    /// The torques a walk records re-execute to the states it shows, step
+    /// by step, after backtracks and where a box takes over mid-step.
+    #[test]
+    fn the_recorded_torques_replay_the_walk_shown_after_backtracks_and_boxes() {
+        use crate::skills::obstacle_space::Bound;
+        use crate::skills::vef::Qual;
+        let model = model();
+        let search = SearchParams::gaitfarm();
+        let start = gait_from_walk(189, 3).walker();
+        let p = WalkParams::default();
+        let front = start.foot[0].max(start.free_foot(&model)[0]);
+        let terrain = fence_at(front + 0.02);
+        // A box wherever the fence is in sight, lifting the hip in roll.
+        let vef = Vef(vec![
+            Qual::Zero,
+            Qual::Zero,
+            Qual::Zero,
+            Qual::Plus,
+            Qual::Zero,
+        ]);
+        let boxed = [ObstacleBox {
+            vef,
+            bounds: vec![Bound {
+                dim: DISTANCE,
+                lo: -1.0,
+                hi: 0.5,
+            }],
+        }];
+        let goal = front + 0.05;
+        for boxes in [&[][..], &boxed[..]] {
+            let walking = Walking {
+                boxes,
+                ..without_boxes(&model, &terrain, &search, &p, None)
+            };
+            let r = walking.walk(start, goal);
+            // One entry per step start: the completed steps, and the one
+            // that failed, if any.
+            assert_eq!(r.commands.len(), r.starts.len(), "{r:?}");
+            let failed = u64::from(!r.crossed());
+            assert_eq!(r.commands.len() as u64, r.steps + failed, "{r:?}");
+            let mut w = start;
+            let mut dots = Vec::new();
+            for (commands, state) in r.commands.iter().zip(&r.starts) {
+                w = w.exchange(&model);
+                assert_eq!(&w.state, state);
+                for &u in commands {
+                    w.state = model.step(&w.state, u);
+                    dots.push((w.free_foot(&model), w.foot));
+                }
+            }
+            let shown: Vec<_> = r.dots.iter().map(|d| (d.free, d.support)).collect();
+            assert_eq!(dots, shown[..dots.len()], "boxes: {}", boxes.len());
+            if boxes.is_empty() {
+                assert!(r.backtracks > 0, "the fence makes the plain walk backtrack");
+            } else {
+                assert!(r.vef_slices > 0, "the box took over");
+            }
+        }
+    }
+
     #[test]
     fn on_flat_ground_the_controller_walks_every_step_and_search_mode_none() {
         use crate::skills::step_feedback::{GaitfarmControlParams, design};

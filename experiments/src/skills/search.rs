@@ -267,7 +267,7 @@ impl Evaluation {
             // its goal is the roll that lifts the foot to the ground ahead.
             let rise = ground - terrain.surface(w.foot[0]).height;
             let r2 = 2.0 * model.params().hip_half_width_m;
-            e[1] = q[1] - (g[1] + (rise / r2).clamp(-1.0, 1.0).asin());
+            e[1] = q[1] - (g[1].sin() + rise / r2).clamp(-1.0, 1.0).asin();
         }
         e[6] = (kin.hip_height - g[6]) / l;
         let rates: f64 = v
@@ -284,7 +284,8 @@ impl Evaluation {
 }
 
 /// The highest ground from `x` to `lead` ahead of it, sampled every
-/// millimetre (the obstacle's profile as the teacher's goal reads it).
+/// millimetre (the obstacle's profile as the teacher's goal reads it; a
+/// fence stands `WALL_WIDTH_M` wide on the terrain, so the samples see it).
 pub fn profile_height(terrain: &Terrain, x: f64, lead: f64) -> f64 {
     let mm = (lead / 0.001).round() as u64;
     (0..=mm)
@@ -841,6 +842,19 @@ mod tests {
         let down = step(-0.01);
         assert_eq!(profile_height(&down, 0.09, 0.02), 0.0);
         assert_eq!(profile_height(&down, 0.1, 0.02), -0.01);
+        // A fence stands 10 mm wide on the terrain.
+        let fence = Terrain {
+            obstacles: vec![Obstacle {
+                kind: ObstacleKind::Wall,
+                x: 0.1,
+                height: 0.01,
+                width: 0.0,
+            }],
+        };
+        assert_eq!(profile_height(&fence, 0.07, 0.02), 0.0);
+        assert_eq!(profile_height(&fence, 0.085, 0.02), 0.01);
+        assert_eq!(profile_height(&fence, 0.1, 0.02), 0.01);
+        assert_eq!(profile_height(&fence, 0.111, 0.02), 0.0);
     }
 
     /// The teacher's evaluation equals the normal one on flat ground; in
@@ -877,6 +891,19 @@ mod tests {
         let gain = |p: &SearchParams| e(p, &up, &s) - e(p, &up, &raised);
         assert!(gain(&teacher) > 0.0, "the teacher prefers the raised foot");
         assert!(gain(&plain) < 0.0, "the normal search prefers it down");
+        // A step down ahead changes nothing until the foot is past its edge.
+        let down = |x| Terrain {
+            obstacles: vec![Obstacle {
+                kind: ObstacleKind::Step,
+                x,
+                height: -0.01,
+                width: 1.0,
+            }],
+        };
+        let ahead = down(foot + 0.01);
+        assert_eq!(e(&teacher, &ahead, &s), e(&plain, &ahead, &s));
+        let past = down(foot - 0.001);
+        assert_ne!(e(&teacher, &past, &s), e(&plain, &past, &s));
     }
 
     /// Pins gaitfarm's search from one start so a refactor cannot change

@@ -1,7 +1,7 @@
 //! The sweep over readings of what the thesis leaves unprinted: each
 //! reading (a model and a search) walks from every start cell. Its default
 //! is the ablation of the model of record: each option and each departure
-//! switched in turn.
+//! switched in turn, and three readings of gaitfarm's evaluation.
 
 use std::collections::BTreeMap;
 
@@ -155,28 +155,35 @@ fn ablation(m: &Inputs) -> Vec<(String, ModelParams, SearchParams)> {
     // the same, so their terms rank only one step length against another.
     // With k = 1 the foot-placement terms are the next support leg's
     // divergent components, θ + θ'/ω and η + η'/ω (the capture point).
-    let unweighted = |s: &mut SearchParams| {
-        if let Some(mut w) = match s.weights {
-            WeightSource::Unit => Some([1.0; 7]),
-            WeightSource::Fixed(w) => Some(w),
-            WeightSource::Survival => None,
-        } {
-            w[0] = 0.0;
-            w[3] = 0.0;
-            s.weights = WeightSource::Fixed(w);
-        }
-    };
-    out.push(departure("θ and η unweighted", &unweighted));
+    // (Under the survival-time weights, which the run computes later, the
+    // θ and η readings are left out.)
+    let unweighted = match search.weights {
+        WeightSource::Unit => Some([1.0; 7]),
+        WeightSource::Fixed(w) => Some(w),
+        WeightSource::Survival => None,
+    }
+    .map(|mut w| {
+        w[0] = 0.0;
+        w[3] = 0.0;
+        WeightSource::Fixed(w)
+    });
+    if let Some(w) = &unweighted {
+        out.push(departure("θ and η unweighted", &|s| {
+            s.weights = w.clone()
+        }));
+    }
     out.push(departure("foot-placement k = 1", &|s| {
         s.foot_placement = 1.0
     }));
-    out.push(departure(
-        "θ and η unweighted, k = 1 (the capture-point evaluation)",
-        &|s| {
-            unweighted(s);
-            s.foot_placement = 1.0;
-        },
-    ));
+    if let Some(w) = &unweighted {
+        out.push(departure(
+            "θ and η unweighted, k = 1 (the capture-point evaluation)",
+            &|s| {
+                s.weights = w.clone();
+                s.foot_placement = 1.0;
+            },
+        ));
+    }
     out.push(("thesis search".into(), base, SearchParams::thesis(false)));
     out.push((
         "thesis search with backtracking".into(),
@@ -427,7 +434,10 @@ pub const EXPERIMENT: Experiment = Experiment {
     method: "Units are (reading, start cell) pairs, so a sweep of many readings is an ordinary run. By \
              default the readings are the ablation of the model of record: the model of record with \
              gaitfarm's search, then each model option and each of the search's departures from the \
-             thesis switched back in turn, and the thesis's own search; then the thesis's own search \
+             thesis switched back in turn, three readings of gaitfarm's evaluation (θ and η \
+             unweighted, since no motor moves them and every state of a beam layer has the same; \
+             the foot-placement term's k = 1, where its terms are the next support leg's capture \
+             point; both), and the thesis's own search; then the thesis's own search \
              (plain and with backtracking) under each model option and under readings of its \
              evaluation (6.2.4 prints neither the units of the heights nor what ends a step): unit \
              weights instead of the survival-time weights, the free foot's and the hip's heights in m \
@@ -435,3 +445,65 @@ pub const EXPERIMENT: Experiment = Experiment {
              0.2 s on (the thesis's step duration; `min-slices`), and gaitfarm's centred torques. All \
              readings start from the start positions of the model of record.",
 };
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn inputs(weights: WeightSource) -> Inputs {
+        let mut searches = crate::skills::search::default_searches();
+        searches
+            .get_mut("gaitfarm")
+            .expect("a default search")
+            .weights = weights;
+        Inputs {
+            model: ModelParams::default(),
+            searches,
+            model_sweep: ModelSweepParams::default(),
+        }
+    }
+
+    /// The capture-point readings change what their names say, and only
+    /// that; under survival-time weights the θ and η readings are left out.
+    #[test]
+    fn the_readings_of_gaitfarms_evaluation_change_what_they_name() {
+        let rows = ablation(&inputs(WeightSource::Unit));
+        let of = |name: &str| {
+            rows.iter()
+                .find(|(n, ..)| n == &format!("search: {name}"))
+                .map(|(_, _, s)| s.clone())
+                .expect(name)
+        };
+        let base = SearchParams::gaitfarm();
+        let unweighted = WeightSource::Fixed([0.0, 1.0, 1.0, 0.0, 1.0, 1.0, 1.0]);
+        assert_eq!(
+            of("θ and η unweighted"),
+            SearchParams {
+                weights: unweighted.clone(),
+                ..base.clone()
+            }
+        );
+        assert_eq!(
+            of("foot-placement k = 1"),
+            SearchParams {
+                foot_placement: 1.0,
+                ..base.clone()
+            }
+        );
+        assert_eq!(
+            of("θ and η unweighted, k = 1 (the capture-point evaluation)"),
+            SearchParams {
+                weights: unweighted,
+                foot_placement: 1.0,
+                ..base
+            }
+        );
+        let survival = ablation(&inputs(WeightSource::Survival));
+        assert!(survival.iter().all(|(n, ..)| !n.contains("unweighted")));
+        assert!(
+            survival
+                .iter()
+                .any(|(n, ..)| n == "search: foot-placement k = 1")
+        );
+    }
+}

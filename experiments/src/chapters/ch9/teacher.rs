@@ -64,6 +64,11 @@ impl TeacherParams {
                 KINDS.contains(&k.as_str()),
                 &format!("`{k}` is not one of {}", KINDS.join(", ")),
             );
+            c.custom(
+                &format!("kinds[{i}]"),
+                !self.kinds[..i].contains(k),
+                &format!("`{k}` is listed twice"),
+            );
         }
         c.count("exemplars", self.exemplars, 0, 1000);
         c.real("gap-m[0]", self.gap_m[0], 0.0, 0.5);
@@ -105,8 +110,15 @@ pub fn teacher_search(normal: &SearchParams, p: &TeacherParams) -> SearchParams 
 }
 
 /// A crossing walked from `start` as an exemplar: its steps' torques, and
-/// the states they pass through, executed again from the start.
-fn exemplar_of(model: &Model, course: &Course, start: Walker, walk: &CourseWalk) -> Exemplar {
+/// the states they pass through, executed again from the start. `unit`
+/// keeps two draws of the same rounded gap apart in its name.
+fn exemplar_of(
+    model: &Model,
+    course: &Course,
+    unit: u64,
+    start: Walker,
+    walk: &CourseWalk,
+) -> Exemplar {
     let o = course.terrain.obstacles[0];
     let mut w = start;
     let steps = walk
@@ -132,7 +144,7 @@ fn exemplar_of(model: &Model, course: &Course, start: Walker, walk: &CourseWalk)
         })
         .collect();
     Exemplar {
-        name: format!("teacher/{}", course.name.replace(' ', "-")),
+        name: format!("teacher/{}-{}", course.name.replace(' ', "-"), unit + 1),
         case: "teacher".into(),
         obstacle: course
             .name
@@ -204,7 +216,7 @@ impl TypedStage for Teach {
         let walk = c.walk.walk(&model, &course.terrain, &[], course.goal_x);
         let exemplar = walk
             .crossed()
-            .then(|| exemplar_of(&model, &course, start, &walk))
+            .then(|| exemplar_of(&model, &course, unit, start, &walk))
             .filter(|ex| replays(&model, &ex.terrain, ex));
         TeachOutput {
             course,
@@ -281,7 +293,14 @@ impl TypedStage for Teach {
         if !c.units.is_empty() {
             out.documents.push(Document {
                 name: TEACHER_EXEMPLARS_FILE.into(),
-                text: ExemplarLibrary::new(c.walk.model.dt_s, exemplars.clone()).to_toml(),
+                text: ExemplarLibrary::new(c.walk.model.dt_s, exemplars.clone()).to_toml_headed(
+                    "# gaitfarm's teacher's exemplars (thesis 9.1, a departure): the crossings of the\n\
+                     # kinds chapter 8 crossed none of, walked by the normal search with the obstacle's\n\
+                     # profile in its goal. Each step's `gait` is \"teacher\" (planned by the search, no\n\
+                     # codes); its torques u1, u2, u3 in N m per 0.04 s slice and the walkers it passed\n\
+                     # through (angles in rad, rates in rad/s, support foot in m). `gaitfarm exemplars\n\
+                     # show DIR` lists them after chapter 8's.\n",
+                ),
             });
         }
         a.teacher = Some(exemplars);
@@ -329,7 +348,7 @@ mod tests {
             let w = walk(&teacher);
             if w.crossed() {
                 taught += 1;
-                let ex = exemplar_of(&model, &course, start, &w);
+                let ex = exemplar_of(&model, &course, 0, start, &w);
                 assert!(replays(&model, &ex.terrain, &ex), "{}", course.name);
                 assert_eq!(ex.steps.len() as u64, w.steps);
                 let last = ex.steps.last().unwrap().states.last().unwrap();

@@ -37,12 +37,12 @@ use crate::skills::search::{SearchParams, Searcher, weights_for};
 use crate::skills::step_feedback::{GaitfarmControlParams, StepFeedback};
 use crate::skills::vef::Vef;
 use crate::stage::thesis::metric;
-
-pub use super::teacher::TeacherParams;
 use crate::stage::{
     Artifacts, Document, Experiment, Figure, Series, SeriesStyle, StageKey, StageOutput, Table,
     TypedStage, Value, erase,
 };
+
+pub use super::teacher::TeacherParams;
 
 const EXPERIMENT_NAME: &str = "virtual-evaluation";
 
