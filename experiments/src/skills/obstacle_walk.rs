@@ -318,14 +318,35 @@ pub struct CourseWalk {
     pub last: BipedState,
 }
 
+/// One step of an attempt, from its start on.
+#[derive(Clone)]
+struct Taken {
+    /// The state just after its exchange.
+    start: BipedState,
+    /// Whether the controller walked it.
+    by_gait: bool,
+    /// The torques of its slices.
+    commands: Vec<Command>,
+}
+
+/// The starts of `taken`, how many of its first `steps` the controller
+/// walked, and their torques ([`CourseWalk`]'s fields).
+fn split(taken: Vec<Taken>, steps: u64) -> (Vec<BipedState>, u64, Vec<Vec<Command>>) {
+    let gait_steps = taken
+        .iter()
+        .take(steps as usize)
+        .filter(|t| t.by_gait)
+        .count() as u64;
+    let (starts, commands) = taken.into_iter().map(|t| (t.start, t.commands)).unzip();
+    (starts, gait_steps, commands)
+}
+
 /// A failed attempt, kept while it is the furthest.
 struct Attempt {
     end: WalkEnd,
     cause: Cause,
     dots: Vec<Dot>,
-    starts: Vec<BipedState>,
-    by_gait: Vec<bool>,
-    commands: Vec<Vec<Command>>,
+    taken: Vec<Taken>,
     last: BipedState,
     steps: u64,
     reached: f64,
@@ -450,11 +471,7 @@ impl Walking<'_> {
         let (mut vef_slices, mut unmatched, mut backtracks) = (0, 0, 0);
         let mut w = start;
         let mut steps = 0;
-        let mut starts: Vec<BipedState> = Vec::new();
-        // Per step start: whether the controller walked the step.
-        let mut by_gait: Vec<bool> = Vec::new();
-        // Per step: the torques of its slices.
-        let mut commands: Vec<Vec<Command>> = Vec::new();
+        let mut taken: Vec<Taken> = Vec::new();
         let mut memory = Memory::default();
         let mut furthest: Option<Attempt> = None;
         // The last state the attempt reached.
@@ -465,6 +482,7 @@ impl Walking<'_> {
             let (failure, cause) = 'attempt: {
                 let rear = w.foot[0].min(w.free_foot(self.model)[0]);
                 if rear > goal_x {
+                    let (starts, gait_steps, commands) = split(taken, steps);
                     return CourseWalk {
                         end: WalkEnd::Crossed,
                         backtracks,
@@ -474,7 +492,7 @@ impl Walking<'_> {
                         dots,
                         starts,
                         cause: None,
-                        gait_steps: by_gait.iter().filter(|&&g| g).count() as u64,
+                        gait_steps,
                         commands,
                         last: w.state,
                     };
@@ -488,9 +506,11 @@ impl Walking<'_> {
                 let before = w;
                 let mut cur = w.exchange(self.model);
                 last = cur.state;
-                starts.push(cur.state);
-                by_gait.push(false);
-                commands.push(Vec::new());
+                taken.push(Taken {
+                    start: cur.state,
+                    by_gait: false,
+                    commands: Vec::new(),
+                });
                 if let Some(f) = cur.posture_failure(self.model, self.terrain) {
                     break 'attempt (WalkEnd::Fell, Cause::Model(f));
                 }
@@ -511,7 +531,7 @@ impl Walking<'_> {
                         .flatten();
                     let step = match (variant, gait) {
                         (0, Some(commands)) => {
-                            *by_gait.last_mut().expect("pushed above") = true;
+                            taken.last_mut().expect("pushed above").by_gait = true;
                             Some(commands)
                         }
                         (0, None) => {
@@ -567,7 +587,7 @@ impl Walking<'_> {
                 }
                 // The controller's memory holds only over consecutive
                 // executions of its gait.
-                if !by_gait.last().copied().unwrap_or(false) {
+                if !taken.last().is_some_and(|t| t.by_gait) {
                     memory = Memory::default();
                 }
                 let mut slices = 0;
@@ -580,10 +600,10 @@ impl Walking<'_> {
                             plan = None;
                             // A box took over: the step is not the gait's,
                             // and the controller's memory of it is void.
-                            if let Some(g) = by_gait.last_mut()
-                                && *g
+                            if let Some(t) = taken.last_mut()
+                                && t.by_gait
                             {
-                                *g = false;
+                                t.by_gait = false;
                                 memory = Memory::default();
                             }
                             let Some((u, n, matched)) =
@@ -591,9 +611,10 @@ impl Walking<'_> {
                             else {
                                 break 'attempt (WalkEnd::Fell, Cause::NoSurvivingCommand);
                             };
-                            commands
+                            taken
                                 .last_mut()
                                 .expect("pushed above")
+                                .commands
                                 .push(real.commands[u as usize]);
                             vef_slices += 1;
                             unmatched += u64::from(!matched);
@@ -612,7 +633,8 @@ impl Walking<'_> {
                                 .unwrap_or(real.commands[0]);
                             match cur.advance(self.model, self.terrain, command) {
                                 Ok(n) => {
-                                    commands.last_mut().expect("pushed above").push(command);
+                                    let t = taken.last_mut().expect("pushed above");
+                                    t.commands.push(command);
                                     (n, None)
                                 }
                                 Err(f) => {
@@ -646,9 +668,7 @@ impl Walking<'_> {
                     end: failure,
                     cause,
                     dots: dots.clone(),
-                    starts: starts.clone(),
-                    by_gait: by_gait.clone(),
-                    commands: commands.clone(),
+                    taken: taken.clone(),
                     last,
                     steps,
                     reached,
@@ -661,9 +681,7 @@ impl Walking<'_> {
                     if d.variant < 2 {
                         w = d.before;
                         dots.truncate(d.dots);
-                        starts.truncate(d.steps as usize);
-                        by_gait.truncate(d.steps as usize);
-                        commands.truncate(d.steps as usize);
+                        taken.truncate(d.steps as usize);
                         steps = d.steps;
                         last = w.state;
                         redo = Some(Decision {
@@ -678,6 +696,7 @@ impl Walking<'_> {
             }
             if !resumed {
                 let a = furthest.expect("a failed attempt was just kept");
+                let (starts, gait_steps, commands) = split(a.taken, a.steps);
                 return CourseWalk {
                     end: a.end,
                     backtracks,
@@ -685,14 +704,9 @@ impl Walking<'_> {
                     vef_slices,
                     unmatched,
                     dots: a.dots,
-                    gait_steps: a
-                        .by_gait
-                        .iter()
-                        .take(a.steps as usize)
-                        .filter(|&&g| g)
-                        .count() as u64,
-                    starts: a.starts,
-                    commands: a.commands,
+                    gait_steps,
+                    starts,
+                    commands,
                     cause: Some(a.cause),
                     last: a.last,
                 };

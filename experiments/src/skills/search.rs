@@ -259,16 +259,18 @@ impl Evaluation {
         let foot = w.free_foot_of(kin);
         let ground = match self.profile_lead_m {
             None => terrain.surface(foot[0]).height,
-            Some(lead) => profile_height(terrain, foot[0], lead),
+            Some(lead) => {
+                let ground = profile_height(terrain, foot[0], lead);
+                // The hip roll lifts the free foot by 2r sin ψ
+                // (`Kinematics::foot_z`): its goal is the roll that lifts
+                // the foot to the ground ahead.
+                let rise = ground - terrain.surface(w.foot[0]).height;
+                let r2 = 2.0 * model.params().hip_half_width_m;
+                e[1] = q[1] - (g[1].sin() + rise / r2).clamp(-1.0, 1.0).asin();
+                ground
+            }
         };
         e[5] = (foot[2] - ground - g[5]) / l;
-        if self.profile_lead_m.is_some() {
-            // The hip roll lifts the free foot by 2r sin ψ (`Kinematics::foot_z`):
-            // its goal is the roll that lifts the foot to the ground ahead.
-            let rise = ground - terrain.surface(w.foot[0]).height;
-            let r2 = 2.0 * model.params().hip_half_width_m;
-            e[1] = q[1] - (g[1].sin() + rise / r2).clamp(-1.0, 1.0).asin();
-        }
         e[6] = (kin.hip_height - g[6]) / l;
         let rates: f64 = v
             .iter()
