@@ -60,6 +60,22 @@ pub enum GoalKind {
     SymmetricCycle,
 }
 
+/// Which foot a walk from a start with both feet down stands on first.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FirstSupport {
+    /// Every step begins with a support exchange, the first too (6.2.4):
+    /// the start's free leg becomes the support leg.
+    #[default]
+    Exchange,
+    /// gaitfarm's: when the walk from the exchange fails, the walk from the
+    /// start's own support leg is tried as well (its first step planned
+    /// without an exchange), and the walk that went further is kept (the
+    /// exchange's on a tie). Both feet are on the ground at the start, so
+    /// either may take the first step.
+    EitherFoot,
+}
+
 /// One search's settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
@@ -107,6 +123,14 @@ pub struct SearchParams {
     /// `None`: the ground under the foot and the goal's own roll.
     #[serde(default)]
     pub profile_lead_m: Option<f64>,
+    /// Beam: when no end of a step survives, the walk takes back the step
+    /// before and takes its next surviving end instead, at most this many
+    /// times per walk (gaitfarm's; 0: a walk ends at its first dead step).
+    #[serde(default)]
+    pub step_backtracks: u64,
+    /// Which foot a walk stands on first.
+    #[serde(default)]
+    pub first_support: FirstSupport,
 }
 
 fn one() -> u64 {
@@ -146,6 +170,25 @@ impl SearchParams {
             max_slices: 12,
             height_unit_m: None,
             profile_lead_m: None,
+            step_backtracks: 0,
+            first_support: FirstSupport::Exchange,
+        }
+    }
+
+    /// gaitfarm's capture search (issue 16's): the beam of
+    /// [`SearchParams::gaitfarm`] with the capture-point evaluation (θ and
+    /// η unweighted: no motor moves them, so within a beam layer they only
+    /// rank one step length against another; foot-placement k = 1, which
+    /// makes the placement terms the next support leg's divergent
+    /// components θ + θ'/ω and η + η'/ω), either foot first, and an 18 mm
+    /// step goal.
+    pub fn gaitfarm_capture() -> Self {
+        SearchParams {
+            weights: WeightSource::Fixed([0.0, 1.0, 1.0, 0.0, 1.0, 1.0, 1.0]),
+            foot_placement: 1.0,
+            goal_step_m: 0.018,
+            first_support: FirstSupport::EitherFoot,
+            ..Self::gaitfarm()
         }
     }
 
@@ -167,6 +210,8 @@ impl SearchParams {
             max_slices: 12,
             height_unit_m: None,
             profile_lead_m: None,
+            step_backtracks: 0,
+            first_support: FirstSupport::Exchange,
         }
     }
 
@@ -174,6 +219,12 @@ impl SearchParams {
         c.count("beam-width", self.beam_width, 1, 10_000);
         c.count("candidates", self.candidates, 1, 10_000);
         c.count("lookahead", self.lookahead, 0, 4);
+        c.count("step-backtracks", self.step_backtracks, 0, 100_000);
+        c.custom(
+            "step-backtracks",
+            self.step_backtracks == 0 || self.algorithm == Algorithm::Beam,
+            "takes back steps of the beam search only (the greedy search has one end per step)",
+        );
         if let WeightSource::Fixed(w) = &self.weights {
             for (i, v) in w.iter().enumerate() {
                 c.real(&format!("weights.fixed[{i}]"), *v, 0.0, 1e6);
@@ -497,6 +548,12 @@ impl<'a> Searcher<'a> {
 
     /// One step from the walker *before* its exchange.
     pub fn step(&self, before: &Walker) -> Result<Step, WalkFailure> {
+        self.step_skipping(before, 0)
+    }
+
+    /// [`Searcher::step`] that passes over the best `skip` surviving step
+    /// ends of the beam (the greedy search has one end: it ignores `skip`).
+    fn step_skipping(&self, before: &Walker, skip: usize) -> Result<Step, WalkFailure> {
         match before.can_exchange(self.model, self.terrain) {
             Ok(()) => {}
             Err(crate::model::walker::NoExchange::FootUp) => return Err(WalkFailure::FootUp),
@@ -506,19 +563,27 @@ impl<'a> Searcher<'a> {
         if let Some(f) = w.posture_failure(self.model, self.terrain) {
             return Err(WalkFailure::AfterExchange(f));
         }
-        self.plan(w)
+        self.plan_skipping(w, skip)
     }
 
     /// The rest of a step from `w`, a walker after its exchange or in the
     /// middle of a step: the commands the search chooses from here to the
     /// step's end.
     pub fn plan(&self, w: Walker) -> Result<Step, WalkFailure> {
+        self.plan_skipping(w, 0)
+    }
+
+    fn plan_skipping(&self, w: Walker, skip: usize) -> Result<Step, WalkFailure> {
         let p = self.params;
         match p.algorithm {
             Algorithm::Greedy => self.greedy(w, p.backtrack),
-            Algorithm::Beam => {
-                self.beam(w, p.beam_width as usize, p.candidates as usize, p.lookahead)
-            }
+            Algorithm::Beam => self.beam(
+                w,
+                p.beam_width as usize,
+                p.candidates as usize,
+                p.lookahead,
+                skip,
+            ),
         }
     }
 
@@ -578,6 +643,7 @@ impl<'a> Searcher<'a> {
         width: usize,
         candidates: usize,
         lookahead: u64,
+        mut skip: usize,
     ) -> Result<Step, WalkFailure> {
         let window = self.model.params().contact.exchange_window_m;
         let root = Node {
@@ -667,6 +733,10 @@ impl<'a> Searcher<'a> {
             if next.posture_failure(self.model, self.terrain).is_none()
                 && self.survivable(&next, lookahead)
             {
+                if skip > 0 {
+                    skip -= 1;
+                    continue;
+                }
                 let mut commands = Vec::with_capacity(depth);
                 let (mut d, mut i) = (depth, index);
                 while d > 0 {
@@ -695,29 +765,92 @@ pub struct Walk {
     pub steps: Vec<Step>,
     /// `None` when all steps were done.
     pub failure: Option<WalkFailure>,
+    /// The first step kept the start's support leg and began without an
+    /// exchange ([`FirstSupport::EitherFoot`]).
+    pub kept_support: bool,
 }
 
-/// Walks from `start` (a posture with both feet on the ground).
+impl Walk {
+    /// The walker a walk from `start` begins with: `start` itself, or with
+    /// the support kept, the walker whose exchange is `start` (the
+    /// exchange is an involution), so that every step of the walk, the
+    /// first too, begins with an exchange.
+    pub fn first(model: &Model, start: Walker, kept_support: bool) -> Walker {
+        if kept_support {
+            start.exchange(model)
+        } else {
+            start
+        }
+    }
+}
+
+/// Walks from `start` (a posture with both feet on the ground), on the
+/// foot `first-support` says.
 pub fn walk(searcher: &Searcher<'_>, start: Walker, max_steps: u64) -> Walk {
-    let mut steps = Vec::new();
-    let mut w = start;
-    for _ in 0..max_steps {
-        match searcher.step(&w) {
+    let w = walk_from(searcher, start, max_steps);
+    if w.failure.is_none() || searcher.params.first_support == FirstSupport::Exchange {
+        return w;
+    }
+    let other = walk_from(
+        searcher,
+        Walk::first(searcher.model, start, true),
+        max_steps,
+    );
+    if other.steps.len() > w.steps.len() {
+        Walk {
+            kept_support: true,
+            ..other
+        }
+    } else {
+        w
+    }
+}
+
+/// [`walk`] with every step, the first too, beginning with an exchange.
+/// With `step-backtracks`, a step that finds no end takes back the step
+/// before and plans it again passing over the ends already tried; a step
+/// whose ends are all spent takes back the one before it, and so on.
+fn walk_from(searcher: &Searcher<'_>, start: Walker, max_steps: u64) -> Walk {
+    let mut steps: Vec<Step> = Vec::new();
+    // The surviving ends passed over at each step taken.
+    let mut skipped: Vec<usize> = Vec::new();
+    let mut budget = searcher.params.step_backtracks;
+    let mut skip = 0;
+    // The walk that got furthest before failing, returned when the
+    // backtracks are spent.
+    let mut furthest: Option<Walk> = None;
+    while (steps.len() as u64) < max_steps {
+        let before = steps.last().map_or(start, |s| s.end);
+        match searcher.step_skipping(&before, skip) {
             Ok(s) => {
-                w = s.end;
                 steps.push(s);
+                skipped.push(skip);
+                skip = 0;
             }
             Err(f) => {
-                return Walk {
-                    steps,
-                    failure: Some(f),
-                };
+                if furthest
+                    .as_ref()
+                    .is_none_or(|w| w.steps.len() < steps.len())
+                {
+                    furthest = Some(Walk {
+                        steps: steps.clone(),
+                        failure: Some(f),
+                        kept_support: false,
+                    });
+                }
+                if budget == 0 || steps.is_empty() {
+                    return furthest.expect("set above");
+                }
+                budget -= 1;
+                steps.pop();
+                skip = skipped.pop().expect("one per step") + 1;
             }
         }
     }
     Walk {
         steps,
         failure: None,
+        kept_support: false,
     }
 }
 
@@ -739,9 +872,9 @@ pub fn replay(model: &Model, commands: &[Command; 27], start: Walker, walk: &Wal
     ends
 }
 
-/// The searches of a manifest: the thesis's plain and backtracking searches
-/// and gaitfarm's beam search, forward and backward (the backward walks
-/// give gait discovery its backward gaits).
+/// The searches of a manifest: the thesis's plain and backtracking searches,
+/// gaitfarm's beam search, forward and backward (the backward walks give
+/// gait discovery its backward gaits), and gaitfarm's capture search.
 pub fn default_searches() -> BTreeMap<String, SearchParams> {
     BTreeMap::from([
         ("thesis".to_owned(), SearchParams::thesis(false)),
@@ -753,6 +886,10 @@ pub fn default_searches() -> BTreeMap<String, SearchParams> {
                 goal_step_m: -0.012,
                 ..SearchParams::gaitfarm()
             },
+        ),
+        (
+            "gaitfarm-capture".to_owned(),
+            SearchParams::gaitfarm_capture(),
         ),
     ])
 }
@@ -824,6 +961,63 @@ mod tests {
         let ends = replay(&model, &Command::all(&torques), s, &w);
         let recorded: Vec<Walker> = w.steps.iter().map(|s| s.end).collect();
         assert_eq!(ends, recorded);
+    }
+
+    /// Replays `w` from `start` with `p`'s commands and checks every step
+    /// end against the recorded one.
+    fn assert_replays(p: &SearchParams, start: Walker, w: &Walk) {
+        let model = Model::new(ModelParams::default());
+        let mut torques = model.params().torques;
+        torques.neutral_nm = p.neutral_nm.unwrap();
+        let first = Walk::first(&model, start, w.kept_support);
+        let ends = replay(&model, &Command::all(&torques), first, w);
+        let recorded: Vec<Walker> = w.steps.iter().map(|s| s.end).collect();
+        assert_eq!(ends, recorded);
+    }
+
+    /// Cell 11 (θ = -0.098) falls within 10 steps when its free leg takes
+    /// the first step; standing on the other leg first, it walks on, and
+    /// the walk replays from the walker `Walk::first` gives.
+    #[test]
+    fn either_foot_first_walks_on_where_the_exchange_fails_and_replays() {
+        let either = SearchParams::gaitfarm_capture();
+        let exchange = SearchParams {
+            first_support: FirstSupport::Exchange,
+            ..either.clone()
+        };
+        let w = weights_for(&either.weights, [1.0; 7]);
+        let lost = walk_with(&exchange, w, 11, 10);
+        assert!(lost.failure.is_some() && !lost.kept_support, "{lost:?}");
+        let kept = walk_with(&either, w, 11, 10);
+        assert!(kept.failure.is_none() && kept.kept_support);
+        assert_replays(&either, start(11), &kept);
+        // A walk that needs no second try is the exchange's.
+        let fine = walk_with(&either, w, 189, 10);
+        assert!(fine.failure.is_none() && !fine.kept_support);
+        assert_eq!(fine.steps, walk_with(&exchange, w, 189, 10).steps);
+    }
+
+    /// Taking back steps never walks fewer, and what it walks replays. Of
+    /// the 392 cells' 12-step walks, only cell 142's changes: 9 steps
+    /// where the plain walk dies after 8 — the walks that fail are lost
+    /// long before the step that finds no end.
+    #[test]
+    fn step_backtracks_take_back_steps_and_the_walk_replays() {
+        let plain = SearchParams::gaitfarm();
+        let back = SearchParams {
+            step_backtracks: 20,
+            ..plain.clone()
+        };
+        for cell in [142, 0, 189] {
+            let a = walk_with(&plain, [1.0; 7], cell, 12);
+            let b = walk_with(&back, [1.0; 7], cell, 12);
+            assert!(b.steps.len() >= a.steps.len(), "cell {cell}");
+            assert_replays(&back, start(cell), &b);
+            if cell == 142 {
+                assert_eq!((a.steps.len(), b.steps.len()), (8, 9));
+                assert!(b.failure.is_some());
+            }
+        }
     }
 
     #[test]

@@ -23,6 +23,10 @@ pub struct WalkRecord {
     pub evaluations: Vec<f64>,
     /// Each step's commands (indices into the search's 27 commands).
     pub commands: Vec<Vec<u8>>,
+    /// The walk stood on the start's support leg first (see
+    /// [`crate::skills::search::Walk::kept_support`]).
+    #[serde(default)]
+    pub kept_support: bool,
 }
 
 /// Every walk of the step search, for later stages (gait discovery,
@@ -67,7 +71,7 @@ pub fn record(
     w: &crate::skills::search::Walk,
 ) -> WalkRecord {
     let mut footsteps = Vec::with_capacity(w.steps.len());
-    let mut before = start;
+    let mut before = crate::skills::search::Walk::first(model, start, w.kept_support);
     for s in &w.steps {
         let f = before.free_foot(model);
         footsteps.push((f[0], f[1]));
@@ -82,6 +86,7 @@ pub fn record(
         slices: w.steps.iter().map(|s| s.commands.len() as u8).collect(),
         evaluations: w.steps.iter().map(|s| s.evaluation).collect(),
         commands: w.steps.iter().map(|s| s.commands.clone()).collect(),
+        kept_support: w.kept_support,
     }
 }
 
@@ -106,9 +111,17 @@ impl WalkRecord {
             .collect()
     }
 
-    /// The walk's first `steps` steps replayed from `start` with the
-    /// search's 27 `commands`: every slice, exchanges included (for stick
-    /// figures and animations).
+    /// The walker this walk began with, from the cell's start posture
+    /// `start` (the posture itself, or its exchange when the walk kept the
+    /// start's support leg): every recorded step begins with an exchange
+    /// from here.
+    pub fn first(&self, model: &Model, start: Walker) -> Walker {
+        crate::skills::search::Walk::first(model, start, self.kept_support)
+    }
+
+    /// The walk's first `steps` steps replayed from the cell's start
+    /// posture `start` with the search's 27 `commands`: every slice,
+    /// exchanges included (for stick figures and animations).
     pub fn replay(
         &self,
         model: &Model,
@@ -116,7 +129,7 @@ impl WalkRecord {
         start: Walker,
         steps: usize,
     ) -> Vec<Walker> {
-        let mut w = start;
+        let mut w = self.first(model, start);
         let mut out = vec![w];
         for step in self.commands.iter().take(steps) {
             w = w.exchange(model);

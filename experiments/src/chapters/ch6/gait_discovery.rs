@@ -184,7 +184,7 @@ impl TypedStage for Rank {
         let torques = &c.searches[*si].1;
         let model = Model::new(c.model);
         let terrain = Terrain::flat();
-        let mut w = Walker::at_origin(BipedState::at_rest(*q));
+        let mut w = record.first(&model, Walker::at_origin(BipedState::at_rest(*q)));
         let mut steps = Vec::with_capacity(record.commands.len());
         for (k, step) in record.commands.iter().enumerate() {
             let before = w;
@@ -487,7 +487,7 @@ impl TypedStage for Rank {
                 break;
             }
             let torques = &c.searches[*si].1;
-            let mut w = Walker::at_origin(BipedState::at_rest(*q));
+            let mut w = record.first(&model, Walker::at_origin(BipedState::at_rest(*q)));
             let mut frames = vec![w];
             for step in record.commands.iter().take(c.params.figure_steps as usize) {
                 w = w.exchange(&model);

@@ -13,7 +13,9 @@ use crate::model::{
     BipedState, Integrator, Model, ModelParams, PsiAtExchange, PsiReading, Terrain, Walker,
 };
 use crate::skills::search::weights_for;
-use crate::skills::search::{Algorithm, GoalKind, SearchParams, Searcher, WeightSource, walk};
+use crate::skills::search::{
+    Algorithm, FirstSupport, GoalKind, SearchParams, Searcher, WeightSource, walk,
+};
 use crate::skills::walks::record;
 use crate::stage::{Artifacts, Experiment, StageKey, StageOutput, Table, TypedStage, erase};
 
@@ -181,6 +183,22 @@ fn ablation(m: &Inputs) -> Vec<(String, ModelParams, SearchParams)> {
             &|s| {
                 s.weights = w.clone();
                 s.foot_placement = 1.0;
+            },
+        ));
+    }
+    // Where the walks that fail are lost: at the first step's choice of
+    // foot, not at a later step's choice of end (taking back up to 100
+    // steps per walk, `step-backtracks`, changes one walk by one step).
+    out.push(departure("either foot first", &|s| {
+        s.first_support = FirstSupport::EitherFoot
+    }));
+    if let Some(w) = &unweighted {
+        out.push(departure(
+            "the capture-point evaluation, either foot first",
+            &|s| {
+                s.weights = w.clone();
+                s.foot_placement = 1.0;
+                s.first_support = FirstSupport::EitherFoot;
             },
         ));
     }
@@ -437,7 +455,10 @@ pub const EXPERIMENT: Experiment = Experiment {
              thesis switched back in turn, three readings of gaitfarm's evaluation (θ and η \
              unweighted, since no motor moves them and every state of a beam layer has the same; \
              the foot-placement term's k = 1, where its terms are the next support leg's capture \
-             point; both), and the thesis's own search; then the thesis's own search \
+             point; both), either foot first (when the walk from the exchange fails, the walk on \
+             the start's own support leg, kept if it went further) alone and with both readings of \
+             the evaluation (gaitfarm-capture's changes but its goal), and the thesis's own search; \
+             then the thesis's own search \
              (plain and with backtracking) under each model option and under readings of its \
              evaluation (6.2.4 prints neither the units of the heights nor what ends a step): unit \
              weights instead of the survival-time weights, the free foot's and the hip's heights in m \
@@ -493,13 +514,34 @@ mod tests {
         assert_eq!(
             of("θ and η unweighted, k = 1 (the capture-point evaluation)"),
             SearchParams {
+                weights: unweighted.clone(),
+                foot_placement: 1.0,
+                ..base.clone()
+            }
+        );
+        assert_eq!(
+            of("either foot first"),
+            SearchParams {
+                first_support: FirstSupport::EitherFoot,
+                ..base.clone()
+            }
+        );
+        assert_eq!(
+            of("the capture-point evaluation, either foot first"),
+            SearchParams {
                 weights: unweighted,
                 foot_placement: 1.0,
+                first_support: FirstSupport::EitherFoot,
                 ..base
             }
         );
         let survival = ablation(&inputs(WeightSource::Survival));
         assert!(survival.iter().all(|(n, ..)| !n.contains("unweighted")));
+        assert!(
+            survival
+                .iter()
+                .all(|(n, ..)| n != "search: the capture-point evaluation, either foot first")
+        );
         assert!(
             survival
                 .iter()

@@ -48,6 +48,7 @@ impl Default for StepSearchParams {
                 "thesis-backtrack".into(),
                 "gaitfarm".into(),
                 "gaitfarm-backward".into(),
+                "gaitfarm-capture".into(),
             ],
             max_steps: 200,
             short_steps: 20,
@@ -459,7 +460,15 @@ pub const EXPERIMENT: Experiment = Experiment {
              local minimum; `thesis-backtrack` adds one-level backtracking. `gaitfarm` is this \
              project's departure: centred torques (u1 0, u2 0.657 N m at neutral), unit weights, a \
              foot-placement term, the exchange posture of a symmetric 12 mm cycle as the goal, a beam \
-             of 20 over the commands and a check that the next step can start. Rates are over all \
+             of 20 over the commands and a check that the next step can start. `gaitfarm-capture` \
+             (issue 16's, a departure too) is that beam with the capture-point evaluation (θ and η \
+             unweighted: no motor moves them, so within a beam layer their terms rank only one step \
+             length against another; foot-placement k = 1, which makes the placement terms the next \
+             support leg's divergent components θ + θ'/ω and η + η'/ω), either foot first (both feet \
+             stand at the start; when the walk from the exchange fails, the walk on the start's own \
+             support leg is tried too and the one that went further kept) and an 18 mm goal, since \
+             net progress lags the goal; it walks from the most cells, so the step duration and \
+             length metrics are its; the later stages keep `gaitfarm`'s walks. Rates are over all \
              cells, infeasible ones counting as failures; forward displacement is the support foot's \
              x, separate from the feet's lateral alternation. \
              Why the thesis's search does not walk here: after the exchange the goal asks ψ to \
@@ -470,7 +479,8 @@ pub const EXPERIMENT: Experiment = Experiment {
              not print; the ablation in model-sweep shows which of ours decide the outcome. \
              Calibration, declared: the 12 mm step of gaitfarm's goal is the thesis's described \
              step length (\"about 1.2 cm\"), so a mean step length near 12 mm follows from the goal \
-             by construction and is not a finding; the step duration is not targeted.",
+             by construction and is not a finding (`gaitfarm-capture`'s 18 mm goal makes its steps \
+             longer by the same construction); the step duration is not targeted.",
 };
 
 /// Figure 6.2: a stick-figure strip of a walk in pitch (side) and roll

@@ -60,7 +60,7 @@ impl Default for ControlParams {
             search_steps: 5,
             procedure_steps: 3,
             direction_steps: 5,
-            search: "gaitfarm".into(),
+            search: "gaitfarm-capture".into(),
             backward_search: "gaitfarm-backward".into(),
             histogram_bins: 10,
         }
