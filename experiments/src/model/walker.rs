@@ -166,7 +166,17 @@ impl Walker {
         from: [f64; 3],
         next: Walker,
     ) -> Result<(Walker, Kinematics), Failure> {
-        let k = next.kinematics(model);
+        Self::checked_with(model, terrain, from, next, next.kinematics(model))
+    }
+
+    /// [`Walker::checked_from`] given `next`'s kinematics `k`.
+    pub fn checked_with(
+        model: &Model,
+        terrain: &Terrain,
+        from: [f64; 3],
+        next: Walker,
+        k: Kinematics,
+    ) -> Result<(Walker, Kinematics), Failure> {
         let b = next.free_foot_of(&k);
         if let Some(kind) = terrain.blocking_face((from[0], from[2]), (b[0], b[2])) {
             return Err(Failure::HitObstacle(kind));

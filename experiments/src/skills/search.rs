@@ -23,7 +23,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use crate::base::check::Checker;
-use crate::model::kinematics::Kinematics;
+use crate::model::kinematics::{Kinematics, SinCosMemo};
 use crate::model::{Command, Failure, Model, Terrain, Walker};
 
 /// Which search.
@@ -528,19 +528,22 @@ impl<'a> Searcher<'a> {
 
     /// Calls `f` with each command index and its successor of `w` (with E)
     /// or the failure it leads to. The parent's free foot and each
-    /// successor's kinematics are computed once.
+    /// successor's kinematics are computed once, and each distinct angle's
+    /// sine and cosine once over the 27 successors.
     fn each_successor(
         &self,
         w: &Walker,
         mut f: impl FnMut(u8, Result<(Walker, f64, Kinematics), Failure>),
     ) {
         let from = w.free_foot(self.model);
+        let mut trig = SinCosMemo::default();
         for (i, &u) in self.commands.iter().enumerate() {
             let next = Walker {
                 state: self.model.step(&w.state, u),
                 ..*w
             };
-            let r = Walker::checked_from(self.model, self.terrain, from, next)
+            let k = Kinematics::of_sin_cos(self.model.params(), trig.of(&next.state.q));
+            let r = Walker::checked_with(self.model, self.terrain, from, next, k)
                 .map(|(n, k)| (n, self.eval.eval_of(self.model, self.terrain, &n, &k), k));
             f(i as u8, r);
         }
