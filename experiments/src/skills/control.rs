@@ -362,6 +362,12 @@ pub fn run_controlled(
                 cur.state.v[i] = r.v[i];
             }
         }
+        // gaitfarm's within-step feedback: the execution's own prediction
+        // from the perceived state after the exchange, under the planned
+        // torques.
+        let mut predicted = feedback
+            .filter(|f| !f.within.is_empty())
+            .map(|_| perception.perceive(&cur.state));
         for (i, u) in commands.iter().enumerate() {
             if record {
                 trace.push(deviation(p, &cur.state, &track.states[i]));
@@ -370,6 +376,18 @@ pub fn run_controlled(
                 run.corrected_slices += 1;
             }
             let mut u = *u;
+            if let (Some(f), Some(z)) = (feedback, predicted.as_mut()) {
+                let seen = perception.perceive(&cur.state).to_array();
+                let d: [f64; 10] = std::array::from_fn(|j| seen[j] - z.to_array()[j]);
+                let du = f.within_offsets(i, &d);
+                *z = model.step(z, u);
+                if du != [0.0; 3] {
+                    run.corrected_slices += 1;
+                }
+                for (m, d) in u.u.iter_mut().zip(du) {
+                    *m += d;
+                }
+            }
             if let Some(c) = controller {
                 let seen = perception.perceive(&cur.state);
                 let du = c.correction(&c.observe(p, &seen), &references[i]);

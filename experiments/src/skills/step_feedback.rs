@@ -51,6 +51,12 @@ pub struct StepFeedback {
     /// How much of each execution's prediction error enters the estimated
     /// disturbance (0: none, the plain LQR; 1: all of the last one).
     pub estimate_gain: f64,
+    /// Feedback within the execution (empty: none): for slice k, a 3 × 10
+    /// gain from the perceived state's deviation from the execution's own
+    /// prediction (angles and rates; the angles' columns are 0) to that
+    /// slice's extra torque offsets.
+    #[serde(default)]
+    pub within: Vec<Vec<Vec<f64>>>,
 }
 
 /// What gaitfarm's controller remembers from one execution to the next:
@@ -130,6 +136,19 @@ impl StepFeedback {
             .collect()
     }
 
+    /// The extra offsets of slice `k` from the perceived state's deviation
+    /// `d` (angles and rates) from the execution's prediction, each clamped
+    /// to ± `max-offset-nm` (none without within-step gains).
+    pub fn within_offsets(&self, k: usize, d: &[f64; 10]) -> [f64; 3] {
+        let Some(g) = self.within.get(k) else {
+            return [0.0; 3];
+        };
+        std::array::from_fn(|m| {
+            let v: f64 = g[m].iter().zip(d).map(|(g, d)| g * d).sum();
+            (-v).clamp(-self.max_offset_nm, self.max_offset_nm)
+        })
+    }
+
     /// The fixed point's orbit: after the exchange, then after each slice
     /// but the last (the reference the deviations are measured from).
     pub fn reference(&self, model: &Model) -> Vec<BipedState> {
@@ -161,6 +180,11 @@ pub struct GaitfarmControlParams {
     pub estimate_gain: f64,
     /// Gauss-Newton iterations for the fixed point at most.
     pub fixed_point_iterations: u64,
+    /// Feedback within the execution as well, on the rates: at every slice
+    /// the rest of the execution's offsets are re-planned against the same
+    /// end cost from the rates' deviation from the execution's prediction,
+    /// and this share of the slice's re-planned offsets applied (0: none).
+    pub within_step_gain: f64,
     /// Executions from a gait's own start counted at most when a gait is
     /// held open loop and under each controller.
     pub hold_repetitions: u64,
@@ -176,6 +200,7 @@ impl Default for GaitfarmControlParams {
             max_offset_nm: 0.15,
             estimate_gain: 0.5,
             fixed_point_iterations: 30,
+            within_step_gain: 0.5,
             hold_repetitions: 1000,
         }
     }
@@ -189,6 +214,7 @@ impl GaitfarmControlParams {
         c.real("torque-weight", self.torque_weight, 1e-9, 1e6);
         c.real("max-offset-nm", self.max_offset_nm, 0.0, 10.0);
         c.real("estimate-gain", self.estimate_gain, 0.0, 1.0);
+        c.real("within-step-gain", self.within_step_gain, 0.0, 1.0);
         c.count(
             "fixed-point-iterations",
             self.fixed_point_iterations,
@@ -246,6 +272,17 @@ pub fn lqr(
     q: &DMatrix<f64>,
     r: &DMatrix<f64>,
 ) -> Option<DMatrix<f64>> {
+    lqr_with_cost(a, b, q, r).map(|(k, _)| k)
+}
+
+/// [`lqr`] and the cost-to-go P of the converged Riccati equation (the
+/// cost of a state x is x'Px).
+pub fn lqr_with_cost(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
     let mut p = q.clone();
     for _ in 0..100_000 {
         let bp = b.transpose() * &p;
@@ -256,13 +293,72 @@ pub fn lqr(
         p = next;
         if change <= 1e-12 * p.norm().max(1.0) {
             let bp = b.transpose() * &p;
-            return (r + &bp * b).lu().solve(&(&bp * a));
+            return (r + &bp * b).lu().solve(&(&bp * a)).map(|k| (k, p));
         }
         if !p.norm().is_finite() {
             return None;
         }
     }
     None
+}
+
+/// The within-step gains: at slice k, the state after the exchange and k
+/// slices deviates by d from the execution's prediction; with the rest of
+/// the slices' torque offsets δu the end deviates by M_k d + B_k δu (M_k
+/// the slices' own linear map, B_k the columns of the return map's B of
+/// slices k onward), and the least (M_k d + B_k δu)' P (…) + δu' R δu,
+/// P the step-to-step cost-to-go, gives δu = -(B_k'PB_k + R)⁻¹ B_k'P M_k d;
+/// slice k applies `share` of its own three rows, to the rates' deviation.
+fn within_gains(
+    model: &Model,
+    start: &Point,
+    b: &DMatrix<f64>,
+    cost: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    share: f64,
+) -> Option<Vec<DMatrix<f64>>> {
+    let n = b.ncols() / 3;
+    // The slice map's Jacobian (10 × 10, exact up to rounding: 4.1-4.5 are
+    // linear), by central differences at the orbit's first state.
+    let z0 = return_map::walker_at(start)
+        .exchange(model)
+        .state
+        .to_array();
+    let mut slice = DMatrix::zeros(10, 10);
+    let u = Command { u: [0.0, 0.0, 0.0] };
+    for j in 0..10 {
+        let (mut p, mut m) = (z0, z0);
+        p[j] += return_map::EPSILON;
+        m[j] -= return_map::EPSILON;
+        let fp = model.step(&BipedState::from_array(p), u).to_array();
+        let fm = model.step(&BipedState::from_array(m), u).to_array();
+        for i in 0..10 {
+            slice[(i, j)] = (fp[i] - fm[i]) / (2.0 * return_map::EPSILON);
+        }
+    }
+    let mut out = Vec::with_capacity(n);
+    for k in 0..n {
+        // M_k: the rest of the slices, into the end point (the height row
+        // stays 0: the support foot does not move during the step).
+        let mut rest = DMatrix::identity(10, 10);
+        for _ in k..n {
+            rest = &slice * rest;
+        }
+        let mut m = DMatrix::zeros(DIM, 10);
+        m.view_mut((0, 0), (10, 10)).copy_from(&rest);
+        let bk = b.columns(3 * k, 3 * (n - k)).into_owned();
+        let rk = r
+            .view((3 * k, 3 * k), (3 * (n - k), 3 * (n - k)))
+            .into_owned();
+        let bp = bk.transpose() * cost;
+        let g = (rk + &bp * &bk).lu().solve(&(&bp * &m))?;
+        // The rates only: 7.3's perception fault offsets the angles, and a
+        // prediction from an offset angle drifts through 4.1-4.5.
+        let mut w = g.rows(0, 3) * share;
+        w.columns_mut(0, 5).fill(0.0);
+        out.push(w);
+    }
+    Some(out)
 }
 
 /// gaitfarm's controller for `gait`.
@@ -287,7 +383,7 @@ pub fn design(model: &Model, gait: &Gait, p: &GaitfarmControlParams) -> Result<D
         };
     }
     let r = DMatrix::identity(n, n) * p.torque_weight;
-    let k = lqr(&l.a, &l.b, &q, &r)
+    let (k, cost) = lqr_with_cost(&l.a, &l.b, &q, &r)
         .ok_or_else(|| format!("gait `{}`: the Riccati iteration diverged", gait.name))?;
     let closed = &l.a - &l.b * &k;
     let mut j = DMatrix::zeros(DIM, 10 + n);
@@ -307,7 +403,17 @@ pub fn design(model: &Model, gait: &Gait, p: &GaitfarmControlParams) -> Result<D
             .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
             .collect()
     };
+    let within = if p.within_step_gain > 0.0 {
+        within_gains(model, &f.start, &l.b, &cost, &r, p.within_step_gain)
+            .ok_or_else(|| format!("gait `{}`: a within-step gain is singular", gait.name))?
+            .iter()
+            .map(&rows)
+            .collect()
+    } else {
+        Vec::new()
+    };
     let feedback = StepFeedback {
+        within,
         start: f.start.to_vec(),
         commands: f.commands.clone(),
         gain: rows(&k),
@@ -375,6 +481,47 @@ mod tests {
         let held = run(Some(&c));
         assert_eq!((held.repeats, held.failure), (300, None));
         assert_eq!(Controller::from_toml(&c.to_toml()).unwrap(), c);
+    }
+
+    /// The within-step feedback holds the test gait on a 12% and a 14%
+    /// more responsive robot, where the step-to-step feedback alone falls
+    /// after 21 and 6 executions; undisturbed, the prediction it compares
+    /// with is exact, so it changes no torque and the run is the same.
+    #[test]
+    fn within_step_feedback_holds_a_more_responsive_robot_and_is_idle_without_a_fault() {
+        use crate::model::Terrain;
+        use crate::skills::control::{ControlledRun, Plant, Track, run_controlled};
+        let model = Model::new(crate::model::ModelParams::default());
+        let g = gait_from_walk(189, 3);
+        let track = Track::of(&model, &g);
+        let run = |share: f64, responsiveness: f64| -> ControlledRun {
+            let p = GaitfarmControlParams {
+                within_step_gain: share,
+                ..Default::default()
+            };
+            let (c, _) = controller(&model, &g, &p).unwrap();
+            let plant = Plant {
+                responsiveness,
+                ..Plant::default()
+            };
+            run_controlled(
+                &model,
+                &Terrain::flat(),
+                &track,
+                Some(&c),
+                &plant,
+                g.walker(),
+                50,
+                false,
+            )
+        };
+        for r in [0.12, 0.14] {
+            assert!(run(0.0, r).repeats < 50, "{r}");
+            assert_eq!(run(0.5, r).repeats, 50, "{r}");
+        }
+        let (plain, within) = (run(0.0, 0.0), run(0.5, 0.0));
+        assert_eq!(within, plain);
+        assert_eq!(within.repeats, 50);
     }
 
     #[test]

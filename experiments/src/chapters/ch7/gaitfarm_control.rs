@@ -430,7 +430,15 @@ pub const EXPERIMENT: Experiment = Experiment {
              return map's one-execution forecast against the perceived state) updates a \
              constant-disturbance estimate d by half of it (`estimate-gain`), and the held orbit \
              is shifted by the least-norm (Δx, Δu) with (A - I) Δx + B Δu = -d at ground height, \
-             so a constant error of the model or of perception leaves no offset. The deviations in its trajectory \
+             so a constant error of the model or of perception leaves no offset. Within each \
+             execution (`within-step-gain`, 0.5) it also corrects slice by slice: from the \
+             perceived state after the exchange it predicts the execution under the planned \
+             torques, and at slice k the rates' deviation from that prediction re-plans the rest \
+             of the offsets against the same end cost (the step-to-step Riccati cost-to-go P: \
+             δu = -(B_k'PB_k + R)⁻¹ B_k'P M_k d, M_k the remaining slices' map); the slice applies \
+             half of its own share. Only the rates are read there, since 7.3's perception fault \
+             offsets the angles and a prediction from an offset angle drifts; undisturbed, the \
+             prediction is exact and it changes nothing. The deviations in its trajectory \
              figures are from the fixed point's orbit. `hold` executes every named gait from its \
              own start, open loop and under each controller, up to `hold-repetitions` times, \
              beside the return map's spectral radius ρ and the prediction \
