@@ -372,31 +372,22 @@ pub fn run_controlled(
             if record {
                 trace.push(deviation(p, &cur.state, &track.states[i]));
             }
-            if *u != track.commands[i] {
-                run.corrected_slices += 1;
-            }
             let mut u = *u;
             if let (Some(f), Some(z)) = (feedback, predicted.as_mut()) {
-                let seen = perception.perceive(&cur.state).to_array();
-                let d: [f64; 10] = std::array::from_fn(|j| seen[j] - z.to_array()[j]);
-                let du = f.within_offsets(i, &d);
+                let (seen, at) = (perception.perceive(&cur.state).to_array(), z.to_array());
+                let d: [f64; 10] = std::array::from_fn(|j| seen[j] - at[j]);
                 *z = model.step(z, u);
-                if du != [0.0; 3] {
-                    run.corrected_slices += 1;
-                }
-                for (m, d) in u.u.iter_mut().zip(du) {
-                    *m += d;
-                }
+                u = f.within_command(i, u, &d);
             }
             if let Some(c) = controller {
                 let seen = perception.perceive(&cur.state);
                 let du = c.correction(&c.observe(p, &seen), &references[i]);
-                if du != [0.0; 3] {
-                    run.corrected_slices += 1;
-                }
                 for (m, d) in u.u.iter_mut().zip(du) {
                     *m += d;
                 }
+            }
+            if u != track.commands[i] {
+                run.corrected_slices += 1;
             }
             let next = Walker {
                 state: model.step_disturbed(&cur.state, u, &disturbance, &mut rng),

@@ -72,7 +72,8 @@ pub enum FirstSupport {
     /// start's own support leg is tried as well (its first step planned
     /// without an exchange), and the walk that went further is kept (the
     /// exchange's on a tie). Both feet are on the ground at the start, so
-    /// either may take the first step.
+    /// either may take the first step; only from a start at rest (a walk
+    /// from a moving biped's step end always exchanges).
     EitherFoot,
 }
 
@@ -125,7 +126,8 @@ pub struct SearchParams {
     pub profile_lead_m: Option<f64>,
     /// Beam: when no end of a step survives, the walk takes back the step
     /// before and takes its next surviving end instead, at most this many
-    /// times per walk (gaitfarm's; 0: a walk ends at its first dead step).
+    /// times per walk from each first foot (gaitfarm's; 0: a walk ends at
+    /// its first dead step).
     #[serde(default)]
     pub step_backtracks: u64,
     /// Which foot a walk stands on first.
@@ -775,9 +777,10 @@ pub struct Walk {
 
 impl Walk {
     /// The walker a walk from `start` begins with: `start` itself, or with
-    /// the support kept, the walker whose exchange is `start` (the
-    /// exchange is an involution), so that every step of the walk, the
-    /// first too, begins with an exchange.
+    /// the support kept, the walker whose exchange is `start` (for a start
+    /// at rest the exchange is an involution, up to rounding of the foot's
+    /// position), so that every step of the walk, the first too, begins
+    /// with an exchange.
     pub fn first(model: &Model, start: Walker, kept_support: bool) -> Walker {
         if kept_support {
             start.exchange(model)
@@ -788,10 +791,16 @@ impl Walk {
 }
 
 /// Walks from `start` (a posture with both feet on the ground), on the
-/// foot `first-support` says.
+/// foot `first-support` says. Either foot is tried only from a start at
+/// rest: the exchange renames the rates too (the free leg's become the
+/// support leg's, assumption 8), so only at rest is the walker whose
+/// exchange is `start` the same biped standing on its other foot.
 pub fn walk(searcher: &Searcher<'_>, start: Walker, max_steps: u64) -> Walk {
     let w = walk_from(searcher, start, max_steps);
-    if w.failure.is_none() || searcher.params.first_support == FirstSupport::Exchange {
+    if w.failure.is_none()
+        || searcher.params.first_support == FirstSupport::Exchange
+        || start.state.v != [0.0; 5]
+    {
         return w;
     }
     let other = walk_from(
@@ -857,10 +866,11 @@ fn walk_from(searcher: &Searcher<'_>, start: Walker, max_steps: u64) -> Walk {
     }
 }
 
-/// Replays a recorded walk command by command (exchange, then the step's
+/// Replays a recorded walk from `start`, the walker it was walked from,
+/// command by command (from [`Walk::first`]: exchange, then the step's
 /// commands), returning the walker at each step end.
 pub fn replay(model: &Model, commands: &[Command; 27], start: Walker, walk: &Walk) -> Vec<Walker> {
-    let mut w = start;
+    let mut w = Walk::first(model, start, walk.kept_support);
     let mut ends = Vec::new();
     for s in &walk.steps {
         w = w.exchange(model);
@@ -972,8 +982,7 @@ mod tests {
         let model = Model::new(ModelParams::default());
         let mut torques = model.params().torques;
         torques.neutral_nm = p.neutral_nm.unwrap();
-        let first = Walk::first(&model, start, w.kept_support);
-        let ends = replay(&model, &Command::all(&torques), first, w);
+        let ends = replay(&model, &Command::all(&torques), start, w);
         let recorded: Vec<Walker> = w.steps.iter().map(|s| s.end).collect();
         assert_eq!(ends, recorded);
     }
@@ -994,6 +1003,15 @@ mod tests {
         let kept = walk_with(&either, w, 11, 10);
         assert!(kept.failure.is_none() && kept.kept_support);
         assert_replays(&either, start(11), &kept);
+        // From a moving biped's step end the walk always exchanges.
+        let model = Model::new(ModelParams::default());
+        let (terrain, moving) = (Terrain::flat(), lost.steps[0].end);
+        assert_ne!(moving.state.v, [0.0; 5]);
+        let from_moving =
+            |p: &SearchParams| walk(&Searcher::new(&model, &terrain, p, w, &moving), moving, 10);
+        let plain = from_moving(&exchange);
+        assert!(plain.failure.is_some());
+        assert_eq!(from_moving(&either), plain);
         // A walk that needs no second try is the exchange's.
         let fine = walk_with(&either, w, 189, 10);
         assert!(fine.failure.is_none() && !fine.kept_support);

@@ -136,17 +136,27 @@ impl StepFeedback {
             .collect()
     }
 
-    /// The extra offsets of slice `k` from the perceived state's deviation
-    /// `d` (angles and rates) from the execution's prediction, each clamped
-    /// to ± `max-offset-nm` (none without within-step gains).
-    pub fn within_offsets(&self, k: usize, d: &[f64; 10]) -> [f64; 3] {
+    /// Slice `k`'s torques from the `planned` ones and the perceived
+    /// state's deviation `d` (angles and rates) from the execution's
+    /// prediction: the within-step offsets added, the slice's whole offset
+    /// from the fixed point's torques clamped to ± `max-offset-nm` (the
+    /// planned torques unchanged without within-step gains).
+    pub fn within_command(&self, k: usize, planned: Command, d: &[f64; 10]) -> Command {
         let Some(g) = self.within.get(k) else {
-            return [0.0; 3];
+            return planned;
         };
-        std::array::from_fn(|m| {
-            let v: f64 = g[m].iter().zip(d).map(|(g, d)| g * d).sum();
-            (-v).clamp(-self.max_offset_nm, self.max_offset_nm)
-        })
+        let (held, max) = (self.commands[k], self.max_offset_nm);
+        Command {
+            u: std::array::from_fn(|m| {
+                let extra: f64 = g[m].iter().zip(d).map(|(g, d)| g * d).sum();
+                if extra == 0.0 {
+                    // No deviation: the planned torque, bit for bit.
+                    planned.u[m]
+                } else {
+                    (planned.u[m] - extra).clamp(held[m] - max, held[m] + max)
+                }
+            }),
+        }
     }
 
     /// The fixed point's orbit: after the exchange, then after each slice
@@ -352,8 +362,9 @@ fn within_gains(
             .into_owned();
         let bp = bk.transpose() * cost;
         let g = (rk + &bp * &bk).lu().solve(&(&bp * &m))?;
-        // The rates only: 7.3's perception fault offsets the angles, and a
-        // prediction from an offset angle drifts through 4.1-4.5.
+        // The rates only: 7.3's perception fault offsets the angles, which
+        // would enter the deviation directly; the predicted rates feel an
+        // offset angle only through 4.1-4.5.
         let mut w = g.rows(0, 3) * share;
         w.columns_mut(0, 5).fill(0.0);
         out.push(w);

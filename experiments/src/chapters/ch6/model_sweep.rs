@@ -186,9 +186,10 @@ fn ablation(m: &Inputs) -> Vec<(String, ModelParams, SearchParams)> {
             },
         ));
     }
-    // Where the walks that fail are lost: at the first step's choice of
-    // foot, not at a later step's choice of end (taking back up to 100
-    // steps per walk, `step-backtracks`, changes one walk by one step).
+    // The walks that fail are not lost at a later step's choice of end
+    // (taking back up to 100 steps per walk, `step-backtracks`, changes
+    // one walk by one step); standing on the other foot first rescues
+    // some of them.
     out.push(departure("either foot first", &|s| {
         s.first_support = FirstSupport::EitherFoot
     }));

@@ -436,9 +436,10 @@ pub const EXPERIMENT: Experiment = Experiment {
              torques, and at slice k the rates' deviation from that prediction re-plans the rest \
              of the offsets against the same end cost (the step-to-step Riccati cost-to-go P: \
              δu = -(B_k'PB_k + R)⁻¹ B_k'P M_k d, M_k the remaining slices' map); the slice applies \
-             half of its own share. Only the rates are read there, since 7.3's perception fault \
-             offsets the angles and a prediction from an offset angle drifts; undisturbed, the \
-             prediction is exact and it changes nothing. The deviations in its trajectory \
+             half of its own share, the slice's whole offset clamped as above. Only the rates are \
+             read there: 7.3's perception fault offsets the angles, which would enter the \
+             deviation directly, while the predicted rates feel an offset angle only through \
+             4.1-4.5; undisturbed, the prediction is exact and it changes nothing. The deviations in its trajectory \
              figures are from the fixed point's orbit. `hold` executes every named gait from its \
              own start, open loop and under each controller, up to `hold-repetitions` times, \
              beside the return map's spectral radius ρ and the prediction \
