@@ -840,18 +840,24 @@ fn walk_from(searcher: &Searcher<'_>, start: Walker, max_steps: u64) -> Walk {
                 skip = 0;
             }
             Err(f) => {
-                if furthest
-                    .as_ref()
-                    .is_none_or(|w| w.steps.len() < steps.len())
-                {
+                let further = |w: &Walk| w.steps.len() >= steps.len();
+                if budget == 0 || steps.is_empty() {
+                    // This walk, or an earlier try that got as far.
+                    return match furthest {
+                        Some(w) if further(&w) => w,
+                        _ => Walk {
+                            steps,
+                            failure: Some(f),
+                            kept_support: false,
+                        },
+                    };
+                }
+                if !furthest.as_ref().is_some_and(further) {
                     furthest = Some(Walk {
                         steps: steps.clone(),
                         failure: Some(f),
                         kept_support: false,
                     });
-                }
-                if budget == 0 || steps.is_empty() {
-                    return furthest.expect("set above");
                 }
                 budget -= 1;
                 steps.pop();

@@ -149,12 +149,10 @@ impl StepFeedback {
         Command {
             u: std::array::from_fn(|m| {
                 let extra: f64 = g[m].iter().zip(d).map(|(g, d)| g * d).sum();
-                if extra == 0.0 {
-                    // No deviation: the planned torque, bit for bit.
-                    planned.u[m]
-                } else {
-                    (planned.u[m] - extra).clamp(held[m] - max, held[m] + max)
-                }
+                // The planned torque is the held one plus an offset within
+                // ± max, and rounded addition is monotone, so without a
+                // deviation this is the planned torque bit for bit.
+                (planned.u[m] - extra).clamp(held[m] - max, held[m] + max)
             }),
         }
     }
