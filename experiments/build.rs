@@ -1,17 +1,28 @@
-//! Fingerprints the science's source so that results journaled by one build
-//! are never reused by another (see `experiments::BUILD_FINGERPRINT`).
+//! Fingerprints the science's source, every crate of it, so that results
+//! journaled by one build are never reused by another (see
+//! `experiments::BUILD_FINGERPRINT`). It reads every `.rs` and `.toml` file
+//! under `experiments/` (each crate's source and manifest, the embedded
+//! manifests), leaving out tests, benchmarks and build output, so a crate
+//! added under `experiments/` is covered without naming it here.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-fn visit(dir: &Path, files: &mut Vec<std::path::PathBuf>) {
+/// Directories whose files cannot change a result.
+const SKIPPED: &[&str] = &["target", "tests", "benches"];
+
+fn visit(dir: &Path, files: &mut Vec<PathBuf>) {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return;
     };
     for entry in entries.flatten() {
         let path = entry.path();
+        let name = entry.file_name().to_string_lossy().into_owned();
         if path.is_dir() {
-            visit(&path, files);
-        } else {
+            if !name.starts_with('.') && !SKIPPED.contains(&name.as_str()) {
+                println!("cargo:rerun-if-changed={}", path.display());
+                visit(&path, files);
+            }
+        } else if name.ends_with(".rs") || name.ends_with(".toml") {
             files.push(path);
         }
     }
@@ -20,10 +31,8 @@ fn visit(dir: &Path, files: &mut Vec<std::path::PathBuf>) {
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut files = Vec::new();
-    for dir in ["src", "manifests"] {
-        visit(&root.join(dir), &mut files);
-        println!("cargo:rerun-if-changed={dir}");
-    }
+    println!("cargo:rerun-if-changed={}", root.display());
+    visit(root, &mut files);
     files.sort();
     // FNV-1a 64 over every file's relative path and bytes.
     let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
@@ -33,6 +42,7 @@ fn main() {
         }
     };
     for f in &files {
+        println!("cargo:rerun-if-changed={}", f.display());
         feed(
             f.strip_prefix(root)
                 .unwrap_or(f)

@@ -5,16 +5,14 @@
 pub mod compare;
 pub mod diagnostics;
 pub mod exec;
-pub mod exemplars_file;
-pub mod gaits_file;
 pub mod interrupt;
 pub mod journal;
 pub mod manifest_file;
-pub mod obstacles_file;
 pub mod output;
 pub mod plan;
 pub mod rounds;
 pub mod run;
+pub mod run_files;
 pub mod shard;
 pub mod shell;
 pub mod slurm;

@@ -369,25 +369,18 @@ fn main() -> ExitCode {
             .map_err(|e| RunError::Bad(e.into())),
         Command::Gaits {
             command: GaitsCommand::Show { dir },
-        } => coordinator::gaits_file::load(&dir)
-            .map(|lib| print!("{}", coordinator::gaits_file::show(&lib)))
+        } => coordinator::run_files::show_gaits(&dir)
+            .map(|text| print!("{text}"))
             .map_err(|e| RunError::Bad(e.into())),
         Command::Exemplars {
             command: ExemplarsCommand::Show { dir },
-        } => coordinator::exemplars_file::load(&dir)
-            .and_then(|lib| Ok((lib, coordinator::exemplars_file::load_teacher(&dir)?)))
-            .map(|(lib, teacher)| {
-                print!("{}", coordinator::exemplars_file::show(&lib));
-                if let Some(t) = teacher {
-                    println!("\nThe teacher's (chapter 9, gaitfarm's):");
-                    print!("{}", coordinator::exemplars_file::show(&t));
-                }
-            })
+        } => coordinator::run_files::show_exemplars(&dir)
+            .map(|text| print!("{text}"))
             .map_err(|e| RunError::Bad(e.into())),
         Command::Obstacles {
             command: ObstaclesCommand::Show { dir },
-        } => coordinator::obstacles_file::load(&dir)
-            .map(|s| print!("{}", coordinator::obstacles_file::show(&s)))
+        } => coordinator::run_files::show_obstacles(&dir)
+            .map(|text| print!("{text}"))
             .map_err(|e| RunError::Bad(e.into())),
         Command::Walk(args) => coordinator::walk::run(&args)
             .map(|report| print!("{report}"))

@@ -34,11 +34,7 @@ pub enum BadInput {
     #[error(transparent)]
     Shard(#[from] BadShard),
     #[error(transparent)]
-    Gaits(#[from] crate::gaits_file::GaitsError),
-    #[error(transparent)]
-    Exemplars(#[from] crate::exemplars_file::ExemplarsError),
-    #[error(transparent)]
-    Obstacles(#[from] crate::obstacles_file::ObstaclesError),
+    RunFile(#[from] crate::run_files::RunFileError),
     #[error(transparent)]
     Walk(#[from] crate::walk::WalkError),
     #[error(transparent)]

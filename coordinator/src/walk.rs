@@ -1,20 +1,17 @@
 //! `gaitfarm walk`: once the controller holds a gait, search is switched
 //! off and the biped walks by the stored gait under its controller alone
 //! (thesis 7.4: "in constant time and without search"). The walk itself is
-//! the pure `experiments::skills::walk::long_walk`; only the timing lives here.
+//! the catalogue's pure `experiments::commands::WalkSession`; only the
+//! files and the timing live here.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use experiments::model::{Model, Terrain};
-use experiments::skills::control::{Controller, controller_file};
-use experiments::skills::gaits::LIBRARY_FILE;
-use experiments::skills::search::{Searcher, walk};
-use experiments::skills::walk::long_walk;
+use experiments::commands::{WalkSession, WalkSetupError, controller_experiment, files};
 
-use crate::gaits_file::{self, GaitsError};
 use crate::manifest_file::{self, ManifestError};
+use crate::run_files::{self, RunFileError};
 
 /// Which controller corrects the gait.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -58,41 +55,27 @@ pub enum WalkError {
     #[error(transparent)]
     Manifest(#[from] ManifestError),
     #[error(transparent)]
-    Gaits(#[from] GaitsError),
+    RunFile(#[from] RunFileError),
     #[error("{file}: no gait `{name}` (its gaits: {known})")]
     UnknownGait {
         file: String,
         name: String,
         known: String,
     },
-    #[error(
-        "{file}: cannot read: {error} (the controller is written by the {experiment} experiment)"
-    )]
-    ReadController {
-        file: String,
-        experiment: &'static str,
-        error: std::io::Error,
-    },
     #[error("{file}: {message}")]
     BadController { file: String, message: String },
 }
 
-fn load_controller(dir: &Path, name: &str) -> Result<Controller, WalkError> {
-    let p = dir.join(controller_file(name));
-    let file = p.display().to_string();
-    let text = std::fs::read_to_string(&p).map_err(|error| WalkError::ReadController {
-        file: file.clone(),
-        experiment: match name {
-            "inertial" => "inertial-control",
-            "positional" => "positional-control",
-            _ => "gaitfarm-control",
-        },
-        error,
-    })?;
-    Controller::from_toml(&text).map_err(|e| WalkError::BadController {
-        file,
-        message: manifest_file::one_line(&e),
-    })
+impl ControllerChoice {
+    /// The controller's name in its file's name; `None` for open loop.
+    fn name(self) -> Option<&'static str> {
+        match self {
+            ControllerChoice::Inertial => Some("inertial"),
+            ControllerChoice::Positional => Some("positional"),
+            ControllerChoice::Gaitfarm => Some("gaitfarm"),
+            ControllerChoice::None => None,
+        }
+    }
 }
 
 /// Runs the walk and returns the report to print.
@@ -104,38 +87,36 @@ pub fn run(args: &WalkArgs) -> Result<String, WalkError> {
         });
     }
     let manifest = manifest_file::load(Some(&dir.join("manifest.toml")))?.manifest;
-    let lib = gaits_file::load(dir)?;
-    let gait = match &args.gait {
-        Some(name) => lib.get(name),
-        None => experiments::chapters::ch7::study::pick(&manifest.control.gait, &lib),
+    let gaits = run_files::GAITS.read(dir)?;
+    let mut session =
+        WalkSession::new(&manifest, &gaits.text, args.gait.as_deref()).map_err(|e| match e {
+            WalkSetupError::UnknownGait { name, known } => WalkError::UnknownGait {
+                file: gaits.file.clone(),
+                name,
+                known,
+            },
+            WalkSetupError::Gaits(e) => gaits.locate(e).into(),
+        })?;
+    if let Some(name) = args.controller.name() {
+        let writer = format!(
+            "the controller is written by the {} experiment",
+            controller_experiment(name)
+        );
+        let file = run_files::read_text(&dir.join(files::controller(name)), writer)?;
+        session = session
+            .with_controller(&file.text)
+            .map_err(|e| WalkError::BadController {
+                file: file.file.clone(),
+                message: manifest_file::one_line(&e),
+            })?;
     }
-    .ok_or_else(|| WalkError::UnknownGait {
-        file: dir.join(LIBRARY_FILE).display().to_string(),
-        name: args.gait.clone().unwrap_or(manifest.control.gait.clone()),
-        known: if lib.gaits.is_empty() {
-            "none".into()
-        } else {
-            lib.gaits
-                .iter()
-                .map(|g| g.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        },
-    })?;
-    let controller = match args.controller {
-        ControllerChoice::Inertial => Some(load_controller(dir, "inertial")?),
-        ControllerChoice::Positional => Some(load_controller(dir, "positional")?),
-        ControllerChoice::Gaitfarm => Some(load_controller(dir, "gaitfarm")?),
-        ControllerChoice::None => None,
-    };
-    let model = Model::new(manifest.model);
 
     // Search off: the walk repeated until half a second has passed.
     let mut runs = 0u64;
     let mut steps = 0u64;
     let t0 = Instant::now();
     let first = loop {
-        let w = long_walk(&model, gait, controller.as_ref(), args.steps);
+        let w = session.walk(args.steps);
         runs += 1;
         steps += w.steps;
         if t0.elapsed() >= Duration::from_millis(500) || runs >= 1_000_000 {
@@ -145,17 +126,7 @@ pub fn run(args: &WalkArgs) -> Result<String, WalkError> {
     let off = t0.elapsed().as_secs_f64();
 
     let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "gait `{}` ({}, {} slices of {} s), controller: {}",
-        gait.name,
-        gait.direction.name(),
-        gait.commands.len(),
-        manifest.model.dt_s,
-        controller
-            .as_ref()
-            .map_or("none (open loop)", |c| c.name.as_str())
-    );
+    let _ = writeln!(out, "{}", session.describe());
     let _ = writeln!(
         out,
         "walked {} of {} steps ({}), {:.1} mm forward, {} slices corrected",
@@ -174,22 +145,15 @@ pub fn run(args: &WalkArgs) -> Result<String, WalkError> {
         steps as f64 / off,
         if runs == 1 { "" } else { "s" }
     );
-    if args.search_steps > 0 {
-        let name = &manifest.control.search;
-        if let Some(p) = manifest.searches.get(name) {
-            let terrain = Terrain::flat();
-            let start = gait.walker();
-            let searcher = Searcher::new(&model, &terrain, p, [1.0; 7], &start);
-            let t1 = Instant::now();
-            let w = walk(&searcher, start, args.search_steps);
-            let on = t1.elapsed().as_secs_f64();
-            let _ = writeln!(
-                out,
-                "search on (`{name}` from the gait's start): {} steps in {on:.3} s, {:.0} steps per second",
-                w.steps.len(),
-                w.steps.len() as f64 / on
-            );
-        }
+    if let (true, Some(name)) = (args.search_steps > 0, session.search_name()) {
+        let t1 = Instant::now();
+        let steps = session.search_walk(args.search_steps);
+        let on = t1.elapsed().as_secs_f64();
+        let _ = writeln!(
+            out,
+            "search on (`{name}` from the gait's start): {steps} steps in {on:.3} s, {:.0} steps per second",
+            steps as f64 / on
+        );
     }
     Ok(out)
 }

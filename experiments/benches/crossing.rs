@@ -8,12 +8,12 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use experiments::model::{BipedState, Model, ModelParams, Obstacle, ObstacleKind, Terrain, Walker};
-use experiments::skills::codes::CodeTable;
-use experiments::skills::codes::EXAMPLE_GAIT;
-use experiments::skills::crossing::execute;
-use experiments::skills::modify::{Modification, successors};
-use experiments::skills::starts::{StartPositionsParams, find_posture};
+use model::{BipedState, Model, ModelParams, Obstacle, ObstacleKind, Terrain, Walker};
+use skills::codes::CodeTable;
+use skills::codes::EXAMPLE_GAIT;
+use skills::crossing::execute;
+use skills::modify::{Modification, successors};
+use skills::starts::{StartPositionsParams, find_posture};
 
 fn node(c: &mut Criterion) {
     let mut p = ModelParams::default();

@@ -10,9 +10,9 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use experiments::model::{BipedState, Integrator, Model, ModelParams, Terrain, Walker};
-use experiments::skills::search::{SearchParams, Searcher};
-use experiments::skills::starts::{StartPositionsParams, find_posture};
+use model::{BipedState, Integrator, Model, ModelParams, Terrain, Walker};
+use skills::search::{SearchParams, Searcher};
+use skills::starts::{StartPositionsParams, find_posture};
 
 fn model(integrator: Integrator) -> Model {
     Model::new(ModelParams {

@@ -4,9 +4,8 @@
 
 use std::any::Any;
 
-use crate::chapters::{ch5, ch6, ch7, ch8, ch9, ch10};
 use crate::manifest::Manifest;
-use crate::stage::{Artifacts, Experiment, Prepared, Stage, diagnostics};
+use stage::{Artifacts, Experiment, Prepared, Stage, diagnostics};
 
 /// An experiment's own inputs, built from the manifest.
 trait FromManifest: Any + Send + Sync {

@@ -4,17 +4,17 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::base::check::Checker;
-pub use crate::base::check::Invalid;
-use crate::chapters::ch5::{
+use ch5::{
     lookup_table::LookupTableParams, operator_subspaces::OperatorSubspacesParams,
     survival_time::SurvivalTimeParams,
 };
-use crate::chapters::ch6::step_search::StepSearchParams;
-use crate::model::ModelParams;
-use crate::skills::search::{SearchParams, default_searches};
-use crate::skills::starts::StartPositionsParams;
-use crate::space::{EnvironmentParams, RandomStateParams};
+use ch6::step_search::StepSearchParams;
+use model::ModelParams;
+use model::base::check::Checker;
+pub use model::base::check::Invalid;
+use model::space::{EnvironmentParams, RandomStateParams};
+use skills::search::{SearchParams, default_searches};
+use skills::starts::StartPositionsParams;
 use std::collections::BTreeMap;
 
 /// The default manifest, `thesis`: runs every implemented experiment.
@@ -61,39 +61,39 @@ pub struct Manifest {
     #[serde(default)]
     pub step_search: StepSearchParams,
     #[serde(default)]
-    pub weightings: crate::chapters::ch6::weightings::WeightingsParams,
+    pub weightings: ch6::weightings::WeightingsParams,
     #[serde(default)]
-    pub model_sweep: crate::chapters::ch6::model_sweep::ModelSweepParams,
+    pub model_sweep: ch6::model_sweep::ModelSweepParams,
     #[serde(default)]
-    pub gait_discovery: crate::chapters::ch6::gait_discovery::GaitDiscoveryParams,
+    pub gait_discovery: ch6::gait_discovery::GaitDiscoveryParams,
     #[serde(default)]
-    pub linearise: crate::chapters::ch6::linearise::LineariseParams,
+    pub linearise: ch6::linearise::LineariseParams,
     #[serde(default)]
-    pub interleave: crate::chapters::ch6::interleave::InterleaveParams,
+    pub interleave: ch6::interleave::InterleaveParams,
     #[serde(default)]
-    pub turning: crate::chapters::ch6::turning::TurningParams,
+    pub turning: ch6::turning::TurningParams,
     #[serde(default)]
-    pub gait_switching: crate::chapters::ch6::gait_switching::GaitSwitchingParams,
+    pub gait_switching: ch6::gait_switching::GaitSwitchingParams,
     #[serde(default)]
-    pub control: crate::chapters::ch7::study::ControlParams,
+    pub control: ch7::study::ControlParams,
     #[serde(default)]
-    pub inertial_control: crate::chapters::ch7::inertial_control::InertialControlParams,
+    pub inertial_control: ch7::inertial_control::InertialControlParams,
     #[serde(default)]
-    pub positional_control: crate::skills::control::positional::PositionalControlParams,
+    pub positional_control: skills::control::positional::PositionalControlParams,
     #[serde(default)]
-    pub robustness: crate::chapters::ch7::robustness::RobustnessParams,
+    pub robustness: ch7::robustness::RobustnessParams,
     #[serde(default)]
-    pub qualitative: crate::chapters::ch8::qualitative::QualitativeParams,
+    pub qualitative: ch8::qualitative::QualitativeParams,
     #[serde(default)]
-    pub gaitfarm_control: crate::skills::step_feedback::GaitfarmControlParams,
+    pub gaitfarm_control: skills::step_feedback::GaitfarmControlParams,
     #[serde(default)]
-    pub virtual_evaluation: crate::chapters::ch9::virtual_evaluation::VirtualEvaluationParams,
+    pub virtual_evaluation: ch9::virtual_evaluation::VirtualEvaluationParams,
     #[serde(default)]
-    pub random_courses: crate::chapters::ch10::random_courses::RandomCoursesParams,
+    pub random_courses: ch10::random_courses::RandomCoursesParams,
     #[serde(default)]
-    pub rough_terrain: crate::chapters::ch10::random_courses::RoughTerrainParams,
+    pub rough_terrain: ch10::random_courses::RoughTerrainParams,
     #[serde(default)]
-    pub course_sweep: crate::chapters::ch10::course_sweep::CourseSweepParams,
+    pub course_sweep: ch10::course_sweep::CourseSweepParams,
 }
 
 /// How work is spread over workers. None of it changes any result.
@@ -124,7 +124,7 @@ impl Default for FarmParams {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
 pub struct DiagnosticsParams {
-    pub converge: crate::stage::diagnostics::ConvergeParams,
+    pub converge: stage::diagnostics::ConvergeParams,
 }
 
 impl DiagnosticsParams {
@@ -141,7 +141,7 @@ impl Manifest {
             c.custom(
                 &format!("experiments[{i}]"),
                 crate::catalog::experiment(name).is_some()
-                    || name == crate::stage::diagnostics::EXPERIMENT.name,
+                    || name == stage::diagnostics::EXPERIMENT.name,
                 &format!("unknown experiment `{name}` (see `gaitfarm stages`)"),
             );
         }

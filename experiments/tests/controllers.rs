@@ -2,18 +2,18 @@
 //! experiments measure: what a correction does, and a controlled gait from
 //! its own start (figure 7.1), pinned.
 
+use ch5::lookup_table;
+use ch7::positional_control;
 use experiments::Manifest;
-use experiments::base::rng::unit_rng;
-use experiments::chapters::ch5::lookup_table;
-use experiments::chapters::ch7::positional_control;
-use experiments::model::*;
-use experiments::skills::control::positional::PositionalControlParams;
-use experiments::skills::control::*;
-use experiments::skills::gaits::{linearise, repeat, testing::gait_from_walk};
-use experiments::skills::lookup::LookupTable;
-use experiments::skills::subspaces::Subspaces;
-use experiments::space::{self, index};
 use experiments::stage::{Artifacts, StageOutput, TypedStage};
+use model::base::rng::unit_rng;
+use model::space::{self, index};
+use model::*;
+use skills::control::positional::PositionalControlParams;
+use skills::control::*;
+use skills::gaits::{linearise, repeat, testing::gait_from_walk};
+use skills::lookup::LookupTable;
+use skills::subspaces::Subspaces;
 
 fn manifest() -> Manifest {
     toml::from_str(experiments::manifest::THESIS).unwrap()

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use experiments::skills::control::Controller;
+use skills::control::Controller;
 use tests::{SMALL_MANIFEST, csv_rows, run, run_ok};
 
 /// One small run up to `robustness`, shared by the tests of this file.

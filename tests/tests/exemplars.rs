@@ -5,8 +5,8 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use experiments::model::{BipedState, Obstacle, ObstacleKind, Terrain, Walker};
-use experiments::skills::exemplars::{Exemplar, ExemplarLibrary, ExemplarStep};
+use model::{BipedState, Obstacle, ObstacleKind, Terrain, Walker};
+use skills::exemplars::{Exemplar, ExemplarLibrary, ExemplarStep};
 use tests::{SMALL_MANIFEST, csv_rows, run, run_ok, write_file};
 
 /// One small run of the qualitative experiment, shared by this file's tests.

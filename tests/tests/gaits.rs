@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use experiments::skills::gaits::GaitLibrary;
+use skills::gaits::GaitLibrary;
 use tests::{SMALL_MANIFEST, csv_rows, run, run_ok, write_file};
 
 /// One small run up to `linearise`, shared by the tests of this file.

@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use experiments::skills::obstacle_space::{BoundEntry, BoxEntry, ObstacleSpaces};
+use skills::obstacle_space::{BoundEntry, BoxEntry, ObstacleSpaces};
 use tests::{SMALL_MANIFEST, assert_same_results, csv_rows, run, run_ok, write_file};
 
 /// The virtual-evaluation experiment (with its prerequisites) of the small
@@ -84,8 +84,8 @@ fn a_run_writes_its_boxes_and_metrics_and_show_lists_them() {
 
 fn one_box() -> ObstacleSpaces {
     ObstacleSpaces {
-        format: experiments::skills::obstacle_space::OBSTACLE_SPACES_FORMAT,
-        dimensions: experiments::skills::obstacle_walk::DIMS
+        format: skills::obstacle_space::OBSTACLE_SPACES_FORMAT,
+        dimensions: skills::obstacle_walk::DIMS
             .iter()
             .map(|d| (*d).to_owned())
             .collect(),

@@ -64,7 +64,7 @@ impl Palette {
     pub fn with_searches(searches: impl Iterator<Item = String>) -> Palette {
         let names = searches
             .chain(
-                experiments::skills::gaits::GAIT_NAMES
+                experiments::commands::gait_names()
                     .iter()
                     .map(|s| (*s).to_owned()),
             )
@@ -96,7 +96,7 @@ impl Palette {
 
 impl Default for Palette {
     fn default() -> Self {
-        Palette::with_searches(experiments::skills::search::default_searches().into_keys())
+        Palette::with_searches(experiments::commands::default_search_names().into_iter())
     }
 }
 

@@ -1,0 +1,355 @@
+//! Beyond the thesis: chapter 10's failure rate as curves over obstacle
+//! spacing and obstacle height, each point with a 95% Wilson interval.
+//!
+//! Each unit draws one course (its kinds, with its own RNG, by 10.1's rule
+//! at `[random-courses]`'s wide spacing) and walks it at every point of
+//! both curves, so that all points see the same courses (common random
+//! numbers: a difference between two points is the spacing's or the
+//! height's, not the draw's). The number of obstacles is the drawn one at
+//! every spacing, even where a wide spacing makes the course longer than
+//! `length-m`, so that spacing is the only thing a curve varies.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use super::random_courses::{
+    self, CoursesContext, Kind, RandomCoursesParams, course_start, draw, failure_class, lay,
+};
+use model::base::check::Checker;
+use model::base::rng::UnitRng;
+use model::base::stats::{Z95, wilson};
+use model::{Model, ModelParams};
+use skills::search::SearchParams;
+use stage::{
+    Artifacts, Experiment, Figure, Series, SeriesStyle, StageKey, StageOutput, Table, TypedStage,
+    Value, erase,
+};
+
+const SWEEP: &str = "course-sweep";
+
+/// `[course-sweep]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
+pub struct CourseSweepParams {
+    /// Courses drawn, each walked at every point (0: no sweep; the default
+    /// manifest runs none, `courses-sweep.toml` 500).
+    pub courses: u64,
+    /// The spacing curve's points, m, each with `height-m` obstacles.
+    pub spacings_m: Vec<f64>,
+    /// The height curve's points (fences and steps; slopes keep their
+    /// gradient), m, each `spacing-m` apart.
+    pub heights_m: Vec<f64>,
+    pub spacing_m: f64,
+    pub height_m: f64,
+}
+
+impl Default for CourseSweepParams {
+    fn default() -> Self {
+        CourseSweepParams {
+            courses: 0,
+            spacings_m: (6..=15).map(|cm| f64::from(cm) / 100.0).collect(),
+            heights_m: (5..=15).map(|mm| f64::from(mm) / 1000.0).collect(),
+            spacing_m: 0.09,
+            height_m: 0.01,
+        }
+    }
+}
+
+impl CourseSweepParams {
+    pub fn check(&self, c: &mut Checker) {
+        c.count("courses", self.courses, 0, 1_000_000);
+        for (i, &s) in self.spacings_m.iter().enumerate() {
+            c.real(&format!("spacings-m[{i}]"), s, 0.0, 10.0);
+        }
+        for (i, &h) in self.heights_m.iter().enumerate() {
+            c.real(&format!("heights-m[{i}]"), h, 0.0, 0.1);
+        }
+        c.real("spacing-m", self.spacing_m, 0.0, 10.0);
+        c.real("height-m", self.height_m, 0.0, 0.1);
+    }
+
+    /// Every distinct (spacing, height) walked: the spacing curve's, then
+    /// the height curve's that are not already among them.
+    pub fn points(&self) -> Vec<(f64, f64)> {
+        let mut points: Vec<(f64, f64)> = self
+            .spacings_m
+            .iter()
+            .map(|&s| (s, self.height_m))
+            .collect();
+        for &h in &self.heights_m {
+            if !points.contains(&(self.spacing_m, h)) {
+                points.push((self.spacing_m, h));
+            }
+        }
+        points
+    }
+}
+
+/// What `course-sweep` reads of the manifest.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Inputs {
+    pub model: ModelParams,
+    pub searches: BTreeMap<String, SearchParams>,
+    pub random_courses: RandomCoursesParams,
+    pub course_sweep: CourseSweepParams,
+}
+
+impl Default for Inputs {
+    fn default() -> Self {
+        Inputs {
+            model: ModelParams::default(),
+            searches: skills::search::default_searches(),
+            random_courses: RandomCoursesParams::default(),
+            course_sweep: CourseSweepParams::default(),
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepContext {
+    pub courses: CoursesContext,
+    pub sweep: CourseSweepParams,
+}
+
+/// One course walked at one point: what the curves need, no more (a unit
+/// carries one per point).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepWalk {
+    pub crossed: bool,
+    pub backtracks: u64,
+    /// [`failure_class`] of a failed walk.
+    pub failure: Option<String>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepOutput {
+    pub kinds: Vec<Kind>,
+    /// Per point of [`CourseSweepParams::points`].
+    pub walks: Vec<SweepWalk>,
+}
+
+#[derive(Debug)]
+pub struct Points;
+
+impl TypedStage for Points {
+    type Inputs = Inputs;
+    type Context = SweepContext;
+    type Output = SweepOutput;
+    const KEY: StageKey = StageKey {
+        experiment: SWEEP,
+        stage: "points",
+    };
+
+    fn prepare(m: &Inputs, a: &Artifacts) -> SweepContext {
+        SweepContext {
+            courses: random_courses::context(&m.model, &m.searches, &m.random_courses, a),
+            sweep: m.course_sweep.clone(),
+        }
+    }
+
+    fn units(c: &SweepContext) -> u64 {
+        c.courses.units(c.sweep.courses)
+    }
+
+    fn run_unit(c: &SweepContext, _unit: u64, rng: &mut UnitRng) -> SweepOutput {
+        let walk = &c.courses.walk;
+        let model = Model::new(walk.model);
+        let start = walk.start.expect("units exist only with a start");
+        let p = &c.courses.params;
+        let x0 = course_start(&model, &start, p);
+        let kinds = draw(p, rng, x0);
+        let fall_rad = walk.model.failure.fall_rad;
+        let walks = c
+            .sweep
+            .points()
+            .into_iter()
+            .map(|(spacing, height)| {
+                let at = RandomCoursesParams {
+                    fence_height_m: height,
+                    step_height_m: height,
+                    ..p.clone()
+                };
+                let (terrain, marks) = lay(&at, &kinds, x0, spacing);
+                let goal = marks.last().map_or(x0, |m| m.1) + p.goal_margin_m;
+                let w = walk.walk(&model, &terrain, &c.courses.boxes, goal);
+                SweepWalk {
+                    crossed: w.crossed(),
+                    backtracks: w.backtracks,
+                    failure: failure_class(&w, fall_rad).map(str::to_string),
+                }
+            })
+            .collect();
+        SweepOutput { kinds, walks }
+    }
+
+    fn gather(
+        c: &SweepContext,
+        outputs: Vec<SweepOutput>,
+        _a: &mut Artifacts,
+        out: &mut StageOutput,
+    ) {
+        let points = c.sweep.points();
+        let n = outputs.len() as u64;
+        // Per point: failures, and failures by class.
+        let mut failures = vec![0u64; points.len()];
+        let mut classes: Vec<BTreeMap<&str, u64>> = vec![BTreeMap::new(); points.len()];
+        for o in &outputs {
+            for (i, w) in o.walks.iter().enumerate() {
+                if !w.crossed {
+                    failures[i] += 1;
+                    *classes[i]
+                        .entry(w.failure.as_deref().unwrap_or(""))
+                        .or_default() += 1;
+                }
+            }
+        }
+        let mut table = Table::new(
+            "course-sweep",
+            &[
+                "curve",
+                "spacing_mm",
+                "height_mm",
+                "courses",
+                "failures",
+                "failure_rate",
+                "wilson_low",
+                "wilson_high",
+                "failures_by_class",
+            ],
+        );
+        let index = |p: (f64, f64)| points.iter().position(|&q| q == p).expect("a point");
+        let curves: [(&str, Vec<(f64, f64)>); 2] = [
+            (
+                "spacing",
+                c.sweep
+                    .spacings_m
+                    .iter()
+                    .map(|&s| (s, c.sweep.height_m))
+                    .collect(),
+            ),
+            (
+                "height",
+                c.sweep
+                    .heights_m
+                    .iter()
+                    .map(|&h| (c.sweep.spacing_m, h))
+                    .collect(),
+            ),
+        ];
+        for (curve, at) in &curves {
+            let mut rates = Vec::new();
+            let mut bars = Vec::new();
+            for &(spacing, height) in at {
+                let i = index((spacing, height));
+                let (lo, hi) = wilson(failures[i], n, Z95).unwrap_or((f64::NAN, f64::NAN));
+                let rate = if n == 0 {
+                    f64::NAN
+                } else {
+                    failures[i] as f64 / n as f64
+                };
+                table.push(vec![
+                    Value::Text((*curve).into()),
+                    Value::Float(1000.0 * spacing),
+                    Value::Float(1000.0 * height),
+                    Value::Int(n as i64),
+                    Value::Int(failures[i] as i64),
+                    Value::Float(rate),
+                    Value::Float(lo),
+                    Value::Float(hi),
+                    Value::Text(
+                        classes[i]
+                            .iter()
+                            .map(|(k, v)| format!("{k} {v}"))
+                            .collect::<Vec<_>>()
+                            .join("; "),
+                    ),
+                ]);
+                let x = 1000.0 * if *curve == "spacing" { spacing } else { height };
+                rates.push((x, rate));
+                bars.extend([(x, lo), (x, hi)]);
+            }
+            if n > 0 {
+                let (x_label, fixed) = if *curve == "spacing" {
+                    (
+                        "flat ground between obstacles, mm",
+                        format!("{:.0} mm obstacles", 1000.0 * c.sweep.height_m),
+                    )
+                } else {
+                    (
+                        "fence and step height, mm",
+                        format!("{:.0} mm apart", 1000.0 * c.sweep.spacing_m),
+                    )
+                };
+                out.figures.push(Figure {
+                    name: format!("course-sweep-{curve}"),
+                    title: format!(
+                        "Failure rate by {curve} ({fixed}; {n} courses per point, 95% Wilson)"
+                    ),
+                    x_label: x_label.into(),
+                    y_label: "failure rate (fraction of courses)".into(),
+                    series: vec![
+                        Series {
+                            label: "failure rate".into(),
+                            style: SeriesStyle::Line,
+                            points: rates.clone(),
+                        },
+                        Series {
+                            label: String::new(),
+                            style: SeriesStyle::Points,
+                            points: rates,
+                        },
+                        Series {
+                            label: "95% Wilson interval".into(),
+                            style: SeriesStyle::ErrorBars,
+                            points: bars,
+                        },
+                    ],
+                });
+            }
+        }
+        out.notes.push(if n == 0 {
+            "No sweep in this manifest (`course-sweep.courses` = 0); \
+             `experiments/manifests/courses-sweep.toml` walks 500 courses at each of 20 points."
+                .to_string()
+        } else {
+            format!(
+                "{n} courses, each walked at {} points ({} walks): the failure rate with 95% \
+                 Wilson intervals in `course-sweep.csv`.",
+                points.len(),
+                n * points.len() as u64
+            )
+        });
+        out.tables.push(table);
+    }
+}
+
+pub const EXPERIMENT: Experiment = Experiment {
+    name: SWEEP,
+    section: "beyond 10.1 (gaitfarm's)",
+    requires: &["virtual-evaluation"],
+    stages: &[erase::<Points>()],
+    method: "gaitfarm's, beyond the thesis: the failure rate of 10.1's random courses as two \
+             curves, over the flat ground between obstacles (`spacings-m`, with `height-m` \
+             obstacles) and over the height of fences and steps (`heights-m`, `spacing-m` apart; \
+             slopes keep `[random-courses]`'s gradient). Each unit draws one course by 10.1's rule \
+             and walks it at every point with chapter 10's walker, boxes and backtracks, so all \
+             points see the same courses; a course keeps its drawn obstacles at every spacing. \
+             Each point's interval is the 95% Wilson score interval for failures out of courses.",
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_curves_share_their_common_point_once() {
+        let p = CourseSweepParams::default();
+        let points = p.points();
+        // 10 spacings and 11 heights share (90 mm, 10 mm).
+        assert_eq!(points.len(), 20);
+        assert_eq!(points.iter().filter(|&&q| q == (0.09, 0.01)).count(), 1);
+        assert!(p.spacings_m.iter().all(|&s| points.contains(&(s, 0.01))));
+        assert!(p.heights_m.iter().all(|&h| points.contains(&(0.09, h))));
+    }
+}

@@ -1,0 +1,568 @@
+//! 5.4 and 5.5.3: the survival-time heuristic.
+//!
+//! A test applies a random command sequence of fixed length k to a random
+//! start state; its survival time is the number of slices until failure.
+//! Each base parameter of the start state is then perturbed by a random
+//! fraction of its typical range and the test rerun with the same commands;
+//! the average change of survival time is the parameter's weight.
+//!
+//! Two stages: `ranges` measures how much each parameter changes during a
+//! random test (the thesis: "if during an average random test a parameter
+//! changes its value from 0 to 10, Δ is a random value from this
+//! interval"), and `tests` runs the 10 test series.
+
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+use skills::weights::{Ranges, Weights};
+
+use model::base::check::Checker;
+use model::base::rng::UnitRng;
+use model::space::{self, BASE, DIMS, NAMES, Scene};
+use model::{Command, Failure, Model};
+use stage::thesis;
+use stage::{
+    Artifacts, Experiment, Figure, Series, SeriesStyle, StageKey, StageOutput, Table, TypedStage,
+    erase,
+};
+
+/// What `survival-time` reads of the manifest (the catalogue builds it); its
+/// default is the thesis's manifest.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Inputs {
+    pub model: model::ModelParams,
+    pub random_states: model::space::RandomStateParams,
+    pub environment: model::space::EnvironmentParams,
+    pub survival_time: SurvivalTimeParams,
+}
+
+/// When a random command sequence exchanges the support leg.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ExchangeRule {
+    /// When the descending free foot reaches the exchange window over solid
+    /// ground, it lands: the support exchange happens.
+    OnContact,
+    /// Never: the test only ever stands on one leg.
+    Never,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
+pub struct SurvivalTimeParams {
+    /// Test series (the thesis: 10).
+    pub series: u64,
+    /// Tests per series.
+    pub tests_per_series: u64,
+    /// Length k of every random command sequence, slices.
+    pub command_length: u64,
+    /// Random tests measuring each parameter's typical range.
+    pub range_tests: u64,
+    /// Δ is drawn from ±(this × the parameter's range).
+    pub perturbation_scale: f64,
+    /// Thresholds θ of figures 5.2-5.5, slices.
+    pub thresholds: Vec<f64>,
+    pub exchange: ExchangeRule,
+}
+
+impl Default for SurvivalTimeParams {
+    fn default() -> Self {
+        SurvivalTimeParams {
+            series: 10,
+            tests_per_series: 40,
+            command_length: 60,
+            range_tests: 400,
+            perturbation_scale: 1.0,
+            thresholds: vec![0.0, 0.5, 1.0, 1.5],
+            exchange: ExchangeRule::OnContact,
+        }
+    }
+}
+
+impl SurvivalTimeParams {
+    pub fn check(&self, c: &mut Checker) {
+        c.count("series", self.series, 1, 10_000);
+        c.count("tests-per-series", self.tests_per_series, 1, 1_000_000);
+        c.custom(
+            "tests-per-series",
+            self.series.saturating_mul(self.tests_per_series) <= 10_000_000,
+            "series × tests-per-series must be at most 10,000,000",
+        );
+        c.count("command-length", self.command_length, 1, 100_000);
+        c.count("range-tests", self.range_tests, 1, 10_000_000);
+        c.real("perturbation-scale", self.perturbation_scale, 0.0, 100.0);
+        c.custom(
+            "thresholds",
+            !self.thresholds.is_empty() && self.thresholds.len() <= 64,
+            "1 to 64 thresholds",
+        );
+        for (i, t) in self.thresholds.iter().enumerate() {
+            c.real(&format!("thresholds[{i}]"), *t, 0.0, 1e6);
+        }
+    }
+}
+
+/// What one test run did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Survival {
+    /// Slices survived (k when the whole sequence ran).
+    pub slices: u64,
+    pub failure: Option<Failure>,
+    pub exchanges: u64,
+}
+
+/// Runs `commands` from `scene`; `track` sees every state reached (the
+/// start state included).
+pub fn survive(
+    model: &Model,
+    scene: &Scene,
+    commands: &[Command],
+    rule: ExchangeRule,
+    mut track: impl FnMut(&Scene),
+) -> Survival {
+    let terrain = &scene.terrain;
+    let mut s = scene.clone();
+    track(&s);
+    if let Some(f) = s.walker.posture_failure(model, terrain) {
+        return Survival {
+            slices: 0,
+            failure: Some(f),
+            exchanges: 0,
+        };
+    }
+    let mut exchanges = 0;
+    for (i, &u) in commands.iter().enumerate() {
+        let before = s.walker.clearance(model, terrain);
+        match s.walker.advance(model, terrain, u) {
+            Ok(w) => s.walker = w,
+            Err(f) => {
+                return Survival {
+                    slices: i as u64,
+                    failure: Some(f),
+                    exchanges,
+                };
+            }
+        }
+        if rule == ExchangeRule::OnContact
+            && s.walker.clearance(model, terrain) < before
+            && s.walker.can_exchange(model, terrain).is_ok()
+        {
+            s.walker = s.walker.exchange(model);
+            exchanges += 1;
+            if let Some(f) = s.walker.posture_failure(model, terrain) {
+                return Survival {
+                    slices: i as u64 + 1,
+                    failure: Some(f),
+                    exchanges,
+                };
+            }
+        }
+        track(&s);
+    }
+    Survival {
+        slices: commands.len() as u64,
+        failure: None,
+        exchanges,
+    }
+}
+
+/// A random command sequence over the 27 commands.
+pub fn random_commands(rng: &mut impl Rng, model: &Model, k: u64) -> Vec<Command> {
+    let all = model.commands();
+    (0..k)
+        .map(|_| all[rng.random_range(0..all.len())])
+        .collect()
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Context {
+    params: SurvivalTimeParams,
+    model: model::ModelParams,
+    states: space::RandomStateParams,
+    env: space::EnvironmentParams,
+    ranges: Option<Ranges>,
+}
+
+fn context(m: &Inputs, a: &Artifacts) -> Context {
+    Context {
+        params: m.survival_time.clone(),
+        model: m.model,
+        states: m.random_states.clone(),
+        env: m.environment.clone(),
+        ranges: a.ranges.clone(),
+    }
+}
+
+/// Stage 1: typical ranges.
+#[derive(Debug)]
+pub struct RangesStage;
+
+/// One random test: (min, max) per dimension, start-state vector.
+type RangeOutput = (Vec<(f64, f64)>, Vec<f64>);
+
+impl TypedStage for RangesStage {
+    type Inputs = Inputs;
+    type Context = Context;
+    type Output = RangeOutput;
+    const KEY: StageKey = StageKey {
+        experiment: "survival-time",
+        stage: "ranges",
+    };
+
+    fn prepare(m: &Inputs, a: &Artifacts) -> Context {
+        context(m, a)
+    }
+    fn units(c: &Context) -> u64 {
+        c.params.range_tests
+    }
+    fn run_unit(c: &Context, _: u64, rng: &mut UnitRng) -> RangeOutput {
+        let model = Model::new(c.model);
+        let scene = space::random_scene(rng, &model, &c.states, &c.env);
+        let commands = random_commands(rng, &model, c.params.command_length);
+        let start = scene.vector(&model).to_vec();
+        let mut mm = vec![(f64::INFINITY, f64::NEG_INFINITY); DIMS];
+        survive(&model, &scene, &commands, c.params.exchange, |s| {
+            for (m, v) in mm.iter_mut().zip(s.vector(&model)) {
+                *m = (m.0.min(v), m.1.max(v));
+            }
+        });
+        (mm, start)
+    }
+    fn gather(
+        _: &Context,
+        outputs: Vec<RangeOutput>,
+        artifacts: &mut Artifacts,
+        out: &mut StageOutput,
+    ) {
+        let n = outputs.len() as f64;
+        let within: Vec<f64> = (0..DIMS)
+            .map(|d| outputs.iter().map(|(mm, _)| mm[d].1 - mm[d].0).sum::<f64>() / n)
+            .collect();
+        let across: Vec<f64> = (0..DIMS)
+            .map(|d| {
+                let (lo, hi) = outputs
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (_, s)| {
+                        (lo.min(s[d]), hi.max(s[d]))
+                    });
+                hi - lo
+            })
+            .collect();
+        let ranges = Ranges {
+            within_test: within,
+            across_starts: across,
+        };
+        let mut table = Table::new(
+            "survival-time-ranges",
+            &[
+                "parameter",
+                "within_test_range",
+                "across_starts_range",
+                "perturbation_range",
+            ],
+        );
+        for &d in &BASE {
+            table.push(vec![
+                NAMES[d].into(),
+                ranges.within_test[d].into(),
+                ranges.across_starts[d].into(),
+                ranges.perturbation(d).into(),
+            ]);
+        }
+        out.tables.push(table);
+        artifacts.ranges = Some(ranges);
+    }
+}
+
+/// Stage 2: the test series. Unit `i` is test `i % tests_per_series` of
+/// series `i / tests_per_series`.
+#[derive(Debug)]
+pub struct TestsStage;
+
+/// Baseline survival and |change| per perturbed parameter: the base
+/// parameters in [`BASE`] order, then foot and hip height.
+type TestOutput = (u64, Vec<u32>);
+
+/// The dimensions a test perturbs, in output order.
+const PERTURBED: [usize; 24] = {
+    let mut p = [0; 24];
+    let mut i = 0;
+    while i < 22 {
+        p[i] = BASE[i];
+        i += 1;
+    }
+    p[22] = space::FOOT_HEIGHT;
+    p[23] = space::HIP_HEIGHT;
+    p
+};
+
+impl TypedStage for TestsStage {
+    type Inputs = Inputs;
+    type Context = Context;
+    type Output = TestOutput;
+    const KEY: StageKey = StageKey {
+        experiment: "survival-time",
+        stage: "tests",
+    };
+
+    fn prepare(m: &Inputs, a: &Artifacts) -> Context {
+        assert!(
+            a.ranges.is_some(),
+            "survival-time/ranges runs before survival-time/tests"
+        );
+        context(m, a)
+    }
+    fn units(c: &Context) -> u64 {
+        c.params.series * c.params.tests_per_series
+    }
+    fn run_unit(c: &Context, _: u64, rng: &mut UnitRng) -> TestOutput {
+        let model = Model::new(c.model);
+        let ranges = c.ranges.as_ref().expect("checked in prepare");
+        let scene = space::random_scene(rng, &model, &c.states, &c.env);
+        let commands = random_commands(rng, &model, c.params.command_length);
+        let g = survive(&model, &scene, &commands, c.params.exchange, |_| ()).slices;
+        let start = scene.vector(&model);
+        let changes = PERTURBED
+            .iter()
+            .map(|&d| {
+                let r = c.params.perturbation_scale * ranges.perturbation(d);
+                let delta = if r > 0.0 {
+                    rng.random_range(-r..=r)
+                } else {
+                    0.0
+                };
+                let mut s = scene.clone();
+                if d == space::FOOT_HEIGHT || d == space::HIP_HEIGHT {
+                    s.set_derived(&model, d, start[d] + delta);
+                } else {
+                    s.set(d, start[d] + delta);
+                }
+                let f = survive(&model, &s, &commands, c.params.exchange, |_| ()).slices;
+                f.abs_diff(g) as u32
+            })
+            .collect();
+        (g, changes)
+    }
+    fn gather(
+        c: &Context,
+        outputs: Vec<TestOutput>,
+        artifacts: &mut Artifacts,
+        out: &mut StageOutput,
+    ) {
+        let p = &c.params;
+        let per = p.tests_per_series as usize;
+        let series: Vec<&[TestOutput]> = outputs.chunks(per).collect();
+        // counts[series][threshold][n-1] = parameters whose mean over the
+        // first n tests of the series exceeds the threshold.
+        let counts: Vec<Vec<Vec<usize>>> = series
+            .iter()
+            .map(|tests| {
+                // The figures count base parameters only, as the thesis's do.
+                let mut sums = vec![0.0; BASE.len()];
+                let mut by_t = vec![Vec::with_capacity(per); p.thresholds.len()];
+                for (n, (_, ch)) in tests.iter().enumerate() {
+                    for (s, &x) in sums.iter_mut().zip(ch) {
+                        *s += f64::from(x);
+                    }
+                    for (t, th) in p.thresholds.iter().enumerate() {
+                        by_t[t].push(sums.iter().filter(|&&s| s / (n + 1) as f64 > *th).count());
+                    }
+                }
+                by_t
+            })
+            .collect();
+
+        let mut curve = Table::new(
+            "survival-time",
+            &[
+                "threshold_slices",
+                "tests",
+                "min_params",
+                "avg_params",
+                "max_params",
+            ],
+        );
+        for (t, th) in p.thresholds.iter().enumerate() {
+            let mut lo_pts = Vec::new();
+            let mut avg_pts = Vec::new();
+            let mut hi_pts = Vec::new();
+            for n in 0..per {
+                let v: Vec<usize> = counts.iter().map(|c| c[t][n]).collect();
+                let (lo, hi) = (*v.iter().min().unwrap_or(&0), *v.iter().max().unwrap_or(&0));
+                let avg = v.iter().sum::<usize>() as f64 / v.len() as f64;
+                curve.push(vec![
+                    (*th).into(),
+                    (n + 1).into(),
+                    lo.into(),
+                    avg.into(),
+                    hi.into(),
+                ]);
+                let x = (n + 1) as f64;
+                lo_pts.push((x, lo as f64));
+                avg_pts.push((x, avg));
+                hi_pts.push((x, hi as f64));
+            }
+            let fig = ["5.2", "5.3", "5.4", "5.5"]
+                .get(t)
+                .copied()
+                .unwrap_or("5.x");
+            out.figures.push(Figure {
+                name: format!("survival-time-threshold-{th}"),
+                title: format!(
+                    "Figure {fig}: parameters above θ = {th} against the number of tests"
+                ),
+                x_label: "tests (n)".into(),
+                y_label: "parameters above threshold (count)".into(),
+                series: vec![
+                    Series {
+                        label: "max".into(),
+                        style: SeriesStyle::Dashed,
+                        points: hi_pts,
+                    },
+                    Series {
+                        label: "average".into(),
+                        style: SeriesStyle::Line,
+                        points: avg_pts,
+                    },
+                    Series {
+                        label: "min".into(),
+                        style: SeriesStyle::Dashed,
+                        points: lo_pts,
+                    },
+                ],
+            });
+            let last: f64 =
+                counts.iter().map(|c| c[t][per - 1] as f64).sum::<f64>() / counts.len() as f64;
+            let key = match *th {
+                0.0 => Some("params_at_0"),
+                0.5 => Some("params_at_0.5"),
+                1.0 => Some("params_at_1"),
+                1.5 => Some("params_at_1.5"),
+                _ => None,
+            };
+            if let Some(key) = key {
+                out.metrics.push(thesis::metric("survival-time", key, last));
+            }
+        }
+        out.tables.push(curve);
+
+        // Weights over every test of every series.
+        let n = outputs.len() as f64;
+        let mut by_dim = vec![f64::NAN; DIMS];
+        for (b, &d) in PERTURBED.iter().enumerate() {
+            by_dim[d] = outputs.iter().map(|(_, ch)| f64::from(ch[b])).sum::<f64>() / n;
+        }
+        let top = p
+            .thresholds
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
+        let inner: Vec<usize> = BASE.iter().copied().filter(|&d| by_dim[d] > top).collect();
+        let mut cols = vec!["parameter", "weight_slices"];
+        let above: Vec<String> = p.thresholds.iter().map(|t| format!("above_{t}")).collect();
+        cols.extend(above.iter().map(String::as_str));
+        let mut weights = Table::new("survival-time-weights", &cols);
+        for &d in &PERTURBED {
+            let mut row = vec![NAMES[d].into(), by_dim[d].into()];
+            row.extend(
+                p.thresholds
+                    .iter()
+                    .map(|t| i64::from(by_dim[d] > *t).into()),
+            );
+            weights.push(row);
+        }
+        out.tables.push(weights);
+
+        let mean_survival = outputs.iter().map(|(g, _)| *g as f64).sum::<f64>() / n;
+        let names = |ds: &[usize]| ds.iter().map(|&d| NAMES[d]).collect::<Vec<_>>().join(", ");
+        let angles: Vec<usize> = (0..5).collect();
+        let same = inner == angles;
+        out.notes.push(format!(
+            "Random sequences of {} commands survived {mean_survival:.1} slices on average. Above θ = \
+             {top}: {{{}}} ({} parameters){}; the thesis found the 5 angles {{theta, psi, phi, eta, \
+             zeta}}.",
+            p.command_length,
+            names(&inner),
+            inner.len(),
+            if same { ", the same set as the thesis" } else { "" },
+        ));
+        artifacts.weights = Some(Weights { by_dim, inner });
+    }
+}
+
+pub const EXPERIMENT: Experiment = Experiment {
+    name: "survival-time",
+    section: "5.4, 5.5.3",
+    requires: &[],
+    stages: &[erase::<RangesStage>(), erase::<TestsStage>()],
+    method: "Each test draws a random start state (as in operator-subspaces, in an environment with \
+             one wall, ditch, step and slope ahead) and a random sequence of k = 60 of the 27 \
+             commands; the free foot lands (support exchange) when it descends into the 5 mm \
+             exchange window over solid ground. Survival time is the number of slices before \
+             failure. Each of the 22 base parameters is perturbed by Δ drawn uniformly from ±its \
+             typical range — its mean change within a random test, or for the obstacles' heights and \
+             widths, which no test changes, their spread across start states (the thesis does not \
+             say how it perturbed constant parameters) — and the test rerun with the same commands. A \
+             parameter's weight is the mean |change of survival time| over the tests so far; the \
+             figures count the parameters above each threshold after n tests, min/avg/max over the \
+             test series. Foot and hip height are derived from the angles, and they are perturbed \
+             through them, as 5.2.2 describes: foot height through the free leg's roll φ and hip \
+             height through the support leg's pitch η, each set so that the derived height moves \
+             by Δ (clamped to what the leg can reach). \
+             Why more parameters pass the higher thresholds than in the thesis: here the rates \
+             matter too (ψ' and η' above 1.5). Random commands change ψ' by up to 8 rad/s in one \
+             slice, so a rate's typical range, and with it its perturbation, is large; the thesis's \
+             \"velocities were not high enough to bring the robot into immediate danger\" (5.4) is \
+             not reproduced by any reading of the model tried (see model-sweep's ablation).",
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use model::space::index;
+
+    fn run_small() -> (Weights, StageOutput) {
+        let mut m = Inputs::default();
+        m.survival_time.series = 2;
+        m.survival_time.tests_per_series = 30;
+        m.survival_time.range_tests = 100;
+        let mut arts = Artifacts::default();
+        let mut out = StageOutput::default();
+        let c = RangesStage::prepare(&m, &arts);
+        let o = (0..RangesStage::units(&c))
+            .map(|u| RangesStage::run_unit(&c, u, &mut model::base::rng::unit_rng(1, "st", "r", u)))
+            .collect();
+        RangesStage::gather(&c, o, &mut arts, &mut out);
+        let c = TestsStage::prepare(&m, &arts);
+        let o = (0..TestsStage::units(&c))
+            .map(|u| TestsStage::run_unit(&c, u, &mut model::base::rng::unit_rng(1, "st", "t", u)))
+            .collect();
+        TestsStage::gather(&c, o, &mut arts, &mut out);
+        (arts.weights.unwrap(), out)
+    }
+
+    #[test]
+    fn parameters_the_simulator_never_reads_get_weight_zero() {
+        let (w, _) = run_small();
+        for name in ["wall_w", "ditch_h", "slope_w"] {
+            assert_eq!(w.by_dim[index(name).unwrap()], 0.0, "{name}");
+        }
+        // The angles matter.
+        assert!(w.by_dim[index("theta").unwrap()] > 0.0);
+    }
+
+    #[test]
+    fn all_four_thesis_metrics_are_reported() {
+        let (_, out) = run_small();
+        let keys: Vec<&str> = out.metrics.iter().map(|m| m.metric).collect();
+        assert_eq!(
+            keys,
+            [
+                "params_at_0",
+                "params_at_0.5",
+                "params_at_1",
+                "params_at_1.5"
+            ]
+        );
+        assert_eq!(out.figures.len(), 4);
+    }
+}

@@ -1,0 +1,477 @@
+//! 6.3.1: turning steps into gaits by linearising them.
+//!
+//! Units are the named gaits and the candidate pool of gait discovery. Each
+//! is repeated as recorded until it fails, then linearised
+//! ([`gaits::linearise`]: per motor, the best of the 3^n changes of its
+//! torques by +Δ, 0 or -Δ, hill-climbing over the motors) and repeated
+//! again. The library's gaits carry their linearised commands on to
+//! chapter 7.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use model::base::check::Checker;
+use model::base::rng::UnitRng;
+use model::{Command, Model, ModelParams, Terrain};
+use skills::gaits::{
+    self, Gait, GaitFailure, GaitLibrary, INNER_NAMES as INNER, LIBRARY_FILE, Linearised, inner,
+    repeat, result_state,
+};
+use stage::readout::stick_strip;
+use stage::thesis;
+use stage::{Artifacts, Document, Experiment, StageKey, StageOutput, Table, TypedStage, erase};
+
+/// What `linearise` reads of the manifest (the catalogue builds it).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Inputs {
+    pub model: model::ModelParams,
+    pub linearise: LineariseParams,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
+pub struct LineariseParams {
+    /// Δ, the change of one motor's torque in one slice, N m (the thesis:
+    /// "some small amount"; a fifth of the commands' step of u1 and u3).
+    pub delta_nm: f64,
+    /// Hill-climbing rounds over the three motors at most.
+    pub max_rounds: u64,
+    /// Executions in a row counted at most.
+    pub max_repeats: u64,
+    /// Step ends drawn in the strip of figure 6.13 (and the last ones in 6.14).
+    pub strip_steps: u64,
+    /// The return map's readings (gaitfarm's analysis).
+    pub return_map: super::return_map::ReturnMapParams,
+}
+
+impl Default for LineariseParams {
+    fn default() -> Self {
+        LineariseParams {
+            delta_nm: 0.01,
+            max_rounds: 50,
+            max_repeats: 200,
+            strip_steps: 16,
+            return_map: super::return_map::ReturnMapParams::default(),
+        }
+    }
+}
+
+impl LineariseParams {
+    pub fn check(&self, c: &mut Checker) {
+        c.real("delta-nm", self.delta_nm, 0.0, 1.0);
+        c.count("max-rounds", self.max_rounds, 1, 10_000);
+        c.count("max-repeats", self.max_repeats, 1, 100_000);
+        c.count("strip-steps", self.strip_steps, 0, 200);
+        c.section("linearise.return-map", |c| self.return_map.check(c));
+    }
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Context {
+    params: LineariseParams,
+    model: ModelParams,
+    /// The named gaits, then the candidates.
+    gaits: Vec<Gait>,
+    named: usize,
+}
+
+/// One gait before and after linearisation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Outcome {
+    pub linearised: Linearised,
+    pub recorded_repeats: u64,
+    pub recorded_failure: Option<GaitFailure>,
+    pub repeats: u64,
+    pub failure: Option<GaitFailure>,
+    /// Result minus start in the inner state space after linearisation.
+    pub residual: [f64; 7],
+    /// How much the distance from the start grows per execution of the
+    /// linearised gait (geometric mean; NaN with fewer than two executions).
+    pub growth: f64,
+    /// The distance from the start after the last execution before failure.
+    pub last_distance: f64,
+}
+
+/// The geometric mean of `d[k+1] / d[k]`: how fast a gait's deviation from
+/// its start grows from one execution to the next.
+pub fn growth_per_repeat(d: &[f64]) -> f64 {
+    let ratios: Vec<f64> = d
+        .windows(2)
+        .filter(|w| w[0] > 0.0 && w[1] > 0.0)
+        .map(|w| (w[1] / w[0]).ln())
+        .collect();
+    if ratios.is_empty() {
+        return f64::NAN;
+    }
+    (ratios.iter().sum::<f64>() / ratios.len() as f64).exp()
+}
+
+#[derive(Debug)]
+pub struct Linearise;
+
+fn failure_name(f: Option<GaitFailure>) -> String {
+    f.map_or("none".into(), GaitFailure::name)
+}
+
+impl TypedStage for Linearise {
+    type Inputs = Inputs;
+    type Context = Context;
+    type Output = Outcome;
+    const KEY: StageKey = StageKey {
+        experiment: "linearise",
+        stage: "gaits",
+    };
+
+    fn prepare(m: &Inputs, a: &Artifacts) -> Context {
+        let lib = a.gaits.as_ref().expect("gait-discovery runs first");
+        let pool = a.gait_candidates.as_deref().unwrap_or_default();
+        Context {
+            params: m.linearise.clone(),
+            model: m.model,
+            gaits: lib.gaits.iter().chain(pool).cloned().collect(),
+            named: lib.gaits.len(),
+        }
+    }
+    fn units(c: &Context) -> u64 {
+        c.gaits.len() as u64
+    }
+    fn run_unit(c: &Context, unit: u64, _: &mut UnitRng) -> Outcome {
+        let g = &c.gaits[unit as usize];
+        let model = Model::new(c.model);
+        let terrain = Terrain::flat();
+        let p = &c.params;
+        let raw = repeat(&model, &terrain, g.walker(), &g.commands(), p.max_repeats);
+        let l = gaits::linearise(
+            &model,
+            &terrain,
+            &g.walker(),
+            &g.recorded,
+            p.delta_nm,
+            p.max_rounds,
+        );
+        let commands: Vec<Command> = l.commands.iter().map(|&u| Command { u }).collect();
+        let lin = repeat(&model, &terrain, g.walker(), &commands, p.max_repeats);
+        let (s, r) = (
+            inner(&model, &terrain, &g.walker()),
+            inner(
+                &model,
+                &terrain,
+                &result_state(&model, &g.walker(), &commands),
+            ),
+        );
+        let mut residual = [0.0; 7];
+        for i in 0..7 {
+            residual[i] = r[i] - s[i];
+        }
+        let d: Vec<f64> = lin
+            .ends
+            .iter()
+            .map(|e| gaits::distance(&s, &inner(&model, &terrain, e)))
+            .collect();
+        Outcome {
+            growth: growth_per_repeat(&d),
+            last_distance: d.last().copied().unwrap_or(f64::NAN),
+            linearised: l,
+            recorded_repeats: raw.repeats,
+            recorded_failure: raw.failure,
+            repeats: lin.repeats,
+            failure: lin.failure,
+            residual,
+        }
+    }
+    fn gather(
+        c: &Context,
+        outcomes: Vec<Outcome>,
+        artifacts: &mut Artifacts,
+        out: &mut StageOutput,
+    ) {
+        let mut columns = vec![
+            "gait",
+            "kind",
+            "slices",
+            "step_length_mm",
+            "distance_before",
+            "distance_after",
+            "rounds",
+            "sequences_tried",
+            "recorded_repeats",
+            "recorded_failure",
+            "repeats",
+            "failure",
+            "growth_per_repeat",
+        ];
+        let residual_cols: Vec<String> = INNER.iter().map(|n| format!("residual_{n}")).collect();
+        columns.extend(residual_cols.iter().map(String::as_str));
+        let mut table = Table::new("linearise", &columns);
+        for (i, (g, o)) in c.gaits.iter().zip(&outcomes).enumerate() {
+            let mut row = vec![
+                g.name.as_str().into(),
+                (if i < c.named { "named" } else { "candidate" }).into(),
+                g.commands.len().into(),
+                (1000.0 * g.step_length_m).into(),
+                o.linearised.distance_before.into(),
+                o.linearised.distance_after.into(),
+                o.linearised.rounds.into(),
+                o.linearised.tried.into(),
+                o.recorded_repeats.into(),
+                failure_name(o.recorded_failure).into(),
+                o.repeats.into(),
+                failure_name(o.failure).into(),
+                o.growth.into(),
+            ];
+            row.extend(o.residual.iter().map(|&r| r.into()));
+            table.push(row);
+        }
+        // The statistics count each step once: two named gaits can be the
+        // same step of the same walk.
+        let all = &outcomes;
+        let mut seen = Vec::new();
+        let outcomes: Vec<Outcome> = c
+            .gaits
+            .iter()
+            .zip(all)
+            .filter(|(g, _)| {
+                let key = (g.search.as_str(), g.cell, g.step);
+                let new = !seen.contains(&key);
+                seen.push(key);
+                new
+            })
+            .map(|(_, o)| o.clone())
+            .collect();
+        let distinct_named = seen[..c.named.min(seen.len())]
+            .iter()
+            .enumerate()
+            .filter(|(i, k)| !seen[..*i].contains(k))
+            .count();
+        let mut failures: BTreeMap<String, (u64, u64)> = BTreeMap::new();
+        for o in &outcomes {
+            failures
+                .entry(failure_name(o.recorded_failure))
+                .or_default()
+                .0 += 1;
+            failures.entry(failure_name(o.failure)).or_default().1 += 1;
+        }
+        let mut failure_table =
+            Table::new("linearise-failures", &["failure", "recorded", "linearised"]);
+        for (f, (a, b)) in &failures {
+            failure_table.push(vec![f.as_str().into(), (*a).into(), (*b).into()]);
+        }
+        let n = outcomes.len();
+        let mean =
+            |f: &dyn Fn(&Outcome) -> f64| outcomes.iter().map(f).sum::<f64>() / n.max(1) as f64;
+        if n > 0 {
+            let raw = mean(&|o| o.recorded_repeats as f64);
+            let lin = mean(&|o| o.repeats as f64);
+            out.metrics
+                .push(thesis::metric("linearise", "raw_gait_repeats", raw));
+            out.metrics
+                .push(thesis::metric("linearise", "repeats_before_failure", lin));
+            let best = outcomes.iter().map(|o| o.repeats).max().unwrap_or(0);
+            let better = outcomes
+                .iter()
+                .filter(|o| o.repeats > o.recorded_repeats)
+                .count();
+            let worse = outcomes
+                .iter()
+                .filter(|o| o.repeats < o.recorded_repeats)
+                .count();
+            out.notes.push(format!(
+                "Over {n} distinct gaits ({} named, {} candidates): the recorded commands repeat {raw:.1} \
+                 times on average before failing, the linearised ones {lin:.1} times (best {best}, \
+                 capped at {}); linearisation helped {better} gaits and hurt {worse}. Mean \
+                 start-to-result distance {:.4} before, {:.4} after.",
+                distinct_named,
+                n - distinct_named,
+                c.params.max_repeats,
+                mean(&|o| o.linearised.distance_before),
+                mean(&|o| o.linearised.distance_after),
+            ));
+            // Which dimensions linearisation could not bring back.
+            let rms: Vec<(usize, f64)> = (0..7)
+                .map(|d| (d, mean(&|o| o.residual[d] * o.residual[d]).sqrt()))
+                .collect();
+            let mut sorted = rms.clone();
+            sorted.sort_by(|a, b| b.1.total_cmp(&a.1));
+            // θ (0) and η (3) are driven by no motor (chapter 5's subspaces).
+            let unactuated_lead = sorted.iter().take(2).all(|(d, _)| [0, 3].contains(d));
+            out.notes.push(format!(
+                "What is left after linearisation, root mean square over the gaits: {}.{}",
+                sorted
+                    .iter()
+                    .map(|(d, r)| format!("{} {r:.4}", INNER[*d]))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                if unactuated_lead {
+                    " The largest are θ and η, which no motor drives directly (chapter 5's \
+                     subspaces), so a search over the command sequence alone cannot close them."
+                } else {
+                    ""
+                }
+            ));
+            let mut growth: Vec<f64> = outcomes
+                .iter()
+                .map(|o| o.growth)
+                .filter(|g| g.is_finite())
+                .collect();
+            growth.sort_by(f64::total_cmp);
+            let mut last: Vec<f64> = outcomes
+                .iter()
+                .filter(|o| o.failure.is_some())
+                .map(|o| o.last_distance)
+                .filter(|d| d.is_finite())
+                .collect();
+            last.sort_by(f64::total_cmp);
+            if let (Some(&median), Some(&limit)) =
+                (growth.get(growth.len() / 2), last.get(last.len() / 2))
+            {
+                let after = mean(&|o| o.linearised.distance_after);
+                if median > 1.0 {
+                    out.notes.push(format!(
+                        "Why the gaits do not repeat longer: executed again and again, a \
+                         linearised gait's distance from its start grows by a median factor of \
+                         {median:.2} per execution ({} gaits with two or more executions). The \
+                         open-loop step is unstable, as the unactuated support leg is an \
+                         inverted pendulum: a residual of {after:.4} reaches the distance at \
+                         which the gaits failed (median {limit:.2}) in roughly {:.0} executions, \
+                         and 30 executions would need a residual near {:.0e}. Only feedback can \
+                         hold such a gait, which is what chapter 7's controllers add.",
+                        growth.len(),
+                        (limit / after).ln() / median.ln(),
+                        limit / median.powi(30),
+                    ));
+                } else {
+                    out.notes.push(format!(
+                        "Executed again and again, a linearised gait's distance from its start \
+                         changes by a median factor of {median:.2} per execution ({} gaits): the \
+                         open-loop step does not amplify its errors.",
+                        growth.len()
+                    ));
+                }
+            }
+            if let Some((f, (_, k))) = failures
+                .iter()
+                .filter(|(f, _)| *f != "none")
+                .max_by_key(|(_, (_, k))| *k)
+            {
+                out.notes.push(format!(
+                    "The linearised gaits fail most often by `{f}` ({k} of {n}); the thesis's \
+                     linearised gait failed with the legs spread too far in roll."
+                ));
+            }
+        } else {
+            out.notes
+                .push("No gaits to linearise: gait discovery found no usable step.".into());
+        }
+        out.tables.push(table);
+        out.tables.push(failure_table);
+
+        // The library's gaits, linearised.
+        let mut named: Vec<Gait> = c.gaits[..c.named].to_vec();
+        for (g, o) in named.iter_mut().zip(all) {
+            g.commands = o.linearised.commands.clone();
+            g.linearised = true;
+            g.recorded_repeats = o.recorded_repeats;
+            g.repeats = o.repeats;
+        }
+        // Figures 6.13, 6.14: the named gait that repeats longest, its
+        // posture after each execution.
+        let model = Model::new(c.model);
+        if let Some(g) = named
+            .iter()
+            .max_by_key(|g| (g.repeats, std::cmp::Reverse(g.name.clone())))
+            .filter(|_| c.params.strip_steps > 0)
+        {
+            let terrain = Terrain::flat();
+            let r = repeat(
+                &model,
+                &terrain,
+                g.walker(),
+                &g.commands(),
+                c.params.max_repeats,
+            );
+            let k = c.params.strip_steps as usize;
+            let mut first = vec![g.walker()];
+            first.extend(r.ends.iter().take(k).copied());
+            out.figures.extend(stick_strip(
+                &model,
+                &first,
+                "linearise-strip",
+                "Figure 6.13",
+                &format!(
+                    "linearised gait `{}` from its start, posture after each of its first {} executions",
+                    g.name,
+                    first.len() - 1
+                ),
+                "one execution apart",
+            ));
+            if r.failure.is_some() && !r.ends.is_empty() {
+                let last: Vec<_> = r.ends[r.ends.len().saturating_sub(14)..].to_vec();
+                out.figures.extend(stick_strip(
+                    &model,
+                    &last,
+                    "linearise-failure",
+                    "Figure 6.14",
+                    &format!(
+                        "linearised gait `{}`: its last {} executions before it {}",
+                        g.name,
+                        last.len(),
+                        r.failure.map_or("reached the cap".into(), |f| format!(
+                            "failed ({})",
+                            f.name()
+                        ))
+                    ),
+                    "one execution apart",
+                ));
+            }
+        }
+        let lib = GaitLibrary::new(c.model.dt_s, named);
+        out.documents.push(Document {
+            name: LIBRARY_FILE.into(),
+            text: lib.to_toml(),
+        });
+        artifacts.gaits = Some(lib);
+    }
+}
+
+pub const EXPERIMENT: Experiment = Experiment {
+    name: "linearise",
+    section: "6.3.1",
+    requires: &["gait-discovery"],
+    stages: &[
+        erase::<Linearise>(),
+        erase::<super::return_map::ReturnMapStage>(),
+    ],
+    method: "Each named gait and each candidate of the pool is executed again and again from its \
+             start as recorded (exchange, then its commands) until it fails, up to `max-repeats` \
+             times. Then 6.3.1's search: for each motor in turn all 3^n changes of its torque by \
+             +Δ, 0 or -Δ in each of the n slices are applied to the start, and the sequence whose \
+             result state is closest to the start (Euclidean over the 7-D inner state space) is \
+             kept; the three motors are repeated until none improves. The linearised gait is \
+             executed again until it fails. The metrics are means over all gaits linearised; the \
+             thesis reports one gait (36 and 30 executions) and says the recorded gaits fail after \
+             about two. Δ is not printed in the thesis: 0.01 N m, a fifth of the step between the \
+             commands of u1 and u3, is gaitfarm's choice. Steps longer than \
+             `gait-discovery.max-slices` are not linearised (3^n sequences per motor). The \
+             `return-map` stage (gaitfarm's analysis) linearises each named gait's one-execution \
+             map (angles, rates and the support foot's height before an exchange to the same \
+             before the next) by central differences, reports its eigenvalues and spectral \
+             radius ρ and predicts log(0.5 rad / closure residual) / log ρ executions beside the \
+             measured ones for six readings of the commands: as recorded; linearised with Δ of \
+             record; with a smaller Δ; with a Δ that halves whenever the climb stalls; the exact \
+             least-squares torques for the fixed start; and the fixed point of the return map, \
+             start posture, rates and torques solved together by Gauss-Newton.",
+};
+
+#[cfg(test)]
+mod tests {
+    use super::growth_per_repeat;
+
+    #[test]
+    fn growth_is_the_geometric_mean_ratio_of_successive_distances() {
+        let g = growth_per_repeat(&[0.001, 0.002, 0.008]);
+        assert!((g - 8f64.sqrt()).abs() < 1e-12, "{g}");
+        assert!(growth_per_repeat(&[0.1]).is_nan());
+        assert!(growth_per_repeat(&[]).is_nan());
+    }
+}

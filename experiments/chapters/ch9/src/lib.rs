@@ -1,0 +1,14 @@
+//! Chapter 9: learning from examples. The virtual evaluation functions,
+//! obstacle spaces, the boundary adjuster and the walker that uses them
+//! are skills (`skills::vef`, `obstacle_space`, `obstacle_walk`).
+//!
+//! * [`virtual_evaluation`] (9.1-9.4): chapter 8's exemplars annotated
+//!   with their VEFs, the obstacle space's dimensions, its boxes adjusted
+//!   in rounds of test crossings on the farm, and the crossings of 9.4;
+//!   figures 9.4-9.12.
+//! * [`teacher`] (9.1): exemplars of the kinds chapter 8 crossed none of,
+//!   walked by gaitfarm's teacher (the search with the obstacle's profile
+//!   in its goal); its first stage.
+
+pub mod teacher;
+pub mod virtual_evaluation;

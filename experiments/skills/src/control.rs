@@ -1,0 +1,421 @@
+//! 7.1, 7.2: look-up-table bang-bang control of a gait's execution.
+//!
+//! While a gait executes, the (perceived) state before each slice is
+//! compared with the state the gait's first execution passed through at
+//! that slice (`Gait::reference`, the thesis's S_i). Every watched quantity
+//! that deviates by more than its tolerance asks the look-up table for the
+//! motor and direction that move it back, and that motor's torque for the
+//! slice is changed by a fixed ± correction, whatever the size of the
+//! error. Quantities without an entry (θ and η, which no motor drives) are
+//! left alone. When several quantities ask for the same motor their
+//! corrections add up (opposite requests cancel).
+
+use serde::{Deserialize, Serialize};
+
+pub mod positional;
+
+use crate::gaits::{GaitFailure, check_end, start_step};
+use crate::lookup::LookupTable;
+use model::Walker;
+use model::kinematics::Kinematics;
+use model::{BipedState, Command, Disturbance, Model, ModelParams, Perception, Terrain};
+
+/// What a controller watches: an angle of the inner state space (7.1) or a
+/// position of the hip or the free foot (7.2), in the support leg's frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Quantity {
+    Theta,
+    Psi,
+    Phi,
+    Eta,
+    Zeta,
+    /// Free foot above the support foot, m.
+    FootHeight,
+    /// The support hip toward the free side, m: L sin θ.
+    HipY,
+    /// Free foot ahead of the support foot, m.
+    FootX,
+}
+
+impl Quantity {
+    /// The five angles, in the thesis's order.
+    pub const ANGLES: [Quantity; 5] = [
+        Quantity::Theta,
+        Quantity::Psi,
+        Quantity::Phi,
+        Quantity::Eta,
+        Quantity::Zeta,
+    ];
+    /// The positions of 7.2.
+    pub const POSITIONS: [Quantity; 3] = [Quantity::FootHeight, Quantity::HipY, Quantity::FootX];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Quantity::Theta => "theta",
+            Quantity::Psi => "psi",
+            Quantity::Phi => "phi",
+            Quantity::Eta => "eta",
+            Quantity::Zeta => "zeta",
+            Quantity::FootHeight => "foot_height",
+            Quantity::HipY => "hip_y",
+            Quantity::FootX => "foot_x",
+        }
+    }
+
+    /// rad or m.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Quantity::FootHeight | Quantity::HipY | Quantity::FootX => "m",
+            _ => "rad",
+        }
+    }
+
+    /// Its value in state `s`.
+    pub fn of(self, p: &ModelParams, s: &BipedState) -> f64 {
+        match self {
+            Quantity::Theta => s.q[0],
+            Quantity::Psi => s.q[1],
+            Quantity::Phi => s.q[2],
+            Quantity::Eta => s.q[3],
+            Quantity::Zeta => s.q[4],
+            Quantity::FootHeight => Kinematics::of(p, s).foot_z,
+            Quantity::HipY => Kinematics::of(p, s).hip_y,
+            Quantity::FootX => Kinematics::of(p, s).foot_x,
+        }
+    }
+}
+
+/// Which motor to push, and which way, to move a quantity one way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct Action {
+    /// 0, 1, 2 for u1, u2, u3.
+    pub motor: usize,
+    /// +1: more torque, -1: less.
+    pub sign: i8,
+}
+
+/// One watched quantity: its tolerance and its look-up entries.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct Rule {
+    pub quantity: Quantity,
+    /// Θ: a deviation beyond this (rad or m) triggers a correction.
+    pub tolerance: f64,
+    /// look_up(quantity, +): what raises it; `None` when nothing does.
+    pub raise: Option<Action>,
+    /// look_up(quantity, -).
+    pub lower: Option<Action>,
+}
+
+/// A bang-bang look-up-table controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct Controller {
+    /// `inertial` or `positional`.
+    pub name: String,
+    /// The fixed correction, N m.
+    pub correction_nm: f64,
+    #[serde(rename = "rule")]
+    pub rules: Vec<Rule>,
+    /// gaitfarm's step-to-step feedback (a departure; none for the
+    /// thesis's controllers): it replaces the execution's torques.
+    // No `skip_serializing_if`: contexts travel as bincode, which is not
+    // self-describing; TOML leaves a `None` out by itself.
+    #[serde(default)]
+    pub step: Option<super::step_feedback::StepFeedback>,
+}
+
+/// The file a run directory holds a controller in.
+pub fn controller_file(name: &str) -> String {
+    format!("{name}-controller.toml")
+}
+
+impl Controller {
+    /// 7.1's inertial controller: the five angles with `tolerances` (θ ψ φ
+    /// η ζ, rad), directions from the 5.3.2 look-up table.
+    pub fn inertial(lookup: &LookupTable, tolerances: [f64; 5], correction_nm: f64) -> Controller {
+        let action = |p: usize, increase: bool| {
+            lookup.look_up(p, increase).map(|e| Action {
+                motor: e.motor,
+                sign: e.level.signum(),
+            })
+        };
+        Controller {
+            name: "inertial".into(),
+            correction_nm,
+            rules: Quantity::ANGLES
+                .iter()
+                .enumerate()
+                .map(|(p, &quantity)| Rule {
+                    quantity,
+                    tolerance: tolerances[p],
+                    raise: action(p, true),
+                    lower: action(p, false),
+                })
+                .collect(),
+            step: None,
+        }
+    }
+
+    /// The controlled quantities' values in `s`, in rule order.
+    pub fn observe(&self, p: &ModelParams, s: &BipedState) -> Vec<f64> {
+        self.rules.iter().map(|r| r.quantity.of(p, s)).collect()
+    }
+
+    /// The torque changes for the next slice, given the perceived state's
+    /// quantities and the reference's (both in rule order).
+    pub fn correction(&self, observed: &[f64], reference: &[f64]) -> [f64; 3] {
+        let mut du = [0.0; 3];
+        for ((rule, &value), &goal) in self.rules.iter().zip(observed).zip(reference) {
+            let deviation = value - goal;
+            if deviation.abs() <= rule.tolerance {
+                continue;
+            }
+            let action = if deviation < 0.0 {
+                rule.raise
+            } else {
+                rule.lower
+            };
+            if let Some(a) = action {
+                du[a.motor] += f64::from(a.sign) * self.correction_nm;
+            }
+        }
+        du
+    }
+
+    /// The controller as a TOML file (`<name>-controller.toml`).
+    pub fn to_toml(&self) -> String {
+        let body = toml::to_string(self).expect("a controller is plain data");
+        if self.step.is_some() {
+            return format!(
+                "# gaitfarm's step-to-step controller `{}` (a departure from thesis 7.1-7.2): before\n\
+                 # each exchange the next execution's torques are `commands` - K (x - start), each\n\
+                 # offset clamped to ± max-offset-nm; x: the 10 angles and rates (rad, rad/s) and the\n\
+                 # support foot's height (m); K (`gain`): one row per torque (slice i, motor m: row\n\
+                 # 3i + m). `gaitfarm walk DIR --controller {}` reads it.\n{body}",
+                self.name, self.name
+            );
+        }
+        format!(
+            "# gaitfarm's {} bang-bang controller (thesis 7.1, 7.2): for each watched quantity,\n\
+             # its tolerance (rad or m) and the motor (0: u1, 1: u2, 2: u3) and direction that\n\
+             # raise or lower it; `gaitfarm walk DIR --controller {}` reads it.\n{body}",
+            self.name, self.name
+        )
+    }
+
+    pub fn from_toml(text: &str) -> Result<Self, String> {
+        toml::from_str(text).map_err(|e| e.to_string())
+    }
+}
+
+/// The real robot beside the model the controller was built on (7.3).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Plant {
+    /// After every slice all rates are scaled by 1 + this.
+    pub responsiveness: f64,
+    /// Added to every angle the controller perceives, rad.
+    pub perception_offset_rad: f64,
+    /// A diagnostic no robot could do: after every exchange, θ, η and their
+    /// rates are put back on the reference's, so that only the controlled
+    /// quantities can deviate.
+    pub reset_falls: bool,
+}
+
+impl Plant {
+    fn disturbance(&self) -> Disturbance {
+        Disturbance {
+            responsiveness: self.responsiveness,
+            ..Disturbance::default()
+        }
+    }
+    fn perception(&self) -> Perception {
+        Perception {
+            angle_offsets: [self.perception_offset_rad; 5],
+            rate_offsets: [0.0; 5],
+        }
+    }
+}
+
+/// A gait prepared for controlled execution: its commands and, per slice,
+/// the reference values of a controller's quantities.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Track {
+    pub commands: Vec<Command>,
+    /// The reference states S_i before each slice (after the exchange,
+    /// then after each slice but the last).
+    pub states: Vec<BipedState>,
+}
+
+impl Track {
+    pub fn of(model: &Model, gait: &crate::gaits::Gait) -> Track {
+        let mut states: Vec<BipedState> = gait.reference(model).iter().map(|w| w.state).collect();
+        states.pop();
+        Track {
+            commands: gait.commands(),
+            states,
+        }
+    }
+}
+
+/// Deviations of the five angles and the three positions from the
+/// reference, recorded before each slice: `[θ ψ φ η ζ foot_height hip_y foot_x]`.
+pub type Deviation = [f64; 8];
+
+fn deviation(p: &ModelParams, s: &BipedState, r: &BipedState) -> Deviation {
+    let mut d = [0.0; 8];
+    for (i, q) in Quantity::ANGLES
+        .iter()
+        .chain(&Quantity::POSITIONS)
+        .enumerate()
+    {
+        d[i] = q.of(p, s) - q.of(p, r);
+    }
+    d
+}
+
+/// Executions of a gait in a row under control.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ControlledRun {
+    /// Completed executions.
+    pub repeats: u64,
+    /// `None` when all asked-for executions completed.
+    pub failure: Option<GaitFailure>,
+    /// Slices in which the controller changed a torque.
+    pub corrected_slices: u64,
+    /// Per completed or failed execution, the deviations before each slice
+    /// reached (true state minus reference); empty unless recorded.
+    pub deviations: Vec<Vec<Deviation>>,
+    /// The walker at the end (the last completed execution's end).
+    pub end: Walker,
+}
+
+/// Executes the gait up to `max` times from `start` (a posture before its
+/// exchange), corrected by `controller` (none: open loop), on `plant`;
+/// the deviations are kept when `record` is set.
+#[allow(clippy::too_many_arguments)]
+pub fn run_controlled(
+    model: &Model,
+    terrain: &Terrain,
+    track: &Track,
+    controller: Option<&Controller>,
+    plant: &Plant,
+    start: Walker,
+    max: u64,
+    record: bool,
+) -> ControlledRun {
+    let p = model.params();
+    let disturbance = plant.disturbance();
+    let perception = plant.perception();
+    // gaitfarm's feedback holds its own fixed point: its orbit is the
+    // reference.
+    let feedback = controller.and_then(|c| c.step.as_ref());
+    let own;
+    let track = match feedback {
+        Some(f) => {
+            own = Track {
+                commands: f.commands.iter().map(|&u| Command { u }).collect(),
+                states: f.reference(model),
+            };
+            &own
+        }
+        None => track,
+    };
+    let references: Vec<Vec<f64>> = controller.map_or(Vec::new(), |c| {
+        track.states.iter().map(|s| c.observe(p, s)).collect()
+    });
+    // The disturbance draws no noise; the RNG is only there for the type.
+    let mut rng = model::base::rng::unit_rng(0, "control", "noiseless", 0);
+    let mut run = ControlledRun {
+        repeats: 0,
+        failure: None,
+        corrected_slices: 0,
+        deviations: Vec::new(),
+        end: start,
+    };
+    let mut memory = super::step_feedback::Memory::default();
+    let mut w = start;
+    'executions: while run.repeats < max {
+        let mut trace = Vec::with_capacity(track.commands.len());
+        let planned: Option<Vec<Command>> = feedback.map(|f| {
+            let mut seen = w;
+            seen.state = perception.perceive(&w.state);
+            let mut x = crate::return_map::point_of(&seen);
+            x[crate::return_map::HEIGHT] -= terrain.surface(w.foot[0]).height;
+            f.commands_with(&mut memory, &x)
+        });
+        let commands = planned.as_deref().unwrap_or(&track.commands);
+        let mut cur = match start_step(model, terrain, &w) {
+            Ok(n) => n,
+            Err(f) => {
+                run.failure = Some(f);
+                break;
+            }
+        };
+        if plant.reset_falls
+            && let Some(r) = track.states.first()
+        {
+            for i in [0, 3] {
+                cur.state.q[i] = r.q[i];
+                cur.state.v[i] = r.v[i];
+            }
+        }
+        // gaitfarm's within-step feedback: the execution's own prediction
+        // from the perceived state after the exchange, under the planned
+        // torques.
+        let mut predicted = feedback
+            .filter(|f| !f.within.is_empty())
+            .map(|_| perception.perceive(&cur.state));
+        for (i, u) in commands.iter().enumerate() {
+            if record {
+                trace.push(deviation(p, &cur.state, &track.states[i]));
+            }
+            let mut u = *u;
+            if let (Some(f), Some(z)) = (feedback, predicted.as_mut()) {
+                let (seen, at) = (perception.perceive(&cur.state).to_array(), z.to_array());
+                let d: [f64; 10] = std::array::from_fn(|j| seen[j] - at[j]);
+                *z = model.step(z, u);
+                u = f.within_command(i, u, &d);
+            }
+            if let Some(c) = controller {
+                let seen = perception.perceive(&cur.state);
+                let du = c.correction(&c.observe(p, &seen), &references[i]);
+                for (m, d) in u.u.iter_mut().zip(du) {
+                    *m += d;
+                }
+            }
+            if u != track.commands[i] {
+                run.corrected_slices += 1;
+            }
+            let next = Walker {
+                state: model.step_disturbed(&cur.state, u, &disturbance, &mut rng),
+                ..cur
+            };
+            match cur.checked(model, terrain, next) {
+                Ok(n) => cur = n,
+                Err(f) => {
+                    if record {
+                        run.deviations.push(trace);
+                    }
+                    run.failure = Some(GaitFailure::During(f));
+                    break 'executions;
+                }
+            }
+        }
+        if record {
+            run.deviations.push(trace);
+        }
+        // An execution counts only as a proper step, ending with both feet
+        // on the ground.
+        if let Err(f) = check_end(model, terrain, &cur) {
+            run.failure = Some(f);
+            break;
+        }
+        run.repeats += 1;
+        w = cur;
+        run.end = cur;
+    }
+    run
+}
