@@ -146,7 +146,7 @@ pub fn parse(file: &str, text: &str) -> Result<Manifest, ManifestError> {
             .or_else(|| table.as_deref().and_then(|p| locate(text, p)));
         invalid(span, field, e.inner().message())
     })?;
-    manifest.validate().map_err(|e| {
+    experiments::catalog::validate(&manifest).map_err(|e| {
         let span = locate(text, &e.path);
         invalid(span, Some(e.path), &e.message)
     })?;

@@ -144,6 +144,12 @@ pub fn experiment(name: &str) -> Option<&'static Experiment> {
     catalog().iter().find(|e| e.name == name)
 }
 
+/// Checks `manifest`: its experiments are the catalogue's (or the hidden
+/// `diagnostics`), its values in range; the first problem, if any.
+pub fn validate(manifest: &Manifest) -> Result<(), crate::manifest::Invalid> {
+    manifest.validate(|name| experiment(name).is_some() || name == diagnostics::EXPERIMENT.name)
+}
+
 /// Looks up a stage by its `experiment/stage` name (what workers receive).
 pub fn stage(key: &str) -> Option<&'static dyn Stage> {
     catalog()

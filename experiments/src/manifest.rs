@@ -134,14 +134,14 @@ impl DiagnosticsParams {
 }
 
 impl Manifest {
-    /// The first out-of-range value, if any.
-    pub fn validate(&self) -> Result<(), Invalid> {
+    /// The first out-of-range value, if any; `known` tells the experiment
+    /// names that exist (`catalog::validate` passes the catalogue's).
+    pub fn validate(&self, known: impl Fn(&str) -> bool) -> Result<(), Invalid> {
         let mut c = Checker::default();
         for (i, name) in self.experiments.iter().enumerate() {
             c.custom(
                 &format!("experiments[{i}]"),
-                crate::catalog::experiment(name).is_some()
-                    || name == stage::diagnostics::EXPERIMENT.name,
+                known(name),
                 &format!("unknown experiment `{name}` (see `gaitfarm stages`)"),
             );
         }
@@ -203,7 +203,7 @@ mod tests {
     #[test]
     fn the_embedded_manifest_parses_and_validates() {
         let m: Manifest = toml::from_str(THESIS).unwrap();
-        m.validate().unwrap();
+        crate::catalog::validate(&m).unwrap();
     }
 
     /// The embedded manifest spells out every default, so what
@@ -219,7 +219,7 @@ mod tests {
     #[test]
     fn the_courses_sweep_manifest_walks_ten_thousand_courses() {
         let m: Manifest = toml::from_str(COURSES_SWEEP).unwrap();
-        m.validate().unwrap();
+        crate::catalog::validate(&m).unwrap();
         let s = &m.course_sweep;
         assert_eq!(s.courses * s.points().len() as u64, 10_000);
         assert_eq!(m.experiments, ["course-sweep"]);
@@ -229,6 +229,9 @@ mod tests {
     fn an_out_of_range_value_is_named_by_its_path() {
         let mut m: Manifest = toml::from_str(THESIS).unwrap();
         m.model.contact.max_sink_m = f64::NAN;
-        assert_eq!(m.validate().unwrap_err().path, "model.contact.max-sink-m");
+        assert_eq!(
+            crate::catalog::validate(&m).unwrap_err().path,
+            "model.contact.max-sink-m"
+        );
     }
 }

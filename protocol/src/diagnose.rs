@@ -10,7 +10,8 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::run::SHM_DIR;
+/// Where POSIX shared memory appears as files (Linux).
+pub const SHM_DIR: &str = "/dev/shm";
 
 /// Below this much free space `/dev/shm` counts as full: a farm's
 /// segments take a few MiB per worker, more for large outputs.

@@ -134,7 +134,7 @@ pub fn init_logging() {
 }
 
 /// Where POSIX shared memory appears as files (Linux).
-pub const SHM_DIR: &str = "/dev/shm";
+pub use crate::diagnose::SHM_DIR;
 
 /// A run with no live node and no known coordinator process whose files
 /// are younger than this may be one that is just starting: its files are

@@ -10,7 +10,7 @@ use experiments::stage::thesis::ThesisValue;
 
 use super::ExperimentResult;
 use super::numbers;
-use super::report::comparison;
+use super::numbers::comparison;
 
 /// What a headline row is (`summary.csv`'s `kind` column).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

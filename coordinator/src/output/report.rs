@@ -7,7 +7,6 @@
 
 use std::fmt::Write;
 
-use experiments::stage::thesis::ThesisValue;
 use experiments::stage::{Table, Value};
 
 use super::RunRecord;
@@ -299,32 +298,6 @@ pub fn markdown(run: &RunRecord) -> String {
         }
     }
     md
-}
-
-/// How a measurement compares: the ratio to the thesis's value, the
-/// difference where the thesis says 0, or where it falls against a range.
-pub fn comparison(thesis: ThesisValue, measured: f64) -> String {
-    let ratio = |t: f64| format!("{:.2}×", measured / t);
-    match thesis {
-        _ if !measured.is_finite() => "n/a".to_owned(),
-        ThesisValue::Value(t) if t == 0.0 => format!("{:+.3}", measured - t),
-        ThesisValue::Value(t) => ratio(t),
-        ThesisValue::Range(lo, hi) if (lo..=hi).contains(&measured) => "in range".to_owned(),
-        ThesisValue::Range(lo, _) if measured < lo => {
-            if lo == 0.0 {
-                format!("{:+.3} below", measured - lo)
-            } else {
-                format!("{} lo", ratio(lo))
-            }
-        }
-        ThesisValue::Range(_, hi) => {
-            if hi == 0.0 {
-                format!("{:+.3} above", measured - hi)
-            } else {
-                format!("{} hi", ratio(hi))
-            }
-        }
-    }
 }
 
 /// Inline text with markdown's special characters escaped.

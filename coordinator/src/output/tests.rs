@@ -332,7 +332,7 @@ fn an_output_dir_that_is_a_file_is_refused() {
 
 #[test]
 fn comparisons_read_as_ratios_differences_or_ranges() {
-    use report::comparison;
+    use numbers::comparison;
     assert_eq!(comparison(ThesisValue::Value(0.84), 0.84), "1.00×");
     assert_eq!(comparison(ThesisValue::Value(0.0), -0.25), "-0.250");
     assert_eq!(comparison(ThesisValue::Range(30.0, 36.0), 15.0), "0.50× lo");

@@ -14,8 +14,9 @@ use serde::{Deserialize, Serialize};
 
 pub mod positional;
 
-use crate::gaits::{GaitFailure, check_end, start_step};
+use crate::gaits::{Gait, GaitFailure, check_end, start_step};
 use crate::lookup::LookupTable;
+use crate::step_feedback::{self, Design, GaitfarmControlParams};
 use model::Walker;
 use model::kinematics::Kinematics;
 use model::{BipedState, Command, Disturbance, Model, ModelParams, Perception, Terrain};
@@ -124,7 +125,7 @@ pub struct Controller {
     // No `skip_serializing_if`: contexts travel as bincode, which is not
     // self-describing; TOML leaves a `None` out by itself.
     #[serde(default)]
-    pub step: Option<super::step_feedback::StepFeedback>,
+    pub step: Option<step_feedback::StepFeedback>,
 }
 
 /// The file a run directory holds a controller in.
@@ -335,7 +336,7 @@ pub fn run_controlled(
         deviations: Vec::new(),
         end: start,
     };
-    let mut memory = super::step_feedback::Memory::default();
+    let mut memory = step_feedback::Memory::default();
     let mut w = start;
     'executions: while run.repeats < max {
         let mut trace = Vec::with_capacity(track.commands.len());
@@ -418,4 +419,22 @@ pub fn run_controlled(
         run.end = cur;
     }
     run
+}
+
+/// gaitfarm's controller for a gait, and its design.
+pub fn gaitfarm(
+    model: &Model,
+    gait: &Gait,
+    p: &GaitfarmControlParams,
+) -> Result<(Controller, Design), String> {
+    let d = step_feedback::design(model, gait, p)?;
+    Ok((
+        Controller {
+            name: step_feedback::NAME.into(),
+            correction_nm: 0.0,
+            rules: Vec::new(),
+            step: Some(d.feedback.clone()),
+        },
+        d,
+    ))
 }

@@ -254,24 +254,6 @@ pub struct Design {
 /// The name of gaitfarm's controller (and its file's stem).
 pub const NAME: &str = "gaitfarm";
 
-/// gaitfarm's controller for a gait, and its design.
-pub fn controller(
-    model: &Model,
-    gait: &Gait,
-    p: &GaitfarmControlParams,
-) -> Result<(crate::control::Controller, Design), String> {
-    let d = design(model, gait, p)?;
-    Ok((
-        crate::control::Controller {
-            name: NAME.into(),
-            correction_nm: 0.0,
-            rules: Vec::new(),
-            step: Some(d.feedback.clone()),
-        },
-        d,
-    ))
-}
-
 /// The discrete LQR gain K for x' = A x + B u, cost Σ x'Qx + u'Ru, by
 /// iterating the Riccati equation; `None` when it does not converge.
 pub fn lqr(
@@ -472,7 +454,8 @@ mod tests {
         use model::Terrain;
         let model = Model::new(model::ModelParams::default());
         let g = gait_from_walk(189, 3);
-        let (c, _) = controller(&model, &g, &GaitfarmControlParams::default()).unwrap();
+        let (c, _) =
+            crate::control::gaitfarm(&model, &g, &GaitfarmControlParams::default()).unwrap();
         let track = Track::of(&model, &g);
         let run = |c: Option<&Controller>| {
             run_controlled(
@@ -508,7 +491,7 @@ mod tests {
                 within_step_gain: share,
                 ..Default::default()
             };
-            let (c, _) = controller(&model, &g, &p).unwrap();
+            let (c, _) = crate::control::gaitfarm(&model, &g, &p).unwrap();
             let plant = Plant {
                 responsiveness,
                 ..Plant::default()

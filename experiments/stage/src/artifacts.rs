@@ -37,5 +37,5 @@ pub struct Artifacts {
     /// Chapter 9: the obstacle space, its boxes and their adjuster.
     pub virtual_evaluation: Option<skills::obstacle_walk::VirtualEvaluationArtifacts>,
     /// The farm's test of stages in rounds: `diagnostics/converge`'s state.
-    pub converge: Option<super::diagnostics::ConvergeState>,
+    pub converge: Option<crate::converge::ConvergeState>,
 }

@@ -33,7 +33,9 @@ use serde::{Serialize, de::DeserializeOwned};
 use model::base::rng::UnitRng;
 
 pub mod artifacts;
+pub mod converge;
 pub mod diagnostics;
+pub mod figure;
 pub mod output;
 pub mod readout;
 pub mod thesis;

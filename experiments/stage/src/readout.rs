@@ -3,7 +3,7 @@
 //! thesis, and walks as data: for animation, and drawn as stick-figure
 //! strips. All plain data; the coordinator formats and renders it.
 
-use super::output::{Figure, Series, SeriesStyle};
+use crate::figure::{Figure, Series, SeriesStyle};
 use model::{Model, Terrain, Walker};
 
 /// The count behind a rate: `hits` of `of`, both read from the data.

@@ -1,23 +1,7 @@
 //! The thesis's headline numbers, each under its metric key
 //! (`experiment/metric`), as `summary.csv` reports them.
 
-use std::fmt;
-
-/// A number the thesis reports: a value or a range `lo..hi`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum ThesisValue {
-    Value(f64),
-    Range(f64, f64),
-}
-
-impl fmt::Display for ThesisValue {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            ThesisValue::Value(v) => write!(f, "{v}"),
-            ThesisValue::Range(lo, hi) => write!(f, "{lo}..{hi}"),
-        }
-    }
-}
+pub use crate::output::ThesisValue;
 
 use ThesisValue::{Range, Value};
 
@@ -88,8 +72,12 @@ pub fn value(experiment: &str, metric: &str) -> ThesisValue {
 }
 
 /// A measured metric beside the thesis's value.
-pub fn metric(experiment: &'static str, metric: &'static str, measured: f64) -> crate::Metric {
-    crate::Metric {
+pub fn metric(
+    experiment: &'static str,
+    metric: &'static str,
+    measured: f64,
+) -> crate::output::Metric {
+    crate::output::Metric {
         experiment,
         metric,
         thesis: value(experiment, metric),

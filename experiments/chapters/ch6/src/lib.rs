@@ -9,7 +9,7 @@
 //! * [`linearise`] (6.3.1): linearised gaits and how often they repeat.
 //! * [`interleave`] (6.3.2, figure 6.15): gait execution interleaved with search.
 //! * [`turning`] (figures 6.9-6.12): turning by searching toward another gait.
-//! * [`return_map`]: linearise's `return-map` stage (the skill is
+//! * [`linearise::return_map`]: linearise's `return-map` stage (the skill is
 //!   `skills::return_map`).
 //! * [`gait_switching`] (11.3.2): switching between gaits, directly and in chains.
 
@@ -18,7 +18,6 @@ pub mod gait_switching;
 pub mod interleave;
 pub mod linearise;
 pub mod model_sweep;
-pub mod return_map;
 pub mod start_positions;
 pub mod step_search;
 pub mod turning;

@@ -22,7 +22,7 @@ pub struct Inputs {
     pub gaitfarm_control: GaitfarmControlParams,
     pub inertial_control: super::inertial_control::InertialControlParams,
     pub positional_control: skills::control::positional::PositionalControlParams,
-    pub robustness: super::robustness::RobustnessParams,
+    pub robustness: super::faults::RobustnessParams,
 }
 
 /// gaitfarm's controller for a gait, and its design.
@@ -31,7 +31,7 @@ pub fn for_gait(
     gait: &Gait,
     p: &GaitfarmControlParams,
 ) -> Result<(Controller, Design), String> {
-    skills::step_feedback::controller(model, gait, p)
+    skills::control::gaitfarm(model, gait, p)
 }
 
 /// gaitfarm's controller for `[control] gait`.
@@ -311,8 +311,8 @@ impl TypedStage for Hold {
             }
             let g = &c.gaits[u / per];
             let (tv, tp) = (
-                super::robustness::tolerance(&o.responsiveness, c.repetitions),
-                super::robustness::tolerance(&o.perception, c.repetitions),
+                super::faults::tolerance(&o.responsiveness, c.repetitions),
+                super::faults::tolerance(&o.perception, c.repetitions),
             );
             coped.push(format!("{} ±{:.0}% and ±{tp:.3} rad", g.name, 100.0 * tv));
             faults.push(vec![

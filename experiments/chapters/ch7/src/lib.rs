@@ -8,6 +8,7 @@
 //!   `skills::step_feedback`) in the same protocol.
 //! * [`robustness`] (7.3): a changed robot and faulty perception.
 
+pub mod faults;
 pub mod gaitfarm_control;
 pub mod inertial_control;
 pub mod positional_control;

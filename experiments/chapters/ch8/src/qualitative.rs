@@ -853,7 +853,7 @@ pub fn approach(
     let mut stop = None;
     if how == TransferWalk::Controller {
         let gait = pair.first_gait();
-        match skills::step_feedback::controller(model, &gait, control) {
+        match skills::control::gaitfarm(model, &gait, control) {
             Ok((ctl, _)) => {
                 let track = Track::of(model, &gait);
                 // One run per length, so that each step end is the end of a

@@ -54,7 +54,7 @@ impl ReturnMapParams {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct StageContext {
     model: model::ModelParams,
-    linearise: super::linearise::LineariseParams,
+    linearise: super::LineariseParams,
     params: ReturnMapParams,
     gaits: Vec<Gait>,
 }
@@ -85,14 +85,14 @@ pub struct GaitMap {
 pub struct ReturnMapStage;
 
 impl TypedStage for ReturnMapStage {
-    type Inputs = super::linearise::Inputs;
+    type Inputs = super::Inputs;
     type Context = StageContext;
     type Output = GaitMap;
     const KEY: StageKey = StageKey {
         experiment: "linearise",
         stage: "return-map",
     };
-    fn prepare(m: &super::linearise::Inputs, a: &Artifacts) -> StageContext {
+    fn prepare(m: &super::Inputs, a: &Artifacts) -> StageContext {
         StageContext {
             model: m.model,
             linearise: m.linearise.clone(),

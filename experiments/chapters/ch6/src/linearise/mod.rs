@@ -7,6 +7,8 @@
 //! again. The library's gaits carry their linearised commands on to
 //! chapter 7.
 
+pub mod return_map;
+
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
@@ -42,7 +44,7 @@ pub struct LineariseParams {
     /// Step ends drawn in the strip of figure 6.13 (and the last ones in 6.14).
     pub strip_steps: u64,
     /// The return map's readings (gaitfarm's analysis).
-    pub return_map: super::return_map::ReturnMapParams,
+    pub return_map: return_map::ReturnMapParams,
 }
 
 impl Default for LineariseParams {
@@ -52,7 +54,7 @@ impl Default for LineariseParams {
             max_rounds: 50,
             max_repeats: 200,
             strip_steps: 16,
-            return_map: super::return_map::ReturnMapParams::default(),
+            return_map: return_map::ReturnMapParams::default(),
         }
     }
 }
@@ -438,10 +440,7 @@ pub const EXPERIMENT: Experiment = Experiment {
     name: "linearise",
     section: "6.3.1",
     requires: &["gait-discovery"],
-    stages: &[
-        erase::<Linearise>(),
-        erase::<super::return_map::ReturnMapStage>(),
-    ],
+    stages: &[erase::<Linearise>(), erase::<return_map::ReturnMapStage>()],
     method: "Each named gait and each candidate of the pool is executed again and again from its \
              start as recorded (exchange, then its commands) until it fails, up to `max-repeats` \
              times. Then 6.3.1's search: for each motor in turn all 3^n changes of its torque by \
