@@ -13,9 +13,8 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use super::random_courses::{
-    self, CoursesContext, Kind, RandomCoursesParams, course_start, draw, failure_class, lay,
-};
+use crate::common::{CoursesContext, Kind, context, course_start, draw, failure_class, lay};
+use crate::params::RandomCoursesParams;
 use model::base::check::Checker;
 use model::base::rng::UnitRng;
 use model::base::stats::{Z95, wilson};
@@ -84,6 +83,26 @@ impl CourseSweepParams {
         }
         points
     }
+
+    /// The two curves, each its points in order.
+    fn curves(&self) -> [(&'static str, Vec<(f64, f64)>); 2] {
+        [
+            (
+                "spacing",
+                self.spacings_m
+                    .iter()
+                    .map(|&s| (s, self.height_m))
+                    .collect(),
+            ),
+            (
+                "height",
+                self.heights_m
+                    .iter()
+                    .map(|&h| (self.spacing_m, h))
+                    .collect(),
+            ),
+        ]
+    }
 }
 
 /// What `course-sweep` reads of the manifest.
@@ -143,7 +162,7 @@ impl TypedStage for Points {
 
     fn prepare(m: &Inputs, a: &Artifacts) -> SweepContext {
         SweepContext {
-            courses: random_courses::context(&m.model, &m.searches, &m.random_courses, a),
+            courses: context(&m.model, &m.searches, &m.random_courses, a),
             sweep: m.course_sweep.clone(),
         }
     }
@@ -190,20 +209,8 @@ impl TypedStage for Points {
         out: &mut StageOutput,
     ) {
         let points = c.sweep.points();
-        let n = outputs.len() as u64;
-        // Per point: failures, and failures by class.
-        let mut failures = vec![0u64; points.len()];
-        let mut classes: Vec<BTreeMap<&str, u64>> = vec![BTreeMap::new(); points.len()];
-        for o in &outputs {
-            for (i, w) in o.walks.iter().enumerate() {
-                if !w.crossed {
-                    failures[i] += 1;
-                    *classes[i]
-                        .entry(w.failure.as_deref().unwrap_or(""))
-                        .or_default() += 1;
-                }
-            }
-        }
+        let tally = Tally::of(&outputs, points.len());
+        let n = tally.n;
         let mut table = Table::new(
             "course-sweep",
             &[
@@ -218,94 +225,11 @@ impl TypedStage for Points {
                 "failures_by_class",
             ],
         );
-        let index = |p: (f64, f64)| points.iter().position(|&q| q == p).expect("a point");
-        let curves: [(&str, Vec<(f64, f64)>); 2] = [
-            (
-                "spacing",
-                c.sweep
-                    .spacings_m
-                    .iter()
-                    .map(|&s| (s, c.sweep.height_m))
-                    .collect(),
-            ),
-            (
-                "height",
-                c.sweep
-                    .heights_m
-                    .iter()
-                    .map(|&h| (c.sweep.spacing_m, h))
-                    .collect(),
-            ),
-        ];
-        for (curve, at) in &curves {
-            let mut rates = Vec::new();
-            let mut bars = Vec::new();
-            for &(spacing, height) in at {
-                let i = index((spacing, height));
-                let (lo, hi) = wilson(failures[i], n, Z95).unwrap_or((f64::NAN, f64::NAN));
-                let rate = if n == 0 {
-                    f64::NAN
-                } else {
-                    failures[i] as f64 / n as f64
-                };
-                table.push(vec![
-                    Value::Text((*curve).into()),
-                    Value::Float(1000.0 * spacing),
-                    Value::Float(1000.0 * height),
-                    Value::Int(n as i64),
-                    Value::Int(failures[i] as i64),
-                    Value::Float(rate),
-                    Value::Float(lo),
-                    Value::Float(hi),
-                    Value::Text(
-                        classes[i]
-                            .iter()
-                            .map(|(k, v)| format!("{k} {v}"))
-                            .collect::<Vec<_>>()
-                            .join("; "),
-                    ),
-                ]);
-                let x = 1000.0 * if *curve == "spacing" { spacing } else { height };
-                rates.push((x, rate));
-                bars.extend([(x, lo), (x, hi)]);
-            }
+        for (curve, at) in &c.sweep.curves() {
+            let (rates, bars) = tally.curve(&mut table, &points, curve, at);
             if n > 0 {
-                let (x_label, fixed) = if *curve == "spacing" {
-                    (
-                        "flat ground between obstacles, mm",
-                        format!("{:.0} mm obstacles", 1000.0 * c.sweep.height_m),
-                    )
-                } else {
-                    (
-                        "fence and step height, mm",
-                        format!("{:.0} mm apart", 1000.0 * c.sweep.spacing_m),
-                    )
-                };
-                out.figures.push(Figure {
-                    name: format!("course-sweep-{curve}"),
-                    title: format!(
-                        "Failure rate by {curve} ({fixed}; {n} courses per point, 95% Wilson)"
-                    ),
-                    x_label: x_label.into(),
-                    y_label: "failure rate (fraction of courses)".into(),
-                    series: vec![
-                        Series {
-                            label: "failure rate".into(),
-                            style: SeriesStyle::Line,
-                            points: rates.clone(),
-                        },
-                        Series {
-                            label: String::new(),
-                            style: SeriesStyle::Points,
-                            points: rates,
-                        },
-                        Series {
-                            label: "95% Wilson interval".into(),
-                            style: SeriesStyle::ErrorBars,
-                            points: bars,
-                        },
-                    ],
-                });
+                out.figures
+                    .push(curve_figure(&c.sweep, curve, n, rates, bars));
             }
         }
         out.notes.push(if n == 0 {
@@ -321,6 +245,130 @@ impl TypedStage for Points {
             )
         });
         out.tables.push(table);
+    }
+}
+
+/// A figure series' (x, y) points.
+type SeriesPoints = Vec<(f64, f64)>;
+
+/// The courses, and per point of [`CourseSweepParams::points`] the
+/// failures and the failures by class.
+struct Tally<'a> {
+    n: u64,
+    failures: Vec<u64>,
+    classes: Vec<BTreeMap<&'a str, u64>>,
+}
+
+impl<'a> Tally<'a> {
+    fn of(outputs: &'a [SweepOutput], points: usize) -> Self {
+        let mut failures = vec![0u64; points];
+        let mut classes: Vec<BTreeMap<&str, u64>> = vec![BTreeMap::new(); points];
+        for o in outputs {
+            for (i, w) in o.walks.iter().enumerate() {
+                if !w.crossed {
+                    failures[i] += 1;
+                    *classes[i]
+                        .entry(w.failure.as_deref().unwrap_or(""))
+                        .or_default() += 1;
+                }
+            }
+        }
+        Tally {
+            n: outputs.len() as u64,
+            failures,
+            classes,
+        }
+    }
+
+    /// Pushes one row per point `at` of curve `curve` to `table`; the
+    /// curve's failure rates and their Wilson intervals' ends, by the
+    /// curve's x in mm.
+    fn curve(
+        &self,
+        table: &mut Table,
+        points: &[(f64, f64)],
+        curve: &str,
+        at: &[(f64, f64)],
+    ) -> (SeriesPoints, SeriesPoints) {
+        let (n, failures, classes) = (self.n, &self.failures, &self.classes);
+        let index = |p: (f64, f64)| points.iter().position(|&q| q == p).expect("a point");
+        let mut rates = Vec::new();
+        let mut bars = Vec::new();
+        for &(spacing, height) in at {
+            let i = index((spacing, height));
+            let (lo, hi) = wilson(failures[i], n, Z95).unwrap_or((f64::NAN, f64::NAN));
+            let rate = if n == 0 {
+                f64::NAN
+            } else {
+                failures[i] as f64 / n as f64
+            };
+            table.push(vec![
+                Value::Text(curve.into()),
+                Value::Float(1000.0 * spacing),
+                Value::Float(1000.0 * height),
+                Value::Int(n as i64),
+                Value::Int(failures[i] as i64),
+                Value::Float(rate),
+                Value::Float(lo),
+                Value::Float(hi),
+                Value::Text(
+                    classes[i]
+                        .iter()
+                        .map(|(k, v)| format!("{k} {v}"))
+                        .collect::<Vec<_>>()
+                        .join("; "),
+                ),
+            ]);
+            let x = 1000.0 * if curve == "spacing" { spacing } else { height };
+            rates.push((x, rate));
+            bars.extend([(x, lo), (x, hi)]);
+        }
+        (rates, bars)
+    }
+}
+
+/// One curve's figure: its failure rates over `n` courses per point, with
+/// their 95% Wilson intervals.
+fn curve_figure(
+    sweep: &CourseSweepParams,
+    curve: &str,
+    n: u64,
+    rates: SeriesPoints,
+    bars: SeriesPoints,
+) -> Figure {
+    let (x_label, fixed) = if curve == "spacing" {
+        (
+            "flat ground between obstacles, mm",
+            format!("{:.0} mm obstacles", 1000.0 * sweep.height_m),
+        )
+    } else {
+        (
+            "fence and step height, mm",
+            format!("{:.0} mm apart", 1000.0 * sweep.spacing_m),
+        )
+    };
+    Figure {
+        name: format!("course-sweep-{curve}"),
+        title: format!("Failure rate by {curve} ({fixed}; {n} courses per point, 95% Wilson)"),
+        x_label: x_label.into(),
+        y_label: "failure rate (fraction of courses)".into(),
+        series: vec![
+            Series {
+                label: "failure rate".into(),
+                style: SeriesStyle::Line,
+                points: rates.clone(),
+            },
+            Series {
+                label: String::new(),
+                style: SeriesStyle::Points,
+                points: rates,
+            },
+            Series {
+                label: "95% Wilson interval".into(),
+                style: SeriesStyle::ErrorBars,
+                points: bars,
+            },
+        ],
     }
 }
 

@@ -1,0 +1,226 @@
+//! What chapter 10's stages share: a course's obstacles drawn and laid,
+//! chapter 9's walker, start and boxes in a context, a course walked, and
+//! what ended a failed walk.
+
+use std::collections::BTreeMap;
+
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::params::RandomCoursesParams;
+use model::base::rng::UnitRng;
+use model::{Failure, Model, ModelParams, Obstacle, ObstacleKind, Terrain};
+use skills::obstacle_space::ObstacleBox;
+use skills::obstacle_walk::{Cause, CourseWalk, WalkSetup};
+use skills::search::{SearchParams, weights_for};
+use stage::Artifacts;
+
+/// One obstacle of a course, as drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Kind {
+    Fence,
+    StepUp,
+    StepDown,
+    SlopeUp,
+    SlopeDown,
+}
+
+impl Kind {
+    const ALL: [Kind; 5] = [
+        Kind::Fence,
+        Kind::StepUp,
+        Kind::StepDown,
+        Kind::SlopeUp,
+        Kind::SlopeDown,
+    ];
+
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            Kind::Fence => "fence",
+            Kind::StepUp => "step-up",
+            Kind::StepDown => "step-down",
+            Kind::SlopeUp => "slope-up",
+            Kind::SlopeDown => "slope-down",
+        }
+    }
+}
+
+/// A course's terrain for `kinds` spaced `spacing` apart from `x0`; the
+/// world x where each obstacle starts and where it is crossed.
+pub(crate) fn lay(
+    p: &RandomCoursesParams,
+    kinds: &[Kind],
+    x0: f64,
+    spacing: f64,
+) -> (Terrain, Vec<(f64, f64)>) {
+    let mut obstacles = Vec::new();
+    let mut marks = Vec::new();
+    let mut x = x0;
+    for &k in kinds {
+        let (len, beyond) = match k {
+            Kind::Fence => {
+                let o = Obstacle {
+                    kind: ObstacleKind::Wall,
+                    x,
+                    height: p.fence_height_m,
+                    width: 0.0,
+                };
+                obstacles.push(o);
+                (o.far_x() - x, o.beyond_x())
+            }
+            Kind::StepUp | Kind::StepDown => {
+                let h = if k == Kind::StepUp {
+                    p.step_height_m
+                } else {
+                    -p.step_height_m
+                };
+                obstacles.push(Obstacle {
+                    kind: ObstacleKind::Step,
+                    x,
+                    height: h,
+                    width: 100.0,
+                });
+                (0.0, x)
+            }
+            Kind::SlopeUp | Kind::SlopeDown => {
+                let g = if k == Kind::SlopeUp {
+                    p.slope_gradient
+                } else {
+                    -p.slope_gradient
+                };
+                for (at, gg) in [(x, g), (x + p.slope_length_m, -g)] {
+                    obstacles.push(Obstacle {
+                        kind: ObstacleKind::Slope,
+                        x: at,
+                        height: gg,
+                        width: 0.0,
+                    });
+                }
+                (p.slope_length_m, x + p.slope_length_m)
+            }
+        };
+        marks.push((x, beyond));
+        x += len + spacing;
+    }
+    (Terrain { obstacles }, marks)
+}
+
+/// Where a course's first obstacle starts: `first-gap-m` ahead of the
+/// front foot of chapter 9's start.
+pub(crate) fn course_start(model: &Model, start: &model::Walker, p: &RandomCoursesParams) -> f64 {
+    start.foot[0].max(start.free_foot(model)[0]) + p.first_gap_m
+}
+
+/// A course's obstacles: up to `obstacles` drawn uniformly from the five
+/// kinds, as many as fit `length-m` at the wide spacing.
+pub(crate) fn draw(p: &RandomCoursesParams, rng: &mut UnitRng, x0: f64) -> Vec<Kind> {
+    let mut kinds: Vec<Kind> = Vec::new();
+    while (kinds.len() as u64) < p.obstacles {
+        let k = Kind::ALL[rng.random_range(0..Kind::ALL.len())];
+        let mut trial = kinds.clone();
+        trial.push(k);
+        let (_, marks) = lay(p, &trial, x0, p.wide_spacing_m);
+        if marks.last().is_some_and(|m| m.1 - x0 > p.length_m) {
+            break;
+        }
+        kinds = trial;
+    }
+    kinds
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CoursesContext {
+    pub walk: WalkSetup,
+    pub params: RandomCoursesParams,
+    /// Chapter 9's adjusted boxes.
+    pub boxes: Vec<ObstacleBox>,
+}
+
+impl CoursesContext {
+    /// `n` units when chapter 9 gave the walks a start, else none.
+    pub fn units(&self, n: u64) -> u64 {
+        if self.walk.start.is_some() { n } else { 0 }
+    }
+}
+
+/// What every chapter 10 walk needs: chapter 9's walker, start and boxes
+/// with `[random-courses]`'s search and walk parameters.
+pub(crate) fn context(
+    model: &ModelParams,
+    searches: &BTreeMap<String, SearchParams>,
+    p: &RandomCoursesParams,
+    a: &Artifacts,
+) -> CoursesContext {
+    let v = a.virtual_evaluation.as_ref();
+    let search = searches[&p.search].clone();
+    let survival = a.weights.as_ref().map_or([1.0; 7], |w| w.inner7());
+    CoursesContext {
+        walk: WalkSetup {
+            model: model.crossing(),
+            weights: weights_for(&search.weights, survival),
+            search,
+            theta: v.map_or(0.0, |v| v.threshold),
+            params: p.walk,
+            start: v.map(|v| v.start),
+            gait: v.and_then(|v| v.gait.clone()),
+        },
+        params: p.clone(),
+        boxes: v.map(|v| v.adjuster.boxes.clone()).unwrap_or_default(),
+    }
+}
+
+/// A course laid at one spacing: its terrain, where each obstacle starts
+/// and where it is crossed, and the walk over it.
+pub type LaidWalk = (Terrain, Vec<(f64, f64)>, CourseWalk);
+
+/// One course walked with both spacings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CourseOutput {
+    pub kinds: Vec<Kind>,
+    /// Per spacing (90 mm, then 120 mm).
+    pub walks: Vec<LaidWalk>,
+}
+
+/// What ended a failed walk, in the terms of 10.1: the legs spread around
+/// the roll axis (the roll-spread limit, or the support leg's roll beyond
+/// the fall limit), the biped falling back or forward in pitch, and the
+/// walker's own ends. `None` for a crossed walk.
+pub fn failure_class(w: &CourseWalk, fall_rad: f64) -> Option<&'static str> {
+    let [theta, _psi, _phi, eta, _zeta] = w.last.q;
+    Some(match w.cause? {
+        Cause::Model(Failure::LegsSpread) => "legs-spread-in-roll",
+        Cause::Model(Failure::Fell) if theta.abs() > fall_rad => "fell-in-roll",
+        Cause::Model(Failure::Fell) if eta < 0.0 => "fell-backward",
+        Cause::Model(Failure::Fell) => "fell-forward",
+        Cause::Model(Failure::HitObstacle(_)) => "hit-obstacle",
+        Cause::Model(Failure::FreeLegOverextended) => "free-leg-overextended",
+        Cause::Model(Failure::IntoGround) => "foot-into-ground",
+        Cause::NoSurvivingCommand => "no-surviving-command",
+        Cause::NoExchange => "foot-not-down",
+        Cause::NoStep => "no-step",
+        Cause::Stuck => "stuck",
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_course_lays_its_obstacles_spacing_apart() {
+        let p = RandomCoursesParams::default();
+        let kinds = [Kind::Fence, Kind::StepUp, Kind::SlopeDown, Kind::StepDown];
+        let (terrain, marks) = lay(&p, &kinds, 0.02, p.spacing_m);
+        assert_eq!(marks.len(), 4);
+        assert!((marks[1].0 - (marks[0].0 + 0.01 + p.spacing_m)).abs() < 1e-12);
+        assert!((marks[2].0 - (marks[1].0 + p.spacing_m)).abs() < 1e-12);
+        // After the step up the ground is 10 mm higher; the slope ends on
+        // level ground; the step down returns 10 mm.
+        let between = |i: usize| terrain.surface(marks[i].1 + 0.005).height;
+        assert!((between(1) - 0.01).abs() < 1e-12);
+        let after_slope = terrain.surface(marks[2].1 + 0.01).height;
+        assert!((after_slope - (0.01 - p.slope_gradient * p.slope_length_m)).abs() < 1e-9);
+        assert!((terrain.surface(marks[3].1 + 0.01).height - (after_slope - 0.01)).abs() < 1e-9);
+        assert_eq!(terrain.surface(marks[0].0 + 0.005).height, p.fence_height_m);
+    }
+}
