@@ -12,10 +12,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::virtual_evaluation::{
-    Inputs, chapter8_exemplars, kind_of, placed, replays, walk_setup, walks_start,
-};
-use model::base::check::Checker;
 use model::base::rng::UnitRng;
 use model::{Model, Walker};
 use skills::exemplars::{Exemplar, ExemplarLibrary, ExemplarStep};
@@ -23,66 +19,20 @@ use skills::obstacle_walk::{Course, CourseWalk, WalkSetup};
 use skills::search::SearchParams;
 use stage::{Artifacts, Document, StageKey, StageOutput, Table, TypedStage, Value};
 
+use crate::common::{chapter8_exemplars, kind_of, placed, replays, walk_setup, walks_start};
+use crate::params::{Inputs, VirtualEvaluationParams};
+
+pub use crate::params::TeacherParams;
+
 /// The teacher's exemplars' file in a run directory.
 pub const TEACHER_EXEMPLARS_FILE: &str = "teacher-exemplars.toml";
-
-/// The kinds the teacher knows (those `placed` builds).
-const KINDS: [&str; 4] = ["fence", "step-up", "step-down", "trench"];
-
-/// `[virtual-evaluation.teacher]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct TeacherParams {
-    /// The kinds the teacher teaches when chapter 8 crossed none of them
-    /// (empty: no teacher).
-    pub kinds: Vec<String>,
-    /// Crossings tried per kind, each at a position drawn in `gap-m`.
-    pub exemplars: u64,
-    /// Where the obstacle is placed, m ahead of the front foot.
-    pub gap_m: [f64; 2],
-    /// How far ahead of the free foot the teacher's goal reads the
-    /// obstacle's profile, m.
-    pub profile_lead_m: f64,
-}
-
-impl Default for TeacherParams {
-    fn default() -> Self {
-        TeacherParams {
-            kinds: vec!["step-up".into(), "step-down".into()],
-            exemplars: 5,
-            gap_m: [0.005, 0.05],
-            profile_lead_m: 0.02,
-        }
-    }
-}
-
-impl TeacherParams {
-    pub fn check(&self, c: &mut Checker) {
-        for (i, k) in self.kinds.iter().enumerate() {
-            c.custom(
-                &format!("kinds[{i}]"),
-                KINDS.contains(&k.as_str()),
-                &format!("`{k}` is not one of {}", KINDS.join(", ")),
-            );
-            c.custom(
-                &format!("kinds[{i}]"),
-                !self.kinds[..i].contains(k),
-                &format!("`{k}` is listed twice"),
-            );
-        }
-        c.count("exemplars", self.exemplars, 0, 1000);
-        c.real("gap-m[0]", self.gap_m[0], 0.0, 0.5);
-        c.real("gap-m[1]", self.gap_m[1], self.gap_m[0], 0.5);
-        c.real("profile-lead-m", self.profile_lead_m, 0.0, 1.0);
-    }
-}
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TeachContext {
     /// The walker of chapter 9, its search with the obstacle's profile in
     /// its goal.
     pub walk: WalkSetup,
-    pub params: super::virtual_evaluation::VirtualEvaluationParams,
+    pub params: VirtualEvaluationParams,
     /// The kinds taught, one entry per unit.
     pub units: Vec<String>,
     /// The kinds asked for that chapter 8 crossed none of, and those it
@@ -232,85 +182,101 @@ impl TypedStage for Teach {
         a: &mut Artifacts,
         out: &mut StageOutput,
     ) {
-        let mut table = Table::new(
-            "virtual-evaluation-teacher",
-            &[
-                "course",
-                "kind",
-                "gap_mm",
-                "end",
-                "backtracks",
-                "steps",
-                "exemplar",
-            ],
-        );
-        for o in &outputs {
-            table.push(vec![
-                Value::Text(o.course.name.clone()),
-                Value::Text(o.course.kind.clone()),
-                Value::Float(o.gap_m * 1000.0),
-                Value::Text(o.walk.end.name().into()),
-                Value::Int(o.walk.backtracks as i64),
-                Value::Int(o.walk.steps as i64),
-                Value::Text(o.exemplar.is_some().to_string()),
-            ]);
-        }
+        let table = teacher_table(&outputs);
         let exemplars: Vec<Exemplar> = outputs.into_iter().filter_map(|o| o.exemplar).collect();
-        let kinds = c.params.teacher.kinds.join(", ");
-        out.notes.push(if c.params.teacher.kinds.is_empty() {
-            "The teacher of 9.1 (gaitfarm's) is off (`teacher.kinds = []`).".into()
-        } else if c.needed.is_empty() {
-            format!(
-                "The teacher of 9.1 (gaitfarm's) was not needed: chapter 8 crossed some of every \
-                 kind asked for ({kinds})."
-            )
-        } else if c.units.is_empty() {
-            format!(
-                "The teacher of 9.1 (gaitfarm's) taught nothing: chapter 8 crossed none of {} but \
-                 made no strong pair for the walks to start from, or `teacher.exemplars` is 0.",
-                c.needed.join(", ")
-            )
-        } else {
-            format!(
-                "The teacher of 9.1 (gaitfarm's: the normal search with the obstacle's profile \
-                 `teacher.profile-lead-m` = {} mm ahead of the free foot in its goal) walked {} \
-                 obstacles of the kinds chapter 8 crossed none of; {} crossings replay as recorded \
-                 and join chapter 8's as exemplars (`{TEACHER_EXEMPLARS_FILE}`).{}",
-                c.params.teacher.profile_lead_m * 1000.0,
-                c.units.len(),
-                exemplars.len(),
-                if c.not_needed.is_empty() {
-                    String::new()
-                } else {
-                    format!(
-                        " Chapter 8 crossed some of {}, which the teacher did not teach.",
-                        c.not_needed.join(", ")
-                    )
-                }
-            )
-        });
+        out.notes.push(teacher_note(c, exemplars.len()));
         out.tables.push(table);
         if !c.units.is_empty() {
-            out.documents.push(Document {
-                name: TEACHER_EXEMPLARS_FILE.into(),
-                text: ExemplarLibrary::new(c.walk.model.dt_s, exemplars.clone()).to_toml_headed(
-                    "# gaitfarm's teacher's exemplars (thesis 9.1, a departure): the crossings of the\n\
-                     # kinds chapter 8 crossed none of, walked by the normal search with the obstacle's\n\
-                     # profile in its goal. Each step's `gait` is \"teacher\" (planned by the search, no\n\
-                     # codes); its torques u1, u2, u3 in N m per 0.04 s slice and the walkers it passed\n\
-                     # through (angles in rad, rates in rad/s, support foot in m). `gaitfarm exemplars\n\
-                     # show DIR` lists them after chapter 8's.\n",
-                ),
-            });
+            out.documents.push(exemplars_document(c, &exemplars));
         }
         a.teacher = Some(exemplars);
+    }
+}
+
+/// The teacher's walks: where, how they ended and which are exemplars.
+fn teacher_table(outputs: &[TeachOutput]) -> Table {
+    let mut table = Table::new(
+        "virtual-evaluation-teacher",
+        &[
+            "course",
+            "kind",
+            "gap_mm",
+            "end",
+            "backtracks",
+            "steps",
+            "exemplar",
+        ],
+    );
+    for o in outputs {
+        table.push(vec![
+            Value::Text(o.course.name.clone()),
+            Value::Text(o.course.kind.clone()),
+            Value::Float(o.gap_m * 1000.0),
+            Value::Text(o.walk.end.name().into()),
+            Value::Int(o.walk.backtracks as i64),
+            Value::Int(o.walk.steps as i64),
+            Value::Text(o.exemplar.is_some().to_string()),
+        ]);
+    }
+    table
+}
+
+/// The note of the teacher: off, not needed, taught nothing, or what it
+/// taught.
+fn teacher_note(c: &TeachContext, exemplars: usize) -> String {
+    let kinds = c.params.teacher.kinds.join(", ");
+    if c.params.teacher.kinds.is_empty() {
+        "The teacher of 9.1 (gaitfarm's) is off (`teacher.kinds = []`).".into()
+    } else if c.needed.is_empty() {
+        format!(
+            "The teacher of 9.1 (gaitfarm's) was not needed: chapter 8 crossed some of every \
+             kind asked for ({kinds})."
+        )
+    } else if c.units.is_empty() {
+        format!(
+            "The teacher of 9.1 (gaitfarm's) taught nothing: chapter 8 crossed none of {} but \
+             made no strong pair for the walks to start from, or `teacher.exemplars` is 0.",
+            c.needed.join(", ")
+        )
+    } else {
+        format!(
+            "The teacher of 9.1 (gaitfarm's: the normal search with the obstacle's profile \
+             `teacher.profile-lead-m` = {} mm ahead of the free foot in its goal) walked {} \
+             obstacles of the kinds chapter 8 crossed none of; {} crossings replay as recorded \
+             and join chapter 8's as exemplars (`{TEACHER_EXEMPLARS_FILE}`).{}",
+            c.params.teacher.profile_lead_m * 1000.0,
+            c.units.len(),
+            exemplars,
+            if c.not_needed.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    " Chapter 8 crossed some of {}, which the teacher did not teach.",
+                    c.not_needed.join(", ")
+                )
+            }
+        )
+    }
+}
+
+/// The teacher's exemplars' file.
+fn exemplars_document(c: &TeachContext, exemplars: &[Exemplar]) -> Document {
+    Document {
+        name: TEACHER_EXEMPLARS_FILE.into(),
+        text: ExemplarLibrary::new(c.walk.model.dt_s, exemplars.to_vec()).to_toml_headed(
+            "# gaitfarm's teacher's exemplars (thesis 9.1, a departure): the crossings of the\n\
+             # kinds chapter 8 crossed none of, walked by the normal search with the obstacle's\n\
+             # profile in its goal. Each step's `gait` is \"teacher\" (planned by the search, no\n\
+             # codes); its torques u1, u2, u3 in N m per 0.04 s slice and the walkers it passed\n\
+             # through (angles in rad, rates in rad/s, support foot in m). `gaitfarm exemplars\n\
+             # show DIR` lists them after chapter 8's.\n",
+        ),
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::virtual_evaluation::VirtualEvaluationParams;
     use model::ModelParams;
     use skills::gaits::testing::gait_from_walk;
     use skills::obstacle_walk::{NormalWalk, WalkParams};
