@@ -96,27 +96,17 @@ pub struct Manifest {
     pub course_sweep: ch10::course_sweep::CourseSweepParams,
 }
 
-/// How work is spread over workers. None of it changes any result.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct FarmParams {
-    /// Units per batch sent to a worker; 0 chooses automatically.
-    pub batch_size: u64,
-    /// Batches kept in flight per worker, so a worker never waits.
-    pub batches_in_flight: u64,
-    /// Seconds a worker holding work may go without sending a result
-    /// before it counts as hung and is replaced (workers stream each
-    /// unit's output, so this is also the longest a unit may take).
-    pub unit_deadline_s: f64,
-}
-
-impl Default for FarmParams {
-    fn default() -> Self {
-        FarmParams {
-            batch_size: 0,
-            batches_in_flight: 2,
-            unit_deadline_s: 60.0,
-        }
+model::params! {
+    /// How work is spread over workers. None of it changes any result.
+    pub struct FarmParams {
+        /// Units per batch sent to a worker; 0 chooses automatically.
+        batch_size: u64 = 0, count(0, 1_000_000);
+        /// Batches kept in flight per worker, so a worker never waits.
+        batches_in_flight: u64 = 2, count(1, 64);
+        /// Seconds a worker holding work may go without sending a result
+        /// before it counts as hung and is replaced (workers stream each
+        /// unit's output, so this is also the longest a unit may take).
+        unit_deadline_s: f64 = 60.0, real(0.01, 86_400.0);
     }
 }
 
@@ -148,11 +138,7 @@ impl Manifest {
         c.section("model", |c| self.model.check(c));
         c.section("random-states", |c| self.random_states.check(c));
         c.section("environment", |c| self.environment.check(c));
-        c.section("farm", |c| {
-            c.count("batch-size", self.farm.batch_size, 0, 1_000_000);
-            c.count("batches-in-flight", self.farm.batches_in_flight, 1, 64);
-            c.real("unit-deadline-s", self.farm.unit_deadline_s, 0.01, 86_400.0);
-        });
+        c.section("farm", |c| self.farm.check(c));
         c.section("diagnostics.converge", |c| {
             self.diagnostics.converge.check(c)
         });

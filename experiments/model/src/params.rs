@@ -3,8 +3,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::base::check::Checker;
-
 /// How a 0.04 s slice is integrated with the command held.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -55,105 +53,80 @@ impl Default for Torques {
     }
 }
 
-/// When the free foot counts as on the ground.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct ContactParams {
-    /// A support exchange needs the free foot at most this high, m (5 mm).
-    pub exchange_window_m: f64,
-    /// The free foot may be this far below the ground before it counts as
-    /// stepping into it, m (10 mm; the thesis: "1-2 mm below" in plots).
-    pub max_sink_m: f64,
-    /// Wherever obstacles are crossed (chapters 8-10) the free foot may
-    /// pass below the ground by at most this, m (the thesis's 2 mm, 9.4).
-    pub crossing_max_sink_m: f64,
-}
-
-impl Default for ContactParams {
-    fn default() -> Self {
-        ContactParams {
-            exchange_window_m: 0.005,
-            max_sink_m: 0.010,
-            crossing_max_sink_m: 0.002,
-        }
+crate::params! {
+    /// When the free foot counts as on the ground.
+    #[derive(Copy)]
+    pub struct ContactParams {
+        /// A support exchange needs the free foot at most this high, m (5 mm).
+        exchange_window_m: f64 = 0.005, real(0.0, 0.1);
+        /// The free foot may be this far below the ground before it counts as
+        /// stepping into it, m (10 mm; the thesis: "1-2 mm below" in plots).
+        max_sink_m: f64 = 0.010, real(0.0, 0.1);
+        /// Wherever obstacles are crossed (chapters 8-10) the free foot may
+        /// pass below the ground by at most this, m (the thesis's 2 mm, 9.4).
+        crossing_max_sink_m: f64 = 0.002, real(0.0, 0.1);
     }
 }
 
 /// The highest motor code (8.1.2: signals are integers 0 to 9).
 pub const MAX_CODE: u8 = 9;
 
-/// How the motors' integer signals (8.1.2) map to torques.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct TorqueCodes {
-    /// The codes of the search's levels -1, 0, +1 (equally spaced): the
-    /// middle one is the search's neutral torque, one code step is the
-    /// torque step divided by the codes between two levels.
-    pub search_codes: [u8; 3],
-}
-
-impl Default for TorqueCodes {
-    fn default() -> Self {
-        TorqueCodes {
-            search_codes: [3, 5, 7],
-        }
+crate::params! {
+    /// How the motors' integer signals (8.1.2) map to torques.
+    #[derive(Copy, Eq)]
+    pub struct TorqueCodes {
+        /// The codes of the search's levels -1, 0, +1 (equally spaced): the
+        /// middle one is the search's neutral torque, one code step is the
+        /// torque step divided by the codes between two levels.
+        search_codes: [u8; 3] = [3, 5, 7];
+    }
+    check(p, c) {
+        let [lo, mid, hi] = p.search_codes;
+        c.custom(
+            "search-codes",
+            lo < mid && mid < hi && hi <= MAX_CODE && mid - lo == hi - mid,
+            "must be three equally spaced codes lo < mid < hi within 0..9",
+        );
     }
 }
 
-/// When the biped has failed.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct FailureParams {
-    /// Falling: |θ| or |η| beyond this, rad.
-    pub fall_rad: f64,
-    /// Legs spread too far in roll: |θ - φ| beyond this, rad (Fig. 6.14).
-    pub roll_spread_rad: f64,
-    /// Free leg pitched beyond this, rad.
-    pub free_leg_rad: f64,
-}
-
-impl Default for FailureParams {
-    fn default() -> Self {
-        FailureParams {
-            fall_rad: 0.5,
-            roll_spread_rad: 0.5,
-            free_leg_rad: 0.8,
-        }
+crate::params! {
+    /// When the biped has failed.
+    #[derive(Copy)]
+    pub struct FailureParams {
+        /// Falling: |θ| or |η| beyond this, rad.
+        fall_rad: f64 = 0.5, real(0.01, 1.5);
+        /// Legs spread too far in roll: |θ - φ| beyond this, rad (Fig. 6.14).
+        roll_spread_rad: f64 = 0.5, real(0.01, 3.0);
+        /// Free leg pitched beyond this, rad.
+        free_leg_rad: f64 = 0.8, real(0.01, 1.5);
     }
 }
 
-/// Everything the simulator reads.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct ModelParams {
-    /// Time slice, s: 0.04 (thesis 4.2, 6.2.1).
-    pub dt_s: f64,
-    /// Leg length P_r + Q_r, m: 0.308 (Fig. 4.2).
-    pub leg_length_m: f64,
-    /// Half the hip width r, m: 0.0375 (Fig. 4.2).
-    pub hip_half_width_m: f64,
-    pub integrator: Integrator,
-    pub psi_reading: PsiReading,
-    pub psi_at_exchange: PsiAtExchange,
-    pub torques: Torques,
-    pub contact: ContactParams,
-    pub failure: FailureParams,
-    pub codes: TorqueCodes,
-}
-
-impl Default for ModelParams {
-    fn default() -> Self {
-        ModelParams {
-            dt_s: 0.04,
-            leg_length_m: 0.308,
-            hip_half_width_m: 0.0375,
-            integrator: Integrator::SemiImplicitEuler,
-            psi_reading: PsiReading::HipHolds,
-            psi_at_exchange: PsiAtExchange::Mirror,
-            torques: Torques::default(),
-            contact: ContactParams::default(),
-            failure: FailureParams::default(),
-            codes: TorqueCodes::default(),
+crate::params! {
+    /// Everything the simulator reads.
+    #[derive(Copy)]
+    pub struct ModelParams {
+        /// Time slice, s: 0.04 (thesis 4.2, 6.2.1).
+        dt_s: f64 = 0.04, real(1e-4, 1.0);
+        /// Leg length P_r + Q_r, m: 0.308 (Fig. 4.2).
+        leg_length_m: f64 = 0.308, real(0.01, 10.0);
+        /// Half the hip width r, m: 0.0375 (Fig. 4.2).
+        hip_half_width_m: f64 = 0.0375, real(0.0, 1.0);
+        integrator: Integrator = Integrator::SemiImplicitEuler;
+        psi_reading: PsiReading = PsiReading::HipHolds;
+        psi_at_exchange: PsiAtExchange = PsiAtExchange::Mirror;
+        torques: Torques = Torques::default();
+        contact: ContactParams = ContactParams::default(), section;
+        failure: FailureParams = FailureParams::default(), section;
+        codes: TorqueCodes = TorqueCodes::default(), section;
+    }
+    check(p, c) {
+        for (i, v) in p.torques.neutral_nm.iter().enumerate() {
+            c.real(&format!("torques.neutral-nm[{i}]"), *v, -10.0, 10.0);
+        }
+        for (i, v) in p.torques.step_nm.iter().enumerate() {
+            c.real(&format!("torques.step-nm[{i}]"), *v, 0.0, 10.0);
         }
     }
 }
@@ -167,45 +140,6 @@ impl ModelParams {
         let mut p = *self;
         p.contact.max_sink_m = p.contact.crossing_max_sink_m;
         p
-    }
-
-    pub fn check(&self, c: &mut Checker) {
-        c.real("dt-s", self.dt_s, 1e-4, 1.0);
-        c.real("leg-length-m", self.leg_length_m, 0.01, 10.0);
-        c.real("hip-half-width-m", self.hip_half_width_m, 0.0, 1.0);
-        for (i, v) in self.torques.neutral_nm.iter().enumerate() {
-            c.real(&format!("torques.neutral-nm[{i}]"), *v, -10.0, 10.0);
-        }
-        for (i, v) in self.torques.step_nm.iter().enumerate() {
-            c.real(&format!("torques.step-nm[{i}]"), *v, 0.0, 10.0);
-        }
-        c.real(
-            "contact.exchange-window-m",
-            self.contact.exchange_window_m,
-            0.0,
-            0.1,
-        );
-        c.real("contact.max-sink-m", self.contact.max_sink_m, 0.0, 0.1);
-        c.real(
-            "contact.crossing-max-sink-m",
-            self.contact.crossing_max_sink_m,
-            0.0,
-            0.1,
-        );
-        let [lo, mid, hi] = self.codes.search_codes;
-        c.custom(
-            "codes.search-codes",
-            lo < mid && mid < hi && hi <= MAX_CODE && mid - lo == hi - mid,
-            "must be three equally spaced codes lo < mid < hi within 0..9",
-        );
-        c.real("failure.fall-rad", self.failure.fall_rad, 0.01, 1.5);
-        c.real(
-            "failure.roll-spread-rad",
-            self.failure.roll_spread_rad,
-            0.01,
-            3.0,
-        );
-        c.real("failure.free-leg-rad", self.failure.free_leg_rad, 0.01, 1.5);
     }
 }
 

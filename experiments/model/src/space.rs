@@ -8,7 +8,6 @@
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::base::check::Checker;
 use crate::{BipedState, Model, Obstacle, ObstacleKind, Terrain, Walker};
 
 pub const DIMS: usize = 24;
@@ -160,69 +159,42 @@ impl Scene {
     }
 }
 
-/// The distribution of random robot states (5.3.1, 5.4: "random
-/// reproducible states").
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct RandomStateParams {
-    /// Intervals of θ ψ φ η ζ, rad (default: the outer bounds of the start
-    /// cells of 6.2.2).
-    pub angles_rad: [[f64; 2]; 5],
-    /// Each rate is drawn from ±this, rad/s.
-    pub max_rate_rad_s: f64,
-    /// Draws until the posture has not failed, at most this many times.
-    pub max_draws: u64,
-}
-
-impl Default for RandomStateParams {
-    fn default() -> Self {
-        RandomStateParams {
-            angles_rad: [
-                [-0.15, 0.15],
-                [-0.2, 0.2],
-                [-0.2, 0.0],
-                [-0.2, 0.2],
-                [-0.2, 0.2],
-            ],
-            max_rate_rad_s: 0.5,
-            max_draws: 1000,
+crate::params! {
+    /// The distribution of random robot states (5.3.1, 5.4: "random
+    /// reproducible states").
+    pub struct RandomStateParams {
+        /// Intervals of θ ψ φ η ζ, rad (default: the outer bounds of the start
+        /// cells of 6.2.2).
+        angles_rad: [[f64; 2]; 5] = [[-0.15, 0.15], [-0.2, 0.2], [-0.2, 0.0], [-0.2, 0.2], [-0.2, 0.2]];
+        /// Each rate is drawn from ±this, rad/s.
+        max_rate_rad_s: f64 = 0.5, real(0.0, 100.0);
+        /// Draws until the posture has not failed, at most this many times.
+        max_draws: u64 = 1000, count(1, 1_000_000);
+    }
+    check(p, c) {
+        for (i, a) in p.angles_rad.iter().enumerate() {
+            c.interval(&format!("angles-rad[{i}]"), *a, -1.5, 1.5);
         }
     }
 }
 
-/// The environment of 5.5.1: one obstacle of each kind ahead of the robot.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct EnvironmentParams {
-    /// Distance of each obstacle ahead of the support foot, m.
-    pub distance_m: [f64; 2],
-    pub wall_height_m: [f64; 2],
-    /// Not read by the simulator (a wall's width is fixed).
-    pub wall_width_m: [f64; 2],
-    /// Not read by the simulator (ditches are bottomless).
-    pub ditch_depth_m: [f64; 2],
-    pub ditch_width_m: [f64; 2],
-    pub step_height_m: [f64; 2],
-    pub step_width_m: [f64; 2],
-    /// Gradient, m/m.
-    pub slope_gradient: [f64; 2],
-    /// Not read by the simulator (slopes continue).
-    pub slope_length_m: [f64; 2],
-}
-
-impl Default for EnvironmentParams {
-    fn default() -> Self {
-        EnvironmentParams {
-            distance_m: [0.0, 0.12],
-            wall_height_m: [0.005, 0.02],
-            wall_width_m: [0.005, 0.02],
-            ditch_depth_m: [0.01, 0.05],
-            ditch_width_m: [0.01, 0.04],
-            step_height_m: [-0.015, 0.015],
-            step_width_m: [0.02, 0.2],
-            slope_gradient: [-0.3, 0.3],
-            slope_length_m: [0.05, 0.5],
-        }
+crate::params! {
+    /// The environment of 5.5.1: one obstacle of each kind ahead of the robot.
+    pub struct EnvironmentParams {
+        /// Distance of each obstacle ahead of the support foot, m.
+        distance_m: [f64; 2] = [0.0, 0.12], interval(-10.0, 10.0);
+        wall_height_m: [f64; 2] = [0.005, 0.02], interval(0.0, 1.0);
+        /// Not read by the simulator (a wall's width is fixed).
+        wall_width_m: [f64; 2] = [0.005, 0.02], interval(0.0, 1.0);
+        /// Not read by the simulator (ditches are bottomless).
+        ditch_depth_m: [f64; 2] = [0.01, 0.05], interval(0.0, 1.0);
+        ditch_width_m: [f64; 2] = [0.01, 0.04], interval(0.0, 1.0);
+        step_height_m: [f64; 2] = [-0.015, 0.015], interval(-1.0, 1.0);
+        step_width_m: [f64; 2] = [0.02, 0.2], interval(0.0, 10.0);
+        /// Gradient, m/m.
+        slope_gradient: [f64; 2] = [-0.3, 0.3], interval(-2.0, 2.0);
+        /// Not read by the simulator (slopes continue).
+        slope_length_m: [f64; 2] = [0.05, 0.5], interval(0.0, 10.0);
     }
 }
 
@@ -235,14 +207,6 @@ fn draw(rng: &mut impl Rng, [lo, hi]: [f64; 2]) -> f64 {
 }
 
 impl RandomStateParams {
-    pub fn check(&self, c: &mut Checker) {
-        for (i, a) in self.angles_rad.iter().enumerate() {
-            c.interval(&format!("angles-rad[{i}]"), *a, -1.5, 1.5);
-        }
-        c.real("max-rate-rad-s", self.max_rate_rad_s, 0.0, 100.0);
-        c.count("max-draws", self.max_draws, 1, 1_000_000);
-    }
-
     /// A random robot state whose posture has not failed in `terrain` (or the
     /// last draw, after `max_draws`).
     pub fn draw(&self, rng: &mut impl Rng, model: &Model, terrain: &Terrain) -> Walker {
@@ -263,18 +227,6 @@ impl RandomStateParams {
 }
 
 impl EnvironmentParams {
-    pub fn check(&self, c: &mut Checker) {
-        c.interval("distance-m", self.distance_m, -10.0, 10.0);
-        c.interval("wall-height-m", self.wall_height_m, 0.0, 1.0);
-        c.interval("wall-width-m", self.wall_width_m, 0.0, 1.0);
-        c.interval("ditch-depth-m", self.ditch_depth_m, 0.0, 1.0);
-        c.interval("ditch-width-m", self.ditch_width_m, 0.0, 1.0);
-        c.interval("step-height-m", self.step_height_m, -1.0, 1.0);
-        c.interval("step-width-m", self.step_width_m, 0.0, 10.0);
-        c.interval("slope-gradient", self.slope_gradient, -2.0, 2.0);
-        c.interval("slope-length-m", self.slope_length_m, 0.0, 10.0);
-    }
-
     /// One obstacle of each kind at random distances ahead of x = 0.
     pub fn draw(&self, rng: &mut impl Rng) -> Terrain {
         let mut obstacles = Vec::with_capacity(4);

@@ -174,42 +174,22 @@ impl Crossed {
     }
 }
 
-/// The search's settings (named options of the manifest).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct CrossingParams {
-    /// Steps (executed gaits) a crossing may take: the step limit.
-    pub max_steps: u64,
-    /// Modification depth a search may reach before it gives up.
-    pub max_depth: u64,
-    /// A modified gait has at most this many slices.
-    pub max_slices: u64,
-    /// What the hill climb maximises.
-    pub evaluation: Evaluation,
-    /// Which of equally evaluated gaits it takes.
-    pub tie_break: TieBreak,
-    /// What counts as crossed.
-    pub crossed: Crossed,
-}
-
-impl Default for CrossingParams {
-    fn default() -> Self {
-        CrossingParams {
-            max_steps: 8,
-            max_depth: 12,
-            max_slices: 12,
-            evaluation: Evaluation::default(),
-            tie_break: TieBreak::default(),
-            crossed: Crossed::default(),
-        }
-    }
-}
-
-impl CrossingParams {
-    pub fn check(&self, c: &mut model::base::check::Checker) {
-        c.count("max-steps", self.max_steps, 1, 100);
-        c.count("max-depth", self.max_depth, 0, 100);
-        c.count("max-slices", self.max_slices, 1, 30);
+model::params! {
+    /// The search's settings (named options of the manifest).
+    #[derive(Copy)]
+    pub struct CrossingParams {
+        /// Steps (executed gaits) a crossing may take: the step limit.
+        max_steps: u64 = 8, count(1, 100);
+        /// Modification depth a search may reach before it gives up.
+        max_depth: u64 = 12, count(0, 100);
+        /// A modified gait has at most this many slices.
+        max_slices: u64 = 12, count(1, 30);
+        /// What the hill climb maximises.
+        evaluation: Evaluation = Evaluation::default();
+        /// Which of equally evaluated gaits it takes.
+        tie_break: TieBreak = TieBreak::default();
+        /// What counts as crossed.
+        crossed: Crossed = Crossed::default();
     }
 }
 

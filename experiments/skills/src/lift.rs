@@ -20,43 +20,21 @@ use super::codes::{CodeTable, Codes};
 use super::crossing::execute;
 use super::modify::{Modification, successors};
 use crate::gaits::{Direction, Gait};
-use model::base::check::Checker;
 use model::{Model, Terrain, Walker};
 
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct LiftParams {
-    /// Peak clearance of a strong gait, m (8.2.1: about 10 mm).
-    pub strong_m: f64,
-    /// Peak clearance of a weak gait, m (8.2.1: about 6 mm).
-    pub weak_m: f64,
-    /// A lifting gait must still move its foot forward this far, m.
-    pub min_step_m: f64,
-    /// Climbing steps at most.
-    pub max_depth: u64,
-    /// A lifting gait has at most this many slices.
-    pub max_slices: u64,
-}
-
-impl Default for LiftParams {
-    fn default() -> Self {
-        LiftParams {
-            strong_m: 0.010,
-            weak_m: 0.006,
-            min_step_m: 0.005,
-            max_depth: 40,
-            max_slices: 12,
-        }
-    }
-}
-
-impl LiftParams {
-    pub fn check(&self, c: &mut Checker) {
-        c.real("strong-m", self.strong_m, 0.0, 0.1);
-        c.real("weak-m", self.weak_m, 0.0, 0.1);
-        c.real("min-step-m", self.min_step_m, -0.3, 0.3);
-        c.count("max-depth", self.max_depth, 0, 1000);
-        c.count("max-slices", self.max_slices, 1, 30);
+model::params! {
+    #[derive(Copy)]
+    pub struct LiftParams {
+        /// Peak clearance of a strong gait, m (8.2.1: about 10 mm).
+        strong_m: f64 = 0.010, real(0.0, 0.1);
+        /// Peak clearance of a weak gait, m (8.2.1: about 6 mm).
+        weak_m: f64 = 0.006, real(0.0, 0.1);
+        /// A lifting gait must still move its foot forward this far, m.
+        min_step_m: f64 = 0.005, real(-0.3, 0.3);
+        /// Climbing steps at most.
+        max_depth: u64 = 40, count(0, 1000);
+        /// A lifting gait has at most this many slices.
+        max_slices: u64 = 12, count(1, 30);
     }
 }
 

@@ -51,7 +51,6 @@ use super::return_map::{HEIGHT, point_of};
 use super::search::{Goal, SearchParams, Searcher};
 use super::step_feedback::{Memory, StepFeedback};
 use super::vef::Vef;
-use model::base::check::Checker;
 use model::terrain::WALL_WIDTH_M;
 use model::{BipedState, Command, Failure, Model, ObstacleKind, Terrain, Walker};
 
@@ -87,30 +86,31 @@ pub fn inner(w: &Walker) -> [f64; 5] {
     [q[3], q[4], q[0], q[1], q[2]]
 }
 
-/// What the walker sees and how it walks (`[virtual-evaluation.walk]`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct WalkParams {
-    /// A difference of the ground ahead that counts as an obstacle, m.
-    pub detect_m: f64,
-    /// How far ahead of the front foot the biped looks, m.
-    pub look_ahead_m: f64,
-    /// Backtracks allowed in one walk (9.4: 5).
-    pub max_backtracks: u64,
-    /// Steps a walk may take before it counts as stuck.
-    pub max_steps: u64,
-    /// Slices one step may take (under VEFs a step has no planned end).
-    pub max_step_slices: u64,
-    /// How many slices longer (or shorter) an adjusted step is at least.
-    pub length_change: u64,
-    /// When the normal search finds no step, it searches again with its
-    /// beam and its candidate step ends this many times wider (1: never).
-    pub widen: u64,
-    /// What walks where no obstacle is in sight and no box holds the biped.
-    pub normal: NormalWalk,
-    /// The controller takes a step only if it then holds the gait this
-    /// many further executions on flat ground (predicted).
-    pub hold_check: u64,
+model::params! {
+    /// What the walker sees and how it walks (`[virtual-evaluation.walk]`).
+    #[derive(Copy)]
+    pub struct WalkParams {
+        /// A difference of the ground ahead that counts as an obstacle, m.
+        detect_m: f64 = 0.002, real(0.0, 0.1);
+        /// How far ahead of the front foot the biped looks, m.
+        look_ahead_m: f64 = 0.05, real(0.0, 1.0);
+        /// Backtracks allowed in one walk (9.4: 5).
+        max_backtracks: u64 = 5, count(0, 1000);
+        /// Steps a walk may take before it counts as stuck.
+        max_steps: u64 = 40, count(1, 10_000);
+        /// Slices one step may take (under VEFs a step has no planned end).
+        max_step_slices: u64 = 30, count(1, 1000);
+        /// How many slices longer (or shorter) an adjusted step is at least.
+        length_change: u64 = 2, count(1, 50);
+        /// When the normal search finds no step, it searches again with its
+        /// beam and its candidate step ends this many times wider (1: never).
+        widen: u64 = 4, count(1, 100);
+        /// What walks where no obstacle is in sight and no box holds the biped.
+        normal: NormalWalk = NormalWalk::Controller;
+        /// The controller takes a step only if it then holds the gait this
+        /// many further executions on flat ground (predicted).
+        hold_check: u64 = 3, count(0, 1000);
+    }
 }
 
 /// What walks the normal steps (`walk.normal`).
@@ -131,35 +131,6 @@ impl NormalWalk {
             NormalWalk::Controller => "controller",
             NormalWalk::Search => "search",
         }
-    }
-}
-
-impl Default for WalkParams {
-    fn default() -> Self {
-        WalkParams {
-            detect_m: 0.002,
-            look_ahead_m: 0.05,
-            max_backtracks: 5,
-            max_steps: 40,
-            max_step_slices: 30,
-            length_change: 2,
-            widen: 4,
-            normal: NormalWalk::Controller,
-            hold_check: 3,
-        }
-    }
-}
-
-impl WalkParams {
-    pub fn check(&self, c: &mut Checker) {
-        c.real("detect-m", self.detect_m, 0.0, 0.1);
-        c.real("look-ahead-m", self.look_ahead_m, 0.0, 1.0);
-        c.count("max-backtracks", self.max_backtracks, 0, 1000);
-        c.count("max-steps", self.max_steps, 1, 10_000);
-        c.count("max-step-slices", self.max_step_slices, 1, 1000);
-        c.count("length-change", self.length_change, 1, 50);
-        c.count("widen", self.widen, 1, 100);
-        c.count("hold-check", self.hold_check, 0, 1000);
     }
 }
 

@@ -7,21 +7,33 @@
 
 use serde::{Deserialize, Serialize};
 
-use model::base::check::Checker;
 use model::{BipedState, Model, Terrain, Walker};
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct StartPositionsParams {
-    /// Interval boundaries per angle, in the order θ ψ φ η ζ (rad); each
-    /// entry is one cell `[lo, hi]`.
-    pub theta: Vec<[f64; 2]>,
-    pub psi: Vec<[f64; 2]>,
-    pub phi: Vec<[f64; 2]>,
-    pub eta: Vec<[f64; 2]>,
-    pub zeta: Vec<[f64; 2]>,
-    /// Grid points per angle inside a cell for the posture search.
-    pub grid: u64,
+model::params! {
+    /// `[start-positions]` (6.2.2): the interval cells of the start angles.
+    pub struct StartPositionsParams {
+        /// Interval boundaries per angle, in the order θ ψ φ η ζ (rad); each
+        /// entry is one cell `[lo, hi]`.
+        theta: Vec<[f64; 2]> = vec![[-0.15, -0.08], [-0.08, 0.0], [0.0, 0.08], [0.08, 0.15]];
+        psi: Vec<[f64; 2]> = vec![[-0.2, -0.05], [0.05, 0.2]];
+        phi: Vec<[f64; 2]> = vec![[-0.2, 0.0]];
+        eta: Vec<[f64; 2]> = pitch_cells();
+        zeta: Vec<[f64; 2]> = pitch_cells();
+        /// Grid points per angle inside a cell for the posture search.
+        grid: u64 = 5, count(1, 50);
+    }
+    check(p, c) {
+        for (name, cells) in p.axes() {
+            c.custom(
+                name,
+                !cells.is_empty() && cells.len() <= 100,
+                "1 to 100 intervals",
+            );
+            for (i, cell) in cells.iter().enumerate() {
+                c.interval(&format!("{name}[{i}]"), *cell, -1.5, 1.5);
+            }
+        }
+    }
 }
 
 fn pitch_cells() -> Vec<[f64; 2]> {
@@ -36,34 +48,7 @@ fn pitch_cells() -> Vec<[f64; 2]> {
     ]
 }
 
-impl Default for StartPositionsParams {
-    fn default() -> Self {
-        StartPositionsParams {
-            theta: vec![[-0.15, -0.08], [-0.08, 0.0], [0.0, 0.08], [0.08, 0.15]],
-            psi: vec![[-0.2, -0.05], [0.05, 0.2]],
-            phi: vec![[-0.2, 0.0]],
-            eta: pitch_cells(),
-            zeta: pitch_cells(),
-            grid: 5,
-        }
-    }
-}
-
 impl StartPositionsParams {
-    pub fn check(&self, c: &mut Checker) {
-        for (name, cells) in self.axes() {
-            c.custom(
-                name,
-                !cells.is_empty() && cells.len() <= 100,
-                "1 to 100 intervals",
-            );
-            for (i, cell) in cells.iter().enumerate() {
-                c.interval(&format!("{name}[{i}]"), *cell, -1.5, 1.5);
-            }
-        }
-        c.count("grid", self.grid, 1, 50);
-    }
-
     fn axes(&self) -> [(&'static str, &Vec<[f64; 2]>); 5] {
         [
             ("theta", &self.theta),

@@ -23,7 +23,6 @@ use crate::gaits::Gait;
 use crate::return_map::{
     self, DIM, HEIGHT, Point, fixed_point, inner_block, point_of, spectral_radius,
 };
-use model::base::check::Checker;
 use model::{BipedState, Command, Model};
 
 /// The feedback a gaitfarm controller applies once per execution.
@@ -170,66 +169,31 @@ impl StepFeedback {
     }
 }
 
-/// `[gaitfarm-control]`: the design of gaitfarm's controller.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct GaitfarmControlParams {
-    /// LQR state weights: per rad² of each angle, per (rad/s)² of each
-    /// rate, per leg length² of the support foot's height.
-    pub angle_weight: f64,
-    pub rate_weight: f64,
-    pub height_weight: f64,
-    /// LQR weight per (N m)² of each torque offset.
-    pub torque_weight: f64,
-    /// Each offset is clamped to ± this, N m.
-    pub max_offset_nm: f64,
-    /// The share of each execution's prediction error taken into the
-    /// disturbance estimate (0: plain LQR).
-    pub estimate_gain: f64,
-    /// Gauss-Newton iterations for the fixed point at most.
-    pub fixed_point_iterations: u64,
-    /// Feedback within the execution as well, on the rates: at every slice
-    /// the rest of the execution's offsets are re-planned against the same
-    /// end cost from the rates' deviation from the execution's prediction,
-    /// and this share of the slice's re-planned offsets applied (0: none).
-    pub within_step_gain: f64,
-    /// Executions from a gait's own start counted at most when a gait is
-    /// held open loop and under each controller.
-    pub hold_repetitions: u64,
-}
-
-impl Default for GaitfarmControlParams {
-    fn default() -> Self {
-        GaitfarmControlParams {
-            angle_weight: 1.0,
-            rate_weight: 100.0,
-            height_weight: 1.0,
-            torque_weight: 1.0,
-            max_offset_nm: 0.15,
-            estimate_gain: 0.5,
-            fixed_point_iterations: 30,
-            within_step_gain: 0.5,
-            hold_repetitions: 1000,
-        }
-    }
-}
-
-impl GaitfarmControlParams {
-    pub fn check(&self, c: &mut Checker) {
-        c.real("angle-weight", self.angle_weight, 0.0, 1e6);
-        c.real("rate-weight", self.rate_weight, 0.0, 1e6);
-        c.real("height-weight", self.height_weight, 0.0, 1e6);
-        c.real("torque-weight", self.torque_weight, 1e-9, 1e6);
-        c.real("max-offset-nm", self.max_offset_nm, 0.0, 10.0);
-        c.real("estimate-gain", self.estimate_gain, 0.0, 1.0);
-        c.real("within-step-gain", self.within_step_gain, 0.0, 1.0);
-        c.count(
-            "fixed-point-iterations",
-            self.fixed_point_iterations,
-            1,
-            1000,
-        );
-        c.count("hold-repetitions", self.hold_repetitions, 1, 1_000_000);
+model::params! {
+    /// `[gaitfarm-control]`: the design of gaitfarm's controller.
+    pub struct GaitfarmControlParams {
+        /// LQR state weights: per rad² of each angle, per (rad/s)² of each
+        /// rate, per leg length² of the support foot's height.
+        angle_weight: f64 = 1.0, real(0.0, 1e6);
+        rate_weight: f64 = 100.0, real(0.0, 1e6);
+        height_weight: f64 = 1.0, real(0.0, 1e6);
+        /// LQR weight per (N m)² of each torque offset.
+        torque_weight: f64 = 1.0, real(1e-9, 1e6);
+        /// Each offset is clamped to ± this, N m.
+        max_offset_nm: f64 = 0.15, real(0.0, 10.0);
+        /// The share of each execution's prediction error taken into the
+        /// disturbance estimate (0: plain LQR).
+        estimate_gain: f64 = 0.5, real(0.0, 1.0);
+        /// Gauss-Newton iterations for the fixed point at most.
+        fixed_point_iterations: u64 = 30, count(1, 1000);
+        /// Feedback within the execution as well, on the rates: at every slice
+        /// the rest of the execution's offsets are re-planned against the same
+        /// end cost from the rates' deviation from the execution's prediction,
+        /// and this share of the slice's re-planned offsets applied (0: none).
+        within_step_gain: f64 = 0.5, real(0.0, 1.0);
+        /// Executions from a gait's own start counted at most when a gait is
+        /// held open loop and under each controller.
+        hold_repetitions: u64 = 1000, count(1, 1_000_000);
     }
 }
 

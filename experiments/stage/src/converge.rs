@@ -4,47 +4,22 @@
 
 use serde::{Deserialize, Serialize};
 
-/// `[diagnostics.converge]`: the numbers `diagnostics/converge` halves,
-/// and when it stops. Not science: it tests stages that run in rounds.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct ConvergeParams {
-    /// How many numbers; number `i` starts at `start * (1 + i / numbers)`.
-    pub numbers: u64,
-    pub start: f64,
-    /// A number at or below it has converged.
-    pub threshold: f64,
-    /// The most rounds the stage takes.
-    pub max_rounds: u64,
-    /// Rounds with nothing left to halve (0 units) before it stops.
-    pub settle_rounds: u64,
-    /// Busy-loop iterations per unit, to make rounds take time (tests that
-    /// interrupt a run mid-round).
-    pub work: u64,
-}
-
-impl Default for ConvergeParams {
-    fn default() -> Self {
-        ConvergeParams {
-            numbers: 16,
-            start: 100.0,
-            threshold: 1.0,
-            max_rounds: 20,
-            settle_rounds: 0,
-            work: 0,
-        }
-    }
-}
-
-impl ConvergeParams {
-    /// Range checks (the manifest's section `diagnostics.converge`).
-    pub fn check(&self, c: &mut model::base::check::Checker) {
-        c.count("numbers", self.numbers, 0, 100_000);
-        c.real("start", self.start, 0.0, 1e12);
-        c.real("threshold", self.threshold, 1e-9, 1e12);
-        c.count("max-rounds", self.max_rounds, 1, 1000);
-        c.count("settle-rounds", self.settle_rounds, 0, 1000);
-        c.count("work", self.work, 0, 1_000_000_000);
+model::params! {
+    /// `[diagnostics.converge]`: the numbers `diagnostics/converge` halves,
+    /// and when it stops. Not science: it tests stages that run in rounds.
+    pub struct ConvergeParams {
+        /// How many numbers; number `i` starts at `start * (1 + i / numbers)`.
+        numbers: u64 = 16, count(0, 100_000);
+        start: f64 = 100.0, real(0.0, 1e12);
+        /// A number at or below it has converged.
+        threshold: f64 = 1.0, real(1e-9, 1e12);
+        /// The most rounds the stage takes.
+        max_rounds: u64 = 20, count(1, 1000);
+        /// Rounds with nothing left to halve (0 units) before it stops.
+        settle_rounds: u64 = 0, count(0, 1000);
+        /// Busy-loop iterations per unit, to make rounds take time (tests that
+        /// interrupt a run mid-round).
+        work: u64 = 0, count(0, 1_000_000_000);
     }
 }
 

@@ -15,7 +15,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::common::{CoursesContext, Kind, context, course_start, draw, failure_class, lay};
 use crate::params::RandomCoursesParams;
-use model::base::check::Checker;
 use model::base::rng::UnitRng;
 use model::base::stats::{Z95, wilson};
 use model::{Model, ModelParams};
@@ -27,47 +26,31 @@ use stage::{
 
 const SWEEP: &str = "course-sweep";
 
-/// `[course-sweep]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct CourseSweepParams {
-    /// Courses drawn, each walked at every point (0: no sweep; the default
-    /// manifest runs none, `courses-sweep.toml` 500).
-    pub courses: u64,
-    /// The spacing curve's points, m, each with `height-m` obstacles.
-    pub spacings_m: Vec<f64>,
-    /// The height curve's points (fences and steps; slopes keep their
-    /// gradient), m, each `spacing-m` apart.
-    pub heights_m: Vec<f64>,
-    pub spacing_m: f64,
-    pub height_m: f64,
-}
-
-impl Default for CourseSweepParams {
-    fn default() -> Self {
-        CourseSweepParams {
-            courses: 0,
-            spacings_m: (6..=15).map(|cm| f64::from(cm) / 100.0).collect(),
-            heights_m: (5..=15).map(|mm| f64::from(mm) / 1000.0).collect(),
-            spacing_m: 0.09,
-            height_m: 0.01,
+model::params! {
+    /// `[course-sweep]`.
+    pub struct CourseSweepParams {
+        /// Courses drawn, each walked at every point (0: no sweep; the default
+        /// manifest runs none, `courses-sweep.toml` 500).
+        courses: u64 = 0, count(0, 1_000_000);
+        /// The spacing curve's points, m, each with `height-m` obstacles.
+        spacings_m: Vec<f64> = (6..=15).map(|cm| f64::from(cm) / 100.0).collect();
+        /// The height curve's points (fences and steps; slopes keep their
+        /// gradient), m, each `spacing-m` apart.
+        heights_m: Vec<f64> = (5..=15).map(|mm| f64::from(mm) / 1000.0).collect();
+        spacing_m: f64 = 0.09, real(0.0, 10.0);
+        height_m: f64 = 0.01, real(0.0, 0.1);
+    }
+    check(p, c) {
+        for (i, &s) in p.spacings_m.iter().enumerate() {
+            c.real(&format!("spacings-m[{i}]"), s, 0.0, 10.0);
+        }
+        for (i, &h) in p.heights_m.iter().enumerate() {
+            c.real(&format!("heights-m[{i}]"), h, 0.0, 0.1);
         }
     }
 }
 
 impl CourseSweepParams {
-    pub fn check(&self, c: &mut Checker) {
-        c.count("courses", self.courses, 0, 1_000_000);
-        for (i, &s) in self.spacings_m.iter().enumerate() {
-            c.real(&format!("spacings-m[{i}]"), s, 0.0, 10.0);
-        }
-        for (i, &h) in self.heights_m.iter().enumerate() {
-            c.real(&format!("heights-m[{i}]"), h, 0.0, 0.1);
-        }
-        c.real("spacing-m", self.spacing_m, 0.0, 10.0);
-        c.real("height-m", self.height_m, 0.0, 0.1);
-    }
-
     /// Every distinct (spacing, height) walked: the spacing curve's, then
     /// the height curve's that are not already among them.
     pub fn points(&self) -> Vec<(f64, f64)> {

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use model::base::check::Checker;
 
+/// Evenly spaced values from `from` to `to`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "kebab-case")]
 pub struct Sweep {
@@ -68,7 +69,6 @@ impl RobustnessParams {
     }
 }
 
-/// What differs from the model in one unit.
 /// The largest |x| such that every swept point with |x'| <= |x| survived
 /// at least `base` executions; 0 when the smallest fails.
 pub fn tolerance(points: &[(f64, u64)], base: u64) -> f64 {

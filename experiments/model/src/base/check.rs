@@ -23,6 +23,18 @@ impl Checker {
         f(self);
         self.prefix = saved;
     }
+    /// Checks a nested part under `field` of the current section: its
+    /// paths read `section.field.key`.
+    pub fn nested(&mut self, field: &str, f: impl FnOnce(&mut Checker)) {
+        let inner = if self.prefix.is_empty() {
+            field.to_owned()
+        } else {
+            format!("{}.{field}", self.prefix)
+        };
+        let saved = std::mem::replace(&mut self.prefix, inner);
+        f(self);
+        self.prefix = saved;
+    }
     fn fail(&mut self, field: &str, message: String) {
         let path = if self.prefix.is_empty() {
             field.to_owned()

@@ -5,7 +5,6 @@
 use serde::{Deserialize, Serialize};
 
 use super::{Action, Controller, Quantity, Rule};
-use model::base::check::Checker;
 
 /// A tolerance per position, m.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -16,38 +15,20 @@ pub struct PositionTolerances {
     pub foot_x: f64,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct PositionalControlParams {
-    /// Θ per position (7.2: 2 mm foot height, 1 mm hip y, 1.5 mm foot x).
-    pub tolerance_m: PositionTolerances,
-    /// The fixed correction (7.2: ±0.01 N m).
-    pub correction_nm: f64,
-    /// Random states the positional look-up table is measured in.
-    pub lookup_states: u64,
-    /// A motor whose mean effect on a position is below this (m per N m
-    /// over one slice) does not move it.
-    pub min_effect_m_per_nm: f64,
-}
-
-impl Default for PositionalControlParams {
-    fn default() -> Self {
-        PositionalControlParams {
-            tolerance_m: PositionTolerances {
-                foot_height: 0.002,
-                hip_y: 0.001,
-                foot_x: 0.0015,
-            },
-            correction_nm: 0.01,
-            lookup_states: 400,
-            min_effect_m_per_nm: 1e-6,
-        }
+model::params! {
+    pub struct PositionalControlParams {
+        /// Θ per position (7.2: 2 mm foot height, 1 mm hip y, 1.5 mm foot x).
+        tolerance_m: PositionTolerances = PositionTolerances { foot_height: 0.002, hip_y: 0.001, foot_x: 0.0015, };
+        /// The fixed correction (7.2: ±0.01 N m).
+        correction_nm: f64 = 0.01, real(0.0, 1.0);
+        /// Random states the positional look-up table is measured in.
+        lookup_states: u64 = 400, count(1, 10_000_000);
+        /// A motor whose mean effect on a position is below this (m per N m
+        /// over one slice) does not move it.
+        min_effect_m_per_nm: f64 = 1e-6, real(0.0, 1.0);
     }
-}
-
-impl PositionalControlParams {
-    pub fn check(&self, c: &mut Checker) {
-        let t = &self.tolerance_m;
+    check(p, c) {
+        let t = &p.tolerance_m;
         for (name, v) in [
             ("foot-height", t.foot_height),
             ("hip-y", t.hip_y),
@@ -55,10 +36,10 @@ impl PositionalControlParams {
         ] {
             c.real(&format!("tolerance-m.{name}"), v, 0.0, 1.0);
         }
-        c.real("correction-nm", self.correction_nm, 0.0, 1.0);
-        c.count("lookup-states", self.lookup_states, 1, 10_000_000);
-        c.real("min-effect-m-per-nm", self.min_effect_m_per_nm, 0.0, 1.0);
     }
+}
+
+impl PositionalControlParams {
     fn tolerance(&self, q: Quantity) -> f64 {
         match q {
             Quantity::FootHeight => self.tolerance_m.foot_height,
