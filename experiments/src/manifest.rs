@@ -201,6 +201,35 @@ mod tests {
         assert_eq!(spelled, defaults);
     }
 
+    /// ... and it names every parameter the declarations give: its keys
+    /// are exactly the resolved defaults' keys, section by section.
+    #[test]
+    fn the_embedded_manifest_names_every_declared_parameter() {
+        fn keys(prefix: &str, v: &toml::Value, out: &mut Vec<String>) {
+            if let toml::Value::Table(t) = v {
+                for (k, v) in t {
+                    let path = format!("{prefix}{k}");
+                    keys(&format!("{path}."), v, out);
+                    out.push(path);
+                }
+            }
+        }
+        let spelled: toml::Value = toml::from_str(THESIS).unwrap();
+        let defaults: Manifest = toml::from_str("seed = 1991").unwrap();
+        let resolved: toml::Value = toml::Value::try_from(&defaults).unwrap();
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        keys("", &spelled, &mut a);
+        keys("", &resolved, &mut b);
+        a.sort();
+        b.sort();
+        let missing: Vec<_> = b.iter().filter(|k| !a.contains(k)).collect();
+        let extra: Vec<_> = a.iter().filter(|k| !b.contains(k)).collect();
+        assert!(
+            missing.is_empty() && extra.is_empty(),
+            "thesis.toml lacks {missing:?} and has undeclared {extra:?}"
+        );
+    }
+
     /// The shipped sweep parses, validates and walks 10,000 courses.
     #[test]
     fn the_courses_sweep_manifest_walks_ten_thousand_courses() {
