@@ -8,7 +8,9 @@ use model::base::rng::UnitRng;
 use model::{Model, Terrain};
 use skills::search::walk;
 use stage::thesis;
-use stage::{Artifacts, Figure, Series, SeriesStyle, StageKey, StageOutput, Table, TypedStage};
+use stage::{
+    Artifacts, Figure, Metric, Series, SeriesStyle, StageKey, StageOutput, Table, TypedStage,
+};
 
 /// Control after n search steps from one start.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -87,59 +89,103 @@ impl<K: Kind> TypedStage for Starts<K> {
         let s = c.setup.as_ref().expect("checked");
         let e = K::EXPERIMENT;
         let reps = c.control.repetitions;
-        let n_max = c.control.search_steps;
         let candidates = outputs.len();
         if K::PROCEDURE_METRICS {
             out.metrics
                 .push(thesis::metric(e, "candidates", candidates as f64));
-            // The count is a property of the grid of 6.2.2, and the note
-            // says so only when the grid's numbers show it.
-            let level = s.feasible.iter().filter(|(_, q)| q[3] == 0.0).count();
-            let tilted = s.feasible.len() - level;
-            if tilted == 2 * candidates {
-                out.notes.push(format!(
-                    "The {candidates} candidates follow from the grid of 6.2.2, not from the \
-                     biped: of the {} feasible cells, {level} (the middle η interval) have η = 0 \
-                     exactly and lean neither way, and the other {tilted} split evenly by the sign \
-                     of η, so {candidates} = {tilted}/2 lean the gait's way.",
-                    s.feasible.len(),
-                ));
-            }
+            out.notes.extend(grid_note(s, candidates));
         }
-        let mut per = Table::new(
-            format!("{e}-starts"),
-            &[
-                "cell",
-                "search_steps",
-                "evaluation",
-                "repeats",
-                "controlled",
-                "failure",
-            ],
-        );
-        for o in &outputs {
-            for t in &o.tries {
-                per.push(vec![
-                    o.cell.into(),
-                    t.search_steps.into(),
-                    t.evaluation.into(),
-                    t.repeats.into(),
-                    i64::from(t.repeats >= reps).into(),
-                    t.failure.clone().unwrap_or("none".into()).into(),
-                ]);
-            }
+        out.tables.push(starts_table(e, reps, &outputs));
+        let first = first_controllable(reps, &outputs);
+        let steps = SearchSteps::of::<K>(c, &outputs, &first);
+        out.tables.push(steps.table);
+        out.metrics.extend(steps.metric);
+        out.figures.push(steps_figure::<K>(
+            candidates,
+            &s.controller.name,
+            steps.cumulative,
+            steps.first,
+            steps.mean_repeats,
+        ));
+        out.figures.push(histogram::<K>(c, &outputs));
+        out.notes.push(starts_note::<K>(c, s, &outputs, &first));
+    }
+}
+
+/// Why there are as many candidates as there are, when the numbers of the
+/// grid show it.
+fn grid_note(s: &Setup, candidates: usize) -> Option<String> {
+    // The count is a property of the grid of 6.2.2, and the note
+    // says so only when the grid's numbers show it.
+    let level = s.feasible.iter().filter(|(_, q)| q[3] == 0.0).count();
+    let tilted = s.feasible.len() - level;
+    (tilted == 2 * candidates).then(|| {
+        format!(
+            "The {candidates} candidates follow from the grid of 6.2.2, not from the \
+             biped: of the {} feasible cells, {level} (the middle η interval) have η = 0 \
+             exactly and lean neither way, and the other {tilted} split evenly by the sign \
+             of η, so {candidates} = {tilted}/2 lean the gait's way.",
+            s.feasible.len(),
+        )
+    })
+}
+
+/// One row per try (start cell and n); controlled at `reps` executions.
+fn starts_table(e: &str, reps: u64, outputs: &[StartOutcome]) -> Table {
+    let mut per = Table::new(
+        format!("{e}-starts"),
+        &[
+            "cell",
+            "search_steps",
+            "evaluation",
+            "repeats",
+            "controlled",
+            "failure",
+        ],
+    );
+    for o in outputs {
+        for t in &o.tries {
+            per.push(vec![
+                o.cell.into(),
+                t.search_steps.into(),
+                t.evaluation.into(),
+                t.repeats.into(),
+                i64::from(t.repeats >= reps).into(),
+                t.failure.clone().unwrap_or("none".into()).into(),
+            ]);
         }
-        out.tables.push(per);
-        // First n after which each start was controllable.
-        let first: Vec<Option<u64>> = outputs
-            .iter()
-            .map(|o| {
-                o.tries
-                    .iter()
-                    .find(|t| t.repeats >= reps)
-                    .map(|t| t.search_steps)
-            })
-            .collect();
+    }
+    per
+}
+
+/// First n after which each start was controllable.
+fn first_controllable(reps: u64, outputs: &[StartOutcome]) -> Vec<Option<u64>> {
+    outputs
+        .iter()
+        .map(|o| {
+            o.tries
+                .iter()
+                .find(|t| t.repeats >= reps)
+                .map(|t| t.search_steps)
+        })
+        .collect()
+}
+
+/// Per n = 0..N search steps: the table `{e}-search-steps`, the points of
+/// its figure, and the metric of [`Kind::STEPS_METRIC`].
+struct SearchSteps {
+    table: Table,
+    first: Vec<(f64, f64)>,
+    cumulative: Vec<(f64, f64)>,
+    mean_repeats: Vec<(f64, f64)>,
+    metric: Option<Metric>,
+}
+
+impl SearchSteps {
+    fn of<K: Kind>(c: &StudyContext, outputs: &[StartOutcome], first: &[Option<u64>]) -> Self {
+        let e = K::EXPERIMENT;
+        let n_max = c.control.search_steps;
+        let candidates = outputs.len();
         let mut steps = Table::new(
             format!("{e}-search-steps"),
             &[
@@ -152,6 +198,7 @@ impl<K: Kind> TypedStage for Starts<K> {
             ],
         );
         let (mut firsts, mut cumul, mut mean_repeats) = (Vec::new(), Vec::new(), Vec::new());
+        let mut metric = None;
         let mut cumulative = 0u64;
         let share = |n: u64| n as f64 / candidates.max(1) as f64;
         for n in 0..=n_max {
@@ -174,46 +221,61 @@ impl<K: Kind> TypedStage for Starts<K> {
             firsts.push((n as f64, now as f64));
             mean_repeats.push((n as f64, mean));
             cumul.push((n as f64, cumulative as f64));
-            if let Some((metric, at)) = K::STEPS_METRIC
+            if let Some((name, at)) = K::STEPS_METRIC
                 && at == n
                 && candidates > 0
             {
-                out.metrics.push(
-                    thesis::metric(e, metric, share(cumulative))
+                metric = Some(
+                    thesis::metric(e, name, share(cumulative))
                         .with_count(cumulative as usize, candidates),
                 );
             }
         }
-        out.tables.push(steps);
-        out.figures.push(Figure {
-            name: format!("{e}-{}", fig(K::FIGURES[4])),
-            title: format!(
-                "Fig. {}: {} control after n search steps ({candidates} starts)",
-                K::FIGURES[4],
-                s.controller.name
-            ),
-            x_label: "search steps toward the gait's start, n".into(),
-            y_label: "start positions (count)".into(),
-            series: vec![
-                Series {
-                    label: "controllable after n steps, cumulative".into(),
-                    style: SeriesStyle::Line,
-                    points: cumul,
-                },
-                Series {
-                    label: "first controllable after n steps".into(),
-                    style: SeriesStyle::Points,
-                    points: firsts,
-                },
-                Series {
-                    label: "mean executions survived".into(),
-                    style: SeriesStyle::Dashed,
-                    points: mean_repeats,
-                },
-            ],
-        });
-        out.figures.push(histogram::<K>(c, &outputs));
-        out.notes.push(starts_note::<K>(c, s, &outputs, &first));
+        SearchSteps {
+            table: steps,
+            first: firsts,
+            cumulative: cumul,
+            mean_repeats,
+            metric,
+        }
+    }
+}
+
+/// Figures 7.5 and 7.11: the starts controllable after n search steps, of
+/// `candidates`, under the controller `controller`.
+fn steps_figure<K: Kind>(
+    candidates: usize,
+    controller: &str,
+    cumulative: Vec<(f64, f64)>,
+    first: Vec<(f64, f64)>,
+    mean_repeats: Vec<(f64, f64)>,
+) -> Figure {
+    Figure {
+        name: format!("{}-{}", K::EXPERIMENT, fig(K::FIGURES[4])),
+        title: format!(
+            "Fig. {}: {} control after n search steps ({candidates} starts)",
+            K::FIGURES[4],
+            controller
+        ),
+        x_label: "search steps toward the gait's start, n".into(),
+        y_label: "start positions (count)".into(),
+        series: vec![
+            Series {
+                label: "controllable after n steps, cumulative".into(),
+                style: SeriesStyle::Line,
+                points: cumulative,
+            },
+            Series {
+                label: "first controllable after n steps".into(),
+                style: SeriesStyle::Points,
+                points: first,
+            },
+            Series {
+                label: "mean executions survived".into(),
+                style: SeriesStyle::Dashed,
+                points: mean_repeats,
+            },
+        ],
     }
 }
 

@@ -1,6 +1,15 @@
 //! gaitfarm's controller (a departure, `skills::step_feedback`) in
 //! chapter 7's protocol, and how long each controller holds each named
 //! gait beside the return map's prediction.
+//!
+//! This file holds what the experiment reads ([`Inputs`]), gaitfarm's
+//! controller, the study's [`Kind`] for it ([`Gaitfarm`]), the stage
+//! [`Hold`] with its units and what its gather measures, and
+//! [`EXPERIMENT`]; `tables` and `notes` write what `hold` reports, and
+//! import only this file.
+
+mod notes;
+mod tables;
 
 use serde::{Deserialize, Serialize};
 
@@ -11,9 +20,9 @@ use model::base::rng::UnitRng;
 use model::{Model, ModelParams, Terrain};
 use skills::control::{Controller, Plant, Track, run_controlled};
 use skills::gaits::Gait;
-use skills::return_map::{self, inner_block, point_of, predicted_repeats, spectral_radius};
+use skills::return_map::{self, inner_block, point_of, spectral_radius};
 use skills::step_feedback::{Design, GaitfarmControlParams, NAME};
-use stage::{Artifacts, Experiment, StageKey, StageOutput, Table, TypedStage, erase};
+use stage::{Artifacts, Experiment, StageKey, StageOutput, TypedStage, erase};
 
 /// What `gaitfarm-control` reads of the manifest (the catalogue builds it).
 #[derive(Debug, Clone, PartialEq)]
@@ -238,166 +247,61 @@ impl TypedStage for Hold {
     ) {
         let names = controller_names(c);
         let per = names.len();
-        let tol = c.model.failure.fall_rad;
-        let mut t = Table::new(
-            "gaitfarm-control-hold",
-            &[
-                "gait",
-                "slices",
-                "controller",
-                "rho",
-                "closure_residual",
-                "predicted_repeats",
-                "repeats",
-                "capped_at",
-                "failure",
-                "corrected_slices",
-            ],
-        );
-        let mut designs = Table::new(
-            "gaitfarm-control-design",
-            &[
-                "gait",
-                "fixed_point_closure",
-                "gauss_newton_iterations",
-                "start_shift",
-                "torque_shift_nm",
-                "open_loop_rho",
-                "closed_loop_rho",
-                "max_offset_nm",
-            ],
-        );
-        for (u, o) in outputs.iter().enumerate() {
-            let g = &c.gaits[u / per];
-            t.push(vec![
-                g.name.as_str().into(),
-                g.commands.len().into(),
-                names[u % per].as_str().into(),
-                o.rho.into(),
-                o.residual.into(),
-                predicted_repeats(o.rho, o.residual, tol).into(),
-                o.repeats.into(),
-                c.params.hold_repetitions.into(),
-                o.failure.clone().unwrap_or("none".into()).into(),
-                o.corrected_slices.into(),
-            ]);
-            if let Some(Ok(d)) = &o.design {
-                designs.push(vec![
-                    g.name.as_str().into(),
-                    d.closure.into(),
-                    d.iterations.into(),
-                    d.start_shift.into(),
-                    d.torque_shift_nm.into(),
-                    d.open_loop_radius.into(),
-                    d.closed_loop_radius.into(),
-                    d.feedback.max_offset_nm.into(),
-                ]);
-            }
-        }
-        let mut faults = Table::new(
-            "gaitfarm-control-faults",
-            &[
-                "gait",
-                "repeats_undisturbed",
-                "tolerated_velocity_error",
-                "tolerated_perception_offset_rad",
-                "capped_at",
-            ],
-        );
-        let mut coped = Vec::new();
-        for (u, o) in outputs.iter().enumerate().skip(per - 1).step_by(per) {
-            if o.responsiveness.is_empty() {
-                continue;
-            }
-            let g = &c.gaits[u / per];
-            let (tv, tp) = (
-                super::faults::tolerance(&o.responsiveness, c.repetitions),
-                super::faults::tolerance(&o.perception, c.repetitions),
-            );
-            coped.push(format!("{} ±{:.0}% and ±{tp:.3} rad", g.name, 100.0 * tv));
-            faults.push(vec![
-                g.name.as_str().into(),
-                o.repeats.min(c.repetitions).into(),
-                tv.into(),
-                tp.into(),
-                c.repetitions.into(),
-            ]);
-        }
-        out.tables.push(t);
-        out.tables.push(designs);
-        out.tables.push(faults);
+        let fall_rad = c.model.failure.fall_rad;
+        let hold_repetitions = c.params.hold_repetitions;
+        let faults = gait_faults(c, per, &outputs);
+        out.tables.push(tables::hold(
+            &c.gaits,
+            &names,
+            &outputs,
+            fall_rad,
+            hold_repetitions,
+        ));
+        out.tables.push(tables::designs(&c.gaits, per, &outputs));
+        out.tables.push(tables::faults(&faults, c.repetitions));
         if c.gaits.is_empty() {
             out.notes.push("Not run: the run has no gaits.".into());
             return;
         }
-        let held = |k: usize| {
-            outputs
-                .iter()
-                .skip(k)
-                .step_by(per)
-                .filter(|o| o.repeats >= c.params.hold_repetitions)
-                .count()
-        };
-        let line: Vec<String> = names
-            .iter()
-            .enumerate()
-            .map(|(k, n)| {
-                let reps: Vec<String> = outputs
-                    .iter()
-                    .skip(k)
-                    .step_by(per)
-                    .map(|o| o.repeats.to_string())
-                    .collect();
-                format!("{n} {}", reps.join("/"))
-            })
-            .collect();
-        let rhos: Vec<String> = outputs
-            .iter()
-            .step_by(per)
-            .zip(&c.gaits)
-            .map(|(o, g)| format!("{} {:.2}", g.name, o.rho))
-            .collect();
-        let closed: Vec<String> = outputs
-            .iter()
-            .skip(per - 1)
-            .step_by(per)
-            .map(|o| format!("{:.2}", o.rho))
-            .collect();
-        out.notes.push(format!(
-            "Each named gait from its own start, at most {} executions, open loop and under each \
-             controller (gaits {}): executions {}. gaitfarm's controller held {} of {} gaits for \
-             all {} executions. The return map of one execution has spectral radius ρ = {} open \
-             loop; the bang-bang controllers correct nothing while the deviations are inside \
-             their tolerances, so near the gait they leave the open-loop ρ, while gaitfarm's \
-             step-to-step feedback brings it to {} (closed loop, with the support foot's height). \
-             The prediction log(0.5 rad / closure residual) / log ρ is beside each measured count \
-             in `gaitfarm-control-hold.csv`: with ρ > 1 no correction slice by slice from the \
-             angles alone keeps a gait whose residual is not closed, with ρ < 1 any residual \
-             decays.",
-            c.params.hold_repetitions,
-            c.gaits
-                .iter()
-                .map(|g| g.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", "),
-            line.join("; "),
-            held(per - 1),
-            c.gaits.len(),
-            c.params.hold_repetitions,
-            rhos.join(", "),
-            closed.join(", "),
-        ));
-        if !coped.is_empty() {
-            out.notes.push(format!(
-                "7.3's faults on every named gait under gaitfarm's controller \
-                 (`gaitfarm-control-faults.csv`; robustness sweeps only `[control] gait`): it held \
-                 all {} executions for every swept responsiveness error and perception offset up \
-                 to {}.",
-                c.repetitions,
-                coped.join(", ")
-            ));
-        }
+        out.notes
+            .push(notes::hold(&c.gaits, &names, &outputs, hold_repetitions));
+        out.notes.extend(notes::faults(&faults, c.repetitions));
     }
+}
+
+/// How far gaitfarm's controller holds one gait under 7.3's faults.
+#[derive(Debug, Clone)]
+struct GaitFaults<'a> {
+    gait: &'a str,
+    /// Executions undisturbed (up to `hold-repetitions`).
+    repeats: u64,
+    /// The largest responsiveness error and perception offset under which
+    /// it holds the gait for every repetition.
+    velocity: f64,
+    perception: f64,
+}
+
+/// Every gait's faults under gaitfarm's controller (the last of the `per`
+/// controllers of each gait), where it has a design.
+fn gait_faults<'a>(c: &'a HoldContext, per: usize, outputs: &[HoldOutcome]) -> Vec<GaitFaults<'a>> {
+    let mut faults = Vec::new();
+    for (u, o) in outputs.iter().enumerate().skip(per - 1).step_by(per) {
+        if o.responsiveness.is_empty() {
+            continue;
+        }
+        let g = &c.gaits[u / per];
+        let (tv, tp) = (
+            crate::faults::tolerance(&o.responsiveness, c.repetitions),
+            crate::faults::tolerance(&o.perception, c.repetitions),
+        );
+        faults.push(GaitFaults {
+            gait: &g.name,
+            repeats: o.repeats,
+            velocity: tv,
+            perception: tp,
+        });
+    }
+    faults
 }
 
 pub const EXPERIMENT: Experiment = Experiment {

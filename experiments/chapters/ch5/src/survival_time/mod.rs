@@ -10,6 +10,16 @@
 //! random test (the thesis: "if during an average random test a parameter
 //! changes its value from 0 to 10, Δ is a random value from this
 //! interval"), and `tests` runs the 10 test series.
+//!
+//! This file holds the parameters ([`SurvivalTimeParams`]), what the
+//! experiment reads ([`Inputs`]), a test ([`survive`]), the two stages with
+//! their units and what their gathers measure, and [`EXPERIMENT`];
+//! `tables`, `figures` and `notes` write what the gathers report, and
+//! import only this file.
+
+mod figures;
+mod notes;
+mod tables;
 
 use rand::Rng;
 use serde::{Deserialize, Serialize};
@@ -17,13 +27,10 @@ use skills::weights::{Ranges, Weights};
 
 use model::base::check::Checker;
 use model::base::rng::UnitRng;
-use model::space::{self, BASE, DIMS, NAMES, Scene};
+use model::space::{self, BASE, DIMS, Scene};
 use model::{Command, Failure, Model};
 use stage::thesis;
-use stage::{
-    Artifacts, Experiment, Figure, Series, SeriesStyle, StageKey, StageOutput, Table, TypedStage,
-    erase,
-};
+use stage::{Artifacts, Experiment, Metric, StageKey, StageOutput, TypedStage, erase};
 
 /// What `survival-time` reads of the manifest (the catalogue builds it); its
 /// default is the thesis's manifest.
@@ -251,24 +258,7 @@ impl TypedStage for RangesStage {
             within_test: within,
             across_starts: across,
         };
-        let mut table = Table::new(
-            "survival-time-ranges",
-            &[
-                "parameter",
-                "within_test_range",
-                "across_starts_range",
-                "perturbation_range",
-            ],
-        );
-        for &d in &BASE {
-            table.push(vec![
-                NAMES[d].into(),
-                ranges.within_test[d].into(),
-                ranges.across_starts[d].into(),
-                ranges.perturbation(d).into(),
-            ]);
-        }
-        out.tables.push(table);
+        out.tables.push(tables::ranges(&ranges));
         artifacts.ranges = Some(ranges);
     }
 }
@@ -350,143 +340,116 @@ impl TypedStage for TestsStage {
     ) {
         let p = &c.params;
         let per = p.tests_per_series as usize;
-        let series: Vec<&[TestOutput]> = outputs.chunks(per).collect();
-        // counts[series][threshold][n-1] = parameters whose mean over the
-        // first n tests of the series exceeds the threshold.
-        let counts: Vec<Vec<Vec<usize>>> = series
+        let counts = threshold_counts(&p.thresholds, &outputs, per);
+        let curves: Vec<Curve> = p
+            .thresholds
             .iter()
-            .map(|tests| {
-                // The figures count base parameters only, as the thesis's do.
-                let mut sums = vec![0.0; BASE.len()];
-                let mut by_t = vec![Vec::with_capacity(per); p.thresholds.len()];
-                for (n, (_, ch)) in tests.iter().enumerate() {
-                    for (s, &x) in sums.iter_mut().zip(ch) {
-                        *s += f64::from(x);
-                    }
-                    for (t, th) in p.thresholds.iter().enumerate() {
-                        by_t[t].push(sums.iter().filter(|&&s| s / (n + 1) as f64 > *th).count());
-                    }
-                }
-                by_t
-            })
+            .enumerate()
+            .map(|(t, &th)| Curve::of(&counts, t, th, per))
             .collect();
-
-        let mut curve = Table::new(
-            "survival-time",
-            &[
-                "threshold_slices",
-                "tests",
-                "min_params",
-                "avg_params",
-                "max_params",
-            ],
-        );
-        for (t, th) in p.thresholds.iter().enumerate() {
-            let mut lo_pts = Vec::new();
-            let mut avg_pts = Vec::new();
-            let mut hi_pts = Vec::new();
-            for n in 0..per {
-                let v: Vec<usize> = counts.iter().map(|c| c[t][n]).collect();
-                let (lo, hi) = (*v.iter().min().unwrap_or(&0), *v.iter().max().unwrap_or(&0));
-                let avg = v.iter().sum::<usize>() as f64 / v.len() as f64;
-                curve.push(vec![
-                    (*th).into(),
-                    (n + 1).into(),
-                    lo.into(),
-                    avg.into(),
-                    hi.into(),
-                ]);
-                let x = (n + 1) as f64;
-                lo_pts.push((x, lo as f64));
-                avg_pts.push((x, avg));
-                hi_pts.push((x, hi as f64));
-            }
-            let fig = ["5.2", "5.3", "5.4", "5.5"]
-                .get(t)
-                .copied()
-                .unwrap_or("5.x");
-            out.figures.push(Figure {
-                name: format!("survival-time-threshold-{th}"),
-                title: format!(
-                    "Figure {fig}: parameters above θ = {th} against the number of tests"
-                ),
-                x_label: "tests (n)".into(),
-                y_label: "parameters above threshold (count)".into(),
-                series: vec![
-                    Series {
-                        label: "max".into(),
-                        style: SeriesStyle::Dashed,
-                        points: hi_pts,
-                    },
-                    Series {
-                        label: "average".into(),
-                        style: SeriesStyle::Line,
-                        points: avg_pts,
-                    },
-                    Series {
-                        label: "min".into(),
-                        style: SeriesStyle::Dashed,
-                        points: lo_pts,
-                    },
-                ],
-            });
-            let last: f64 =
-                counts.iter().map(|c| c[t][per - 1] as f64).sum::<f64>() / counts.len() as f64;
-            let key = match *th {
-                0.0 => Some("params_at_0"),
-                0.5 => Some("params_at_0.5"),
-                1.0 => Some("params_at_1"),
-                1.5 => Some("params_at_1.5"),
-                _ => None,
-            };
-            if let Some(key) = key {
-                out.metrics.push(thesis::metric("survival-time", key, last));
-            }
+        for (t, curve) in curves.iter().enumerate() {
+            out.figures.push(figures::threshold(t, curve));
+            out.metrics.extend(metric(curve));
         }
-        out.tables.push(curve);
+        out.tables.push(tables::curves(&curves));
 
         // Weights over every test of every series.
         let n = outputs.len() as f64;
-        let mut by_dim = vec![f64::NAN; DIMS];
-        for (b, &d) in PERTURBED.iter().enumerate() {
-            by_dim[d] = outputs.iter().map(|(_, ch)| f64::from(ch[b])).sum::<f64>() / n;
-        }
+        let by_dim = weights_by_dim(&outputs, n);
         let top = p
             .thresholds
             .iter()
             .copied()
             .fold(f64::NEG_INFINITY, f64::max);
         let inner: Vec<usize> = BASE.iter().copied().filter(|&d| by_dim[d] > top).collect();
-        let mut cols = vec!["parameter", "weight_slices"];
-        let above: Vec<String> = p.thresholds.iter().map(|t| format!("above_{t}")).collect();
-        cols.extend(above.iter().map(String::as_str));
-        let mut weights = Table::new("survival-time-weights", &cols);
-        for &d in &PERTURBED {
-            let mut row = vec![NAMES[d].into(), by_dim[d].into()];
-            row.extend(
-                p.thresholds
-                    .iter()
-                    .map(|t| i64::from(by_dim[d] > *t).into()),
-            );
-            weights.push(row);
-        }
-        out.tables.push(weights);
+        out.tables.push(tables::weights(&p.thresholds, &by_dim));
 
         let mean_survival = outputs.iter().map(|(g, _)| *g as f64).sum::<f64>() / n;
-        let names = |ds: &[usize]| ds.iter().map(|&d| NAMES[d]).collect::<Vec<_>>().join(", ");
-        let angles: Vec<usize> = (0..5).collect();
-        let same = inner == angles;
-        out.notes.push(format!(
-            "Random sequences of {} commands survived {mean_survival:.1} slices on average. Above θ = \
-             {top}: {{{}}} ({} parameters){}; the thesis found the 5 angles {{theta, psi, phi, eta, \
-             zeta}}.",
-            p.command_length,
-            names(&inner),
-            inner.len(),
-            if same { ", the same set as the thesis" } else { "" },
-        ));
+        out.notes
+            .push(notes::tests(p.command_length, mean_survival, top, &inner));
         artifacts.weights = Some(Weights { by_dim, inner });
     }
+}
+
+/// `counts[series][threshold][n-1]`: the parameters whose mean over the
+/// first n tests of the series exceeds the threshold.
+fn threshold_counts(
+    thresholds: &[f64],
+    outputs: &[TestOutput],
+    per: usize,
+) -> Vec<Vec<Vec<usize>>> {
+    let series: Vec<&[TestOutput]> = outputs.chunks(per).collect();
+    series
+        .iter()
+        .map(|tests| {
+            // The figures count base parameters only, as the thesis's do.
+            let mut sums = vec![0.0; BASE.len()];
+            let mut by_t = vec![Vec::with_capacity(per); thresholds.len()];
+            for (n, (_, ch)) in tests.iter().enumerate() {
+                for (s, &x) in sums.iter_mut().zip(ch) {
+                    *s += f64::from(x);
+                }
+                for (t, th) in thresholds.iter().enumerate() {
+                    by_t[t].push(sums.iter().filter(|&&s| s / (n + 1) as f64 > *th).count());
+                }
+            }
+            by_t
+        })
+        .collect()
+}
+
+/// One threshold's curve over the test series (a figure of 5.2-5.5).
+#[derive(Debug, Clone)]
+struct Curve {
+    threshold: f64,
+    /// Per number of tests n = 1..: the min, average and max count over
+    /// the series.
+    points: Vec<(usize, f64, usize)>,
+    /// The average count after every test of a series.
+    last: f64,
+}
+
+impl Curve {
+    /// Threshold `t`, `th`, over `per` tests.
+    fn of(counts: &[Vec<Vec<usize>>], t: usize, th: f64, per: usize) -> Curve {
+        let points = (0..per)
+            .map(|n| {
+                let v: Vec<usize> = counts.iter().map(|c| c[t][n]).collect();
+                let (lo, hi) = (*v.iter().min().unwrap_or(&0), *v.iter().max().unwrap_or(&0));
+                let avg = v.iter().sum::<usize>() as f64 / v.len() as f64;
+                (lo, avg, hi)
+            })
+            .collect();
+        let last: f64 =
+            counts.iter().map(|c| c[t][per - 1] as f64).sum::<f64>() / counts.len() as f64;
+        Curve {
+            threshold: th,
+            points,
+            last,
+        }
+    }
+}
+
+/// The thesis's metric of a curve, for the thesis's thresholds.
+fn metric(curve: &Curve) -> Option<Metric> {
+    let key = match curve.threshold {
+        0.0 => Some("params_at_0"),
+        0.5 => Some("params_at_0.5"),
+        1.0 => Some("params_at_1"),
+        1.5 => Some("params_at_1.5"),
+        _ => None,
+    };
+    key.map(|key| thesis::metric("survival-time", key, curve.last))
+}
+
+/// Each perturbed dimension's weight: its mean |change of survival time|
+/// over the `n` tests; NaN for the dimensions no test perturbs.
+fn weights_by_dim(outputs: &[TestOutput], n: f64) -> Vec<f64> {
+    let mut by_dim = vec![f64::NAN; DIMS];
+    for (b, &d) in PERTURBED.iter().enumerate() {
+        by_dim[d] = outputs.iter().map(|(_, ch)| f64::from(ch[b])).sum::<f64>() / n;
+    }
+    by_dim
 }
 
 pub const EXPERIMENT: Experiment = Experiment {
