@@ -9,7 +9,6 @@
 use serde::{Deserialize, Serialize};
 use skills::lookup::{LookupEntry, LookupTable};
 
-use model::base::check::Checker;
 use model::base::rng::UnitRng;
 use model::space::{self, NAMES, ROBOT};
 use model::{Command, Model};
@@ -25,28 +24,12 @@ pub struct Inputs {
     pub lookup_table: LookupTableParams,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct LookupTableParams {
-    /// Random states the torques are tried in.
-    pub states: u64,
-    /// Slices each torque is held before comparing with the neutral command.
-    pub slices: u64,
-}
-
-impl Default for LookupTableParams {
-    fn default() -> Self {
-        LookupTableParams {
-            states: 400,
-            slices: 1,
-        }
-    }
-}
-
-impl LookupTableParams {
-    pub fn check(&self, c: &mut Checker) {
-        c.count("states", self.states, 1, 10_000_000);
-        c.count("slices", self.slices, 1, 1000);
+model::params! {
+    pub struct LookupTableParams {
+        /// Random states the torques are tried in.
+        states: u64 = 400, count(1, 10_000_000);
+        /// Slices each torque is held before comparing with the neutral command.
+        slices: u64 = 1, count(1, 1000);
     }
 }
 

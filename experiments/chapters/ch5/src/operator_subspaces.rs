@@ -11,7 +11,6 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 use skills::subspaces::Subspaces;
 
-use model::base::check::Checker;
 use model::base::rng::UnitRng;
 use model::space::{self, BASE, NAMES, Scene};
 use model::{Command, Model};
@@ -113,41 +112,22 @@ impl Probe for Biped<'_> {
     }
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct OperatorSubspacesParams {
-    /// Random start states, one test each (all three motors are probed).
-    pub tests: u64,
-    /// Slices a test runs at most (the thesis's car example: 10 steps).
-    pub slices: u64,
-    /// Random replacement values of u_j per test.
-    pub alternatives: u64,
-    /// A parameter changed when two runs differ by more than this
-    /// (rad, rad/s or m).
-    pub threshold: f64,
-    /// Tests per series for `detect_rate_after_10_tests`.
-    pub series_length: u64,
-}
-
-impl Default for OperatorSubspacesParams {
-    fn default() -> Self {
-        OperatorSubspacesParams {
-            tests: 400,
-            slices: 10,
-            alternatives: 3,
-            threshold: 1e-4,
-            series_length: 10,
-        }
+model::params! {
+    pub struct OperatorSubspacesParams {
+        /// Random start states, one test each (all three motors are probed).
+        tests: u64 = 400, count(1, 10_000_000);
+        /// Slices a test runs at most (the thesis's car example: 10 steps).
+        slices: u64 = 10, count(1, 10_000);
+        /// Random replacement values of u_j per test.
+        alternatives: u64 = 3, count(1, 1000);
+        /// A parameter changed when two runs differ by more than this
+        /// (rad, rad/s or m).
+        threshold: f64 = 1e-4, real(0.0, 1e3);
+        /// Tests per series for `detect_rate_after_10_tests`.
+        series_length: u64 = 10;
     }
-}
-
-impl OperatorSubspacesParams {
-    pub fn check(&self, c: &mut Checker) {
-        c.count("tests", self.tests, 1, 10_000_000);
-        c.count("slices", self.slices, 1, 10_000);
-        c.count("alternatives", self.alternatives, 1, 1000);
-        c.real("threshold", self.threshold, 0.0, 1e3);
-        c.count("series-length", self.series_length, 1, self.tests.max(1));
+    check(p, c) {
+        c.count("series-length", p.series_length, 1, p.tests.max(1));
     }
 }
 

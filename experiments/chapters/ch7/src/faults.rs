@@ -35,36 +35,16 @@ impl Sweep {
     }
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct RobustnessParams {
-    /// X: all rates are scaled by 1 + X after every slice (7.3: -20%..20%).
-    pub responsiveness: Sweep,
-    /// Offsets added to every perceived angle, rad.
-    pub perception_offset_rad: Sweep,
-}
-
-impl Default for RobustnessParams {
-    fn default() -> Self {
-        RobustnessParams {
-            responsiveness: Sweep {
-                from: -0.2,
-                to: 0.2,
-                points: 21,
-            },
-            perception_offset_rad: Sweep {
-                from: -0.05,
-                to: 0.05,
-                points: 21,
-            },
-        }
+model::params! {
+    pub struct RobustnessParams {
+        /// X: all rates are scaled by 1 + X after every slice (7.3: -20%..20%).
+        responsiveness: Sweep = Sweep { from: -0.2, to: 0.2, points: 21, };
+        /// Offsets added to every perceived angle, rad.
+        perception_offset_rad: Sweep = Sweep { from: -0.05, to: 0.05, points: 21, };
     }
-}
-
-impl RobustnessParams {
-    pub fn check(&self, c: &mut Checker) {
-        self.responsiveness.check(c, "responsiveness", 0.9);
-        self.perception_offset_rad
+    check(p, c) {
+        p.responsiveness.check(c, "responsiveness", 0.9);
+        p.perception_offset_rad
             .check(c, "perception-offset-rad", 0.5);
     }
 }

@@ -4,7 +4,6 @@
 use serde::{Deserialize, Serialize};
 
 use super::study::{Kind, Procedure, Starts, Trajectories};
-use model::base::check::Checker;
 use skills::control::Controller;
 use stage::{Artifacts, Experiment, erase};
 
@@ -34,39 +33,20 @@ impl AngleTolerances {
     }
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct InertialControlParams {
-    /// Θ per angle (7.1: 0.01 η, 0.1 ζ, 0.01 θ, ψ, φ).
-    pub tolerance_rad: AngleTolerances,
-    /// The fixed correction (7.1: ±0.02 N m).
-    pub correction_nm: f64,
-}
-
-impl Default for InertialControlParams {
-    fn default() -> Self {
-        InertialControlParams {
-            tolerance_rad: AngleTolerances {
-                theta: 0.01,
-                psi: 0.01,
-                phi: 0.01,
-                eta: 0.01,
-                zeta: 0.1,
-            },
-            correction_nm: 0.02,
-        }
+model::params! {
+    pub struct InertialControlParams {
+        /// Θ per angle (7.1: 0.01 η, 0.1 ζ, 0.01 θ, ψ, φ).
+        tolerance_rad: AngleTolerances = AngleTolerances { theta: 0.01, psi: 0.01, phi: 0.01, eta: 0.01, zeta: 0.1, };
+        /// The fixed correction (7.1: ±0.02 N m).
+        correction_nm: f64 = 0.02, real(0.0, 1.0);
     }
-}
-
-impl InertialControlParams {
-    pub fn check(&self, c: &mut Checker) {
+    check(p, c) {
         for (name, v) in ["theta", "psi", "phi", "eta", "zeta"]
             .iter()
-            .zip(self.tolerance_rad.to_array())
+            .zip(p.tolerance_rad.to_array())
         {
             c.real(&format!("tolerance-rad.{name}"), v, 0.0, 1.0);
         }
-        c.real("correction-nm", self.correction_nm, 0.0, 1.0);
     }
 }
 

@@ -25,7 +25,6 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 use skills::weights::{Ranges, Weights};
 
-use model::base::check::Checker;
 use model::base::rng::UnitRng;
 use model::space::{self, BASE, DIMS, Scene};
 use model::{Command, Failure, Model};
@@ -53,56 +52,34 @@ pub enum ExchangeRule {
     Never,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct SurvivalTimeParams {
-    /// Test series (the thesis: 10).
-    pub series: u64,
-    /// Tests per series.
-    pub tests_per_series: u64,
-    /// Length k of every random command sequence, slices.
-    pub command_length: u64,
-    /// Random tests measuring each parameter's typical range.
-    pub range_tests: u64,
-    /// Δ is drawn from ±(this × the parameter's range).
-    pub perturbation_scale: f64,
-    /// Thresholds θ of figures 5.2-5.5, slices.
-    pub thresholds: Vec<f64>,
-    pub exchange: ExchangeRule,
-}
-
-impl Default for SurvivalTimeParams {
-    fn default() -> Self {
-        SurvivalTimeParams {
-            series: 10,
-            tests_per_series: 40,
-            command_length: 60,
-            range_tests: 400,
-            perturbation_scale: 1.0,
-            thresholds: vec![0.0, 0.5, 1.0, 1.5],
-            exchange: ExchangeRule::OnContact,
-        }
+model::params! {
+    pub struct SurvivalTimeParams {
+        /// Test series (the thesis: 10).
+        series: u64 = 10, count(1, 10_000);
+        /// Tests per series.
+        tests_per_series: u64 = 40, count(1, 1_000_000);
+        /// Length k of every random command sequence, slices.
+        command_length: u64 = 60, count(1, 100_000);
+        /// Random tests measuring each parameter's typical range.
+        range_tests: u64 = 400, count(1, 10_000_000);
+        /// Δ is drawn from ±(this × the parameter's range).
+        perturbation_scale: f64 = 1.0, real(0.0, 100.0);
+        /// Thresholds θ of figures 5.2-5.5, slices.
+        thresholds: Vec<f64> = vec![0.0, 0.5, 1.0, 1.5];
+        exchange: ExchangeRule = ExchangeRule::OnContact;
     }
-}
-
-impl SurvivalTimeParams {
-    pub fn check(&self, c: &mut Checker) {
-        c.count("series", self.series, 1, 10_000);
-        c.count("tests-per-series", self.tests_per_series, 1, 1_000_000);
+    check(p, c) {
         c.custom(
             "tests-per-series",
-            self.series.saturating_mul(self.tests_per_series) <= 10_000_000,
+            p.series.saturating_mul(p.tests_per_series) <= 10_000_000,
             "series × tests-per-series must be at most 10,000,000",
         );
-        c.count("command-length", self.command_length, 1, 100_000);
-        c.count("range-tests", self.range_tests, 1, 10_000_000);
-        c.real("perturbation-scale", self.perturbation_scale, 0.0, 100.0);
         c.custom(
             "thresholds",
-            !self.thresholds.is_empty() && self.thresholds.len() <= 64,
+            !p.thresholds.is_empty() && p.thresholds.len() <= 64,
             "1 to 64 thresholds",
         );
-        for (i, t) in self.thresholds.iter().enumerate() {
+        for (i, t) in p.thresholds.iter().enumerate() {
             c.real(&format!("thresholds[{i}]"), *t, 0.0, 1e6);
         }
     }

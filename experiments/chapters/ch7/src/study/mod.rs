@@ -19,7 +19,6 @@ pub use trajectories::{Stats, Trajectories, TrajectoryOutput};
 
 use serde::{Deserialize, Serialize};
 
-use model::base::check::Checker;
 use model::{BipedState, Model, ModelParams, Terrain, Walker};
 use skills::control::{ControlledRun, Controller, Plant, Track, run_controlled};
 use skills::gaits::{Direction, Gait, GaitLibrary, inner};
@@ -27,60 +26,34 @@ use skills::search::SearchParams;
 use skills::search::weights_for;
 use stage::{Artifacts, StageOutput};
 
-/// `[control]`: what both controllers are tested on, and how.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct ControlParams {
-    /// The gait to control, by name in the gait library; when the run
-    /// found no such gait, the first present of [`GAIT_PREFERENCE`].
-    pub gait: String,
-    /// Executions a controlled gait must survive to count as controlled.
-    pub repetitions: u64,
-    /// Search steps toward the gait's start tried before control (0..=N).
-    pub search_steps: u64,
-    /// The whole procedure: steps toward the gait's start after it leans
-    /// the gait's way.
-    pub procedure_steps: u64,
-    /// The whole procedure: at most this many steps of the direction search.
-    pub direction_steps: u64,
-    /// The search that walks toward the gait's start (its goal replaced by
-    /// that posture) and, for a forward gait, in the gait's direction.
-    pub search: String,
-    /// The direction search for a backward gait.
-    pub backward_search: String,
-    /// Bins of the evaluation-value histogram (Fig. 7.6).
-    pub histogram_bins: u64,
-}
-
-impl Default for ControlParams {
-    fn default() -> Self {
-        ControlParams {
-            gait: "regular-forward".into(),
-            repetitions: 50,
-            search_steps: 5,
-            procedure_steps: 3,
-            direction_steps: 5,
-            search: "gaitfarm-capture".into(),
-            backward_search: "gaitfarm-backward".into(),
-            histogram_bins: 10,
-        }
+model::params! {
+    /// `[control]`: what both controllers are tested on, and how.
+    pub struct ControlParams {
+        /// The gait to control, by name in the gait library; when the run
+        /// found no such gait, the first present of [`GAIT_PREFERENCE`].
+        gait: String = "regular-forward".into();
+        /// Executions a controlled gait must survive to count as controlled.
+        repetitions: u64 = 50, count(1, 100_000);
+        /// Search steps toward the gait's start tried before control (0..=N).
+        search_steps: u64 = 5, count(0, 100);
+        /// The whole procedure: steps toward the gait's start after it leans
+        /// the gait's way.
+        procedure_steps: u64 = 3, count(0, 100);
+        /// The whole procedure: at most this many steps of the direction search.
+        direction_steps: u64 = 5, count(0, 100);
+        /// The search that walks toward the gait's start (its goal replaced by
+        /// that posture) and, for a forward gait, in the gait's direction.
+        search: String = "gaitfarm-capture".into();
+        /// The direction search for a backward gait.
+        backward_search: String = "gaitfarm-backward".into();
+        /// Bins of the evaluation-value histogram (Fig. 7.6).
+        histogram_bins: u64 = 10, count(1, 1000);
     }
-}
-
-impl ControlParams {
-    pub fn check(
-        &self,
-        c: &mut Checker,
-        searches: &std::collections::BTreeMap<String, SearchParams>,
-    ) {
-        c.custom("gait", !self.gait.is_empty(), "names a gait");
-        c.count("repetitions", self.repetitions, 1, 100_000);
-        c.count("search-steps", self.search_steps, 0, 100);
-        c.count("procedure-steps", self.procedure_steps, 0, 100);
-        c.count("direction-steps", self.direction_steps, 0, 100);
+    check(p, c, searches: &std::collections::BTreeMap<String, SearchParams>) {
+        c.custom("gait", !p.gait.is_empty(), "names a gait");
         for (field, name) in [
-            ("search", &self.search),
-            ("backward-search", &self.backward_search),
+            ("search", &p.search),
+            ("backward-search", &p.backward_search),
         ] {
             c.custom(
                 field,
@@ -88,7 +61,6 @@ impl ControlParams {
                 &format!("no search `{name}` in [searches]"),
             );
         }
-        c.count("histogram-bins", self.histogram_bins, 1, 1000);
     }
 }
 
