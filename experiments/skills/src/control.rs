@@ -293,6 +293,44 @@ pub struct ControlledRun {
     pub end: Walker,
 }
 
+/// The torques gaitfarm's feedback `f` plans for the next execution from
+/// `w` (a walker before its exchange), as perceived, its support foot's
+/// height taken above the ground under it.
+fn planned_commands(
+    f: &step_feedback::StepFeedback,
+    memory: &mut step_feedback::Memory,
+    perception: &Perception,
+    terrain: &Terrain,
+    w: &Walker,
+) -> Vec<Command> {
+    let mut seen = *w;
+    seen.state = perception.perceive(&w.state);
+    let mut x = crate::return_map::point_of(&seen);
+    x[crate::return_map::HEIGHT] -= terrain.surface(w.foot[0]).height;
+    f.commands_with(memory, &x)
+}
+
+/// The walker after the exchange that starts an execution from `w`; with
+/// `reset-falls`, θ, η and their rates put back on the reference's.
+fn start_execution(
+    model: &Model,
+    terrain: &Terrain,
+    track: &Track,
+    plant: &Plant,
+    w: &Walker,
+) -> Result<Walker, GaitFailure> {
+    let mut cur = start_step(model, terrain, w)?;
+    if plant.reset_falls
+        && let Some(r) = track.states.first()
+    {
+        for i in [0, 3] {
+            cur.state.q[i] = r.q[i];
+            cur.state.v[i] = r.v[i];
+        }
+    }
+    Ok(cur)
+}
+
 /// Executes the gait up to `max` times from `start` (a posture before its
 /// exchange), corrected by `controller` (none: open loop), on `plant`;
 /// the deviations are kept when `record` is set.
@@ -340,29 +378,16 @@ pub fn run_controlled(
     let mut w = start;
     'executions: while run.repeats < max {
         let mut trace = Vec::with_capacity(track.commands.len());
-        let planned: Option<Vec<Command>> = feedback.map(|f| {
-            let mut seen = w;
-            seen.state = perception.perceive(&w.state);
-            let mut x = crate::return_map::point_of(&seen);
-            x[crate::return_map::HEIGHT] -= terrain.surface(w.foot[0]).height;
-            f.commands_with(&mut memory, &x)
-        });
+        let planned: Option<Vec<Command>> =
+            feedback.map(|f| planned_commands(f, &mut memory, &perception, terrain, &w));
         let commands = planned.as_deref().unwrap_or(&track.commands);
-        let mut cur = match start_step(model, terrain, &w) {
+        let mut cur = match start_execution(model, terrain, track, plant, &w) {
             Ok(n) => n,
             Err(f) => {
                 run.failure = Some(f);
                 break;
             }
         };
-        if plant.reset_falls
-            && let Some(r) = track.states.first()
-        {
-            for i in [0, 3] {
-                cur.state.q[i] = r.q[i];
-                cur.state.v[i] = r.v[i];
-            }
-        }
         // gaitfarm's within-step feedback: the execution's own prediction
         // from the perceived state after the exchange, under the planned
         // torques.

@@ -1,0 +1,51 @@
+//! What the walker sees and how it walks (`[virtual-evaluation.walk]`).
+
+use serde::{Deserialize, Serialize};
+
+model::params! {
+    /// What the walker sees and how it walks (`[virtual-evaluation.walk]`).
+    #[derive(Copy)]
+    pub struct WalkParams {
+        /// A difference of the ground ahead that counts as an obstacle, m.
+        detect_m: f64 = 0.002, real(0.0, 0.1);
+        /// How far ahead of the front foot the biped looks, m.
+        look_ahead_m: f64 = 0.05, real(0.0, 1.0);
+        /// Backtracks allowed in one walk (9.4: 5).
+        max_backtracks: u64 = 5, count(0, 1000);
+        /// Steps a walk may take before it counts as stuck.
+        max_steps: u64 = 40, count(1, 10_000);
+        /// Slices one step may take (under VEFs a step has no planned end).
+        max_step_slices: u64 = 30, count(1, 1000);
+        /// How many slices longer (or shorter) an adjusted step is at least.
+        length_change: u64 = 2, count(1, 50);
+        /// When the normal search finds no step, it searches again with its
+        /// beam and its candidate step ends this many times wider (1: never).
+        widen: u64 = 4, count(1, 100);
+        /// What walks where no obstacle is in sight and no box holds the biped.
+        normal: NormalWalk = NormalWalk::Controller;
+        /// The controller takes a step only if it then holds the gait this
+        /// many further executions on flat ground (predicted).
+        hold_check: u64 = 3, count(0, 1000);
+    }
+}
+
+/// What walks the normal steps (`walk.normal`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NormalWalk {
+    /// gaitfarm's controller holding the walk's gait where it holds it,
+    /// the search otherwise (a departure).
+    #[default]
+    Controller,
+    /// The normal search alone.
+    Search,
+}
+
+impl NormalWalk {
+    pub fn name(self) -> &'static str {
+        match self {
+            NormalWalk::Controller => "controller",
+            NormalWalk::Search => "search",
+        }
+    }
+}
