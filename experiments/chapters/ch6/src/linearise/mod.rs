@@ -7,7 +7,16 @@
 //! again. The library's gaits carry their linearised commands on to
 //! chapter 7.
 
+//!
+//! Its files: this one holds the parameters ([`LineariseParams`]), what the
+//! experiment reads of the manifest ([`Inputs`]), the stage [`Linearise`]
+//! and [`EXPERIMENT`]; `tables`, `figures` and `notes` are what its gather
+//! writes; [`return_map`] is the `return-map` stage, with its own writers.
+
+mod figures;
+mod notes;
 pub mod return_map;
+mod tables;
 
 use std::collections::BTreeMap;
 
@@ -17,12 +26,10 @@ use model::base::check::Checker;
 use model::base::rng::UnitRng;
 use model::{Command, Model, ModelParams, Terrain};
 use skills::gaits::{
-    self, Gait, GaitFailure, GaitLibrary, INNER_NAMES as INNER, LIBRARY_FILE, Linearised, inner,
-    repeat, result_state,
+    self, Gait, GaitFailure, GaitLibrary, LIBRARY_FILE, Linearised, inner, repeat, result_state,
 };
-use stage::readout::stick_strip;
 use stage::thesis;
-use stage::{Artifacts, Document, Experiment, StageKey, StageOutput, Table, TypedStage, erase};
+use stage::{Artifacts, Document, Experiment, StageKey, StageOutput, TypedStage, erase};
 
 /// What `linearise` reads of the manifest (the catalogue builds it).
 #[derive(Debug, Clone, PartialEq)]
@@ -188,245 +195,41 @@ impl TypedStage for Linearise {
         artifacts: &mut Artifacts,
         out: &mut StageOutput,
     ) {
-        let mut columns = vec![
-            "gait",
-            "kind",
-            "slices",
-            "step_length_mm",
-            "distance_before",
-            "distance_after",
-            "rounds",
-            "sequences_tried",
-            "recorded_repeats",
-            "recorded_failure",
-            "repeats",
-            "failure",
-            "growth_per_repeat",
-        ];
-        let residual_cols: Vec<String> = INNER.iter().map(|n| format!("residual_{n}")).collect();
-        columns.extend(residual_cols.iter().map(String::as_str));
-        let mut table = Table::new("linearise", &columns);
-        for (i, (g, o)) in c.gaits.iter().zip(&outcomes).enumerate() {
-            let mut row = vec![
-                g.name.as_str().into(),
-                (if i < c.named { "named" } else { "candidate" }).into(),
-                g.commands.len().into(),
-                (1000.0 * g.step_length_m).into(),
-                o.linearised.distance_before.into(),
-                o.linearised.distance_after.into(),
-                o.linearised.rounds.into(),
-                o.linearised.tried.into(),
-                o.recorded_repeats.into(),
-                failure_name(o.recorded_failure).into(),
-                o.repeats.into(),
-                failure_name(o.failure).into(),
-                o.growth.into(),
-            ];
-            row.extend(o.residual.iter().map(|&r| r.into()));
-            table.push(row);
-        }
-        // The statistics count each step once: two named gaits can be the
-        // same step of the same walk.
-        let all = &outcomes;
-        let mut seen = Vec::new();
-        let outcomes: Vec<Outcome> = c
-            .gaits
-            .iter()
-            .zip(all)
-            .filter(|(g, _)| {
-                let key = (g.search.as_str(), g.cell, g.step);
-                let new = !seen.contains(&key);
-                seen.push(key);
-                new
-            })
-            .map(|(_, o)| o.clone())
-            .collect();
-        let distinct_named = seen[..c.named.min(seen.len())]
-            .iter()
-            .enumerate()
-            .filter(|(i, k)| !seen[..*i].contains(k))
-            .count();
-        let mut failures: BTreeMap<String, (u64, u64)> = BTreeMap::new();
-        for o in &outcomes {
-            failures
-                .entry(failure_name(o.recorded_failure))
-                .or_default()
-                .0 += 1;
-            failures.entry(failure_name(o.failure)).or_default().1 += 1;
-        }
-        let mut failure_table =
-            Table::new("linearise-failures", &["failure", "recorded", "linearised"]);
-        for (f, (a, b)) in &failures {
-            failure_table.push(vec![f.as_str().into(), (*a).into(), (*b).into()]);
-        }
-        let n = outcomes.len();
-        let mean =
-            |f: &dyn Fn(&Outcome) -> f64| outcomes.iter().map(f).sum::<f64>() / n.max(1) as f64;
-        if n > 0 {
-            let raw = mean(&|o| o.recorded_repeats as f64);
-            let lin = mean(&|o| o.repeats as f64);
+        let table = tables::gaits_table(&c.gaits, c.named, &outcomes);
+        let (distinct, distinct_named) = distinct(&c.gaits, c.named, &outcomes);
+        let failures = failure_counts(&distinct);
+        let failure_table = tables::failures_table(&failures);
+        if distinct.is_empty() {
+            out.notes.push(notes::NO_GAITS.into());
+        } else {
+            let raw = mean(&distinct, &|o| o.recorded_repeats as f64);
+            let lin = mean(&distinct, &|o| o.repeats as f64);
             out.metrics
                 .push(thesis::metric("linearise", "raw_gait_repeats", raw));
             out.metrics
                 .push(thesis::metric("linearise", "repeats_before_failure", lin));
-            let best = outcomes.iter().map(|o| o.repeats).max().unwrap_or(0);
-            let better = outcomes
-                .iter()
-                .filter(|o| o.repeats > o.recorded_repeats)
-                .count();
-            let worse = outcomes
-                .iter()
-                .filter(|o| o.repeats < o.recorded_repeats)
-                .count();
-            out.notes.push(format!(
-                "Over {n} distinct gaits ({} named, {} candidates): the recorded commands repeat {raw:.1} \
-                 times on average before failing, the linearised ones {lin:.1} times (best {best}, \
-                 capped at {}); linearisation helped {better} gaits and hurt {worse}. Mean \
-                 start-to-result distance {:.4} before, {:.4} after.",
+            out.notes.push(notes::repeats(
+                &distinct,
                 distinct_named,
-                n - distinct_named,
+                raw,
+                lin,
                 c.params.max_repeats,
-                mean(&|o| o.linearised.distance_before),
-                mean(&|o| o.linearised.distance_after),
             ));
-            // Which dimensions linearisation could not bring back.
-            let rms: Vec<(usize, f64)> = (0..7)
-                .map(|d| (d, mean(&|o| o.residual[d] * o.residual[d]).sqrt()))
-                .collect();
-            let mut sorted = rms.clone();
-            sorted.sort_by(|a, b| b.1.total_cmp(&a.1));
-            // θ (0) and η (3) are driven by no motor (chapter 5's subspaces).
-            let unactuated_lead = sorted.iter().take(2).all(|(d, _)| [0, 3].contains(d));
-            out.notes.push(format!(
-                "What is left after linearisation, root mean square over the gaits: {}.{}",
-                sorted
-                    .iter()
-                    .map(|(d, r)| format!("{} {r:.4}", INNER[*d]))
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                if unactuated_lead {
-                    " The largest are θ and η, which no motor drives directly (chapter 5's \
-                     subspaces), so a search over the command sequence alone cannot close them."
-                } else {
-                    ""
-                }
-            ));
-            let mut growth: Vec<f64> = outcomes
-                .iter()
-                .map(|o| o.growth)
-                .filter(|g| g.is_finite())
-                .collect();
-            growth.sort_by(f64::total_cmp);
-            let mut last: Vec<f64> = outcomes
-                .iter()
-                .filter(|o| o.failure.is_some())
-                .map(|o| o.last_distance)
-                .filter(|d| d.is_finite())
-                .collect();
-            last.sort_by(f64::total_cmp);
-            if let (Some(&median), Some(&limit)) =
-                (growth.get(growth.len() / 2), last.get(last.len() / 2))
-            {
-                let after = mean(&|o| o.linearised.distance_after);
-                if median > 1.0 {
-                    out.notes.push(format!(
-                        "Why the gaits do not repeat longer: executed again and again, a \
-                         linearised gait's distance from its start grows by a median factor of \
-                         {median:.2} per execution ({} gaits with two or more executions). The \
-                         open-loop step is unstable, as the unactuated support leg is an \
-                         inverted pendulum: a residual of {after:.4} reaches the distance at \
-                         which the gaits failed (median {limit:.2}) in roughly {:.0} executions, \
-                         and 30 executions would need a residual near {:.0e}. Only feedback can \
-                         hold such a gait, which is what chapter 7's controllers add.",
-                        growth.len(),
-                        (limit / after).ln() / median.ln(),
-                        limit / median.powi(30),
-                    ));
-                } else {
-                    out.notes.push(format!(
-                        "Executed again and again, a linearised gait's distance from its start \
-                         changes by a median factor of {median:.2} per execution ({} gaits): the \
-                         open-loop step does not amplify its errors.",
-                        growth.len()
-                    ));
-                }
-            }
-            if let Some((f, (_, k))) = failures
-                .iter()
-                .filter(|(f, _)| *f != "none")
-                .max_by_key(|(_, (_, k))| *k)
-            {
-                out.notes.push(format!(
-                    "The linearised gaits fail most often by `{f}` ({k} of {n}); the thesis's \
-                     linearised gait failed with the legs spread too far in roll."
-                ));
-            }
-        } else {
+            out.notes.push(notes::residuals(&distinct));
+            out.notes.extend(notes::growth(&distinct));
             out.notes
-                .push("No gaits to linearise: gait discovery found no usable step.".into());
+                .extend(notes::commonest_failure(&failures, distinct.len()));
         }
         out.tables.push(table);
         out.tables.push(failure_table);
-
-        // The library's gaits, linearised.
-        let mut named: Vec<Gait> = c.gaits[..c.named].to_vec();
-        for (g, o) in named.iter_mut().zip(all) {
-            g.commands = o.linearised.commands.clone();
-            g.linearised = true;
-            g.recorded_repeats = o.recorded_repeats;
-            g.repeats = o.repeats;
-        }
-        // Figures 6.13, 6.14: the named gait that repeats longest, its
-        // posture after each execution.
+        let named = linearised(c, &outcomes);
         let model = Model::new(c.model);
-        if let Some(g) = named
-            .iter()
-            .max_by_key(|g| (g.repeats, std::cmp::Reverse(g.name.clone())))
-            .filter(|_| c.params.strip_steps > 0)
-        {
-            let terrain = Terrain::flat();
-            let r = repeat(
-                &model,
-                &terrain,
-                g.walker(),
-                &g.commands(),
-                c.params.max_repeats,
-            );
-            let k = c.params.strip_steps as usize;
-            let mut first = vec![g.walker()];
-            first.extend(r.ends.iter().take(k).copied());
-            out.figures.extend(stick_strip(
-                &model,
-                &first,
-                "linearise-strip",
-                "Figure 6.13",
-                &format!(
-                    "linearised gait `{}` from its start, posture after each of its first {} executions",
-                    g.name,
-                    first.len() - 1
-                ),
-                "one execution apart",
-            ));
-            if r.failure.is_some() && !r.ends.is_empty() {
-                let last: Vec<_> = r.ends[r.ends.len().saturating_sub(14)..].to_vec();
-                out.figures.extend(stick_strip(
-                    &model,
-                    &last,
-                    "linearise-failure",
-                    "Figure 6.14",
-                    &format!(
-                        "linearised gait `{}`: its last {} executions before it {}",
-                        g.name,
-                        last.len(),
-                        r.failure.map_or("reached the cap".into(), |f| format!(
-                            "failed ({})",
-                            f.name()
-                        ))
-                    ),
-                    "one execution apart",
-                ));
-            }
-        }
+        out.figures.extend(figures::strips(
+            &model,
+            &named,
+            c.params.strip_steps,
+            c.params.max_repeats,
+        ));
         let lib = GaitLibrary::new(c.model.dt_s, named);
         out.documents.push(Document {
             name: LIBRARY_FILE.into(),
@@ -434,6 +237,61 @@ impl TypedStage for Linearise {
         });
         artifacts.gaits = Some(lib);
     }
+}
+
+/// The mean of `f` over the `outcomes` (0 over none).
+fn mean(outcomes: &[Outcome], f: &dyn Fn(&Outcome) -> f64) -> f64 {
+    outcomes.iter().map(f).sum::<f64>() / outcomes.len().max(1) as f64
+}
+
+/// The outcomes of the distinct steps among the `gaits` (two named gaits
+/// can be the same step of the same walk), and how many of them are among
+/// the first `named`.
+fn distinct(gaits: &[Gait], named: usize, all: &[Outcome]) -> (Vec<Outcome>, usize) {
+    let mut seen = Vec::new();
+    let outcomes: Vec<Outcome> = gaits
+        .iter()
+        .zip(all)
+        .filter(|(g, _)| {
+            let key = (g.search.as_str(), g.cell, g.step);
+            let new = !seen.contains(&key);
+            seen.push(key);
+            new
+        })
+        .map(|(_, o)| o.clone())
+        .collect();
+    let distinct_named = seen[..named.min(seen.len())]
+        .iter()
+        .enumerate()
+        .filter(|(i, k)| !seen[..*i].contains(k))
+        .count();
+    (outcomes, distinct_named)
+}
+
+/// Per way of failing, the outcomes that failed so as recorded and as
+/// linearised.
+fn failure_counts(outcomes: &[Outcome]) -> BTreeMap<String, (u64, u64)> {
+    let mut failures: BTreeMap<String, (u64, u64)> = BTreeMap::new();
+    for o in outcomes {
+        failures
+            .entry(failure_name(o.recorded_failure))
+            .or_default()
+            .0 += 1;
+        failures.entry(failure_name(o.failure)).or_default().1 += 1;
+    }
+    failures
+}
+
+/// The library's gaits, linearised.
+fn linearised(c: &Context, outcomes: &[Outcome]) -> Vec<Gait> {
+    let mut named: Vec<Gait> = c.gaits[..c.named].to_vec();
+    for (g, o) in named.iter_mut().zip(outcomes) {
+        g.commands = o.linearised.commands.clone();
+        g.linearised = true;
+        g.recorded_repeats = o.recorded_repeats;
+        g.repeats = o.repeats;
+    }
+    named
 }
 
 pub const EXPERIMENT: Experiment = Experiment {

@@ -167,135 +167,171 @@ impl TypedStage for ReturnMapStage {
     }
     fn gather(c: &StageContext, outputs: Vec<GaitMap>, _: &mut Artifacts, out: &mut StageOutput) {
         let tol = c.model.failure.fall_rad;
-        let mut t = Table::new(
-            "linearise-return-map",
-            &[
-                "gait",
-                "slices",
-                "rho",
-                "reading",
-                "closure_residual",
-                "unactuated_residual",
-                "predicted_repeats",
-                "repeats",
-                "capped_at",
-                "failure",
-            ],
-        );
-        let mut e = Table::new(
-            "linearise-return-map-eigenvalues",
-            &["gait", "k", "re", "im", "modulus"],
-        );
-        for (g, o) in c.gaits.iter().zip(&outputs) {
-            for r in &o.readings {
-                t.push(vec![
-                    g.name.as_str().into(),
-                    g.commands.len().into(),
-                    o.rho.into(),
-                    r.name.as_str().into(),
-                    r.closure.into(),
-                    r.unactuated.into(),
-                    predicted_repeats(o.rho, r.closure, tol).into(),
-                    r.repeats.into(),
-                    c.linearise.max_repeats.into(),
-                    r.failure.clone().unwrap_or("none".into()).into(),
-                ]);
-            }
-            for (k, (re, im)) in o.eigenvalues.iter().enumerate() {
-                e.push(vec![
-                    g.name.as_str().into(),
-                    k.into(),
-                    (*re).into(),
-                    (*im).into(),
-                    re.hypot(*im).into(),
-                ]);
-            }
-        }
-        out.tables.push(t);
-        out.tables.push(e);
+        out.tables.push(readings_table(
+            &c.gaits,
+            &outputs,
+            tol,
+            c.linearise.max_repeats,
+        ));
+        out.tables.push(eigenvalues_table(&c.gaits, &outputs));
         if outputs.is_empty() {
             return;
         }
-        let gain = outputs
-            .iter()
-            .map(|o| o.unactuated_gain)
-            .fold(0.0, f64::max);
-        let per = |name: &str| -> String {
-            c.gaits
-                .iter()
-                .zip(&outputs)
-                .map(|(g, o)| {
-                    let r = o
-                        .readings
-                        .iter()
-                        .find(|r| r.name == name)
-                        .expect("a reading");
-                    format!(
-                        "{} {:.0e} ({:.1} predicted, {} measured)",
-                        g.name,
-                        r.closure,
-                        predicted_repeats(o.rho, r.closure, tol),
-                        r.repeats
-                    )
-                })
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        let fixed: Vec<u64> = outputs
-            .iter()
-            .filter_map(|o| o.readings.iter().find(|r| r.name == "fixed-point"))
-            .map(|r| r.repeats)
-            .collect();
-        let rho = outputs.iter().map(|o| o.rho);
-        out.notes.push(format!(
-            "In one sentence: no torque of a step moves the support leg's θ, η, θ' or η' at its \
-             end (largest derivative {}), so a linearisation that changes only torques cannot \
-             close a gait whose error grows ρ = {:.2}-{:.2} times per execution, while solving \
-             the start posture and rates with the torques closes it to rounding and the gait \
-             then repeats {}-{} times open loop.",
-            if gain == 0.0 {
-                "exactly 0".to_owned()
-            } else {
-                format!("{gain:e}")
-            },
-            rho.clone().fold(f64::INFINITY, f64::min),
-            rho.fold(0.0, f64::max),
-            fixed.iter().min().unwrap_or(&0),
-            fixed.iter().max().unwrap_or(&0),
-        ));
-        out.notes.push(format!(
-            "The return map, measured (`linearise-return-map.csv`): the one-execution map from \
-             the angles and rates before an exchange to those before the next, linearised by \
-             central differences (it is affine: 4.1-4.9 are linear between exchanges), has \
-             spectral radius ρ = {} per gait, so an error grows about ρ-fold per execution and a \
-             gait lasts about log(0.5 rad / r) / log ρ executions from a closure residual r. \
-             The hypothesis holds: the largest derivative of θ, η, θ' or η' at a step's end with \
-             respect to any torque of the step is {gain:e} (zero to the last bit) — equations 4.1 and 4.4 contain no \
-             torque — so 6.3.1's linearisation, which changes only torques, cannot touch the \
-             support leg's part of the residual, and solving for the torques exactly (least \
-             squares) leaves it: residual (carried angles and rates), predicted and measured \
-             executions, recorded: {}; linearised (Δ = {} N m): {}; exact least-squares torques: \
-             {}. The readings nobody tried: Δ = {} N m: {}; Δ halving on every stall down to {:e} \
-             N m: {}. Linearisation as a fixed point of the return map (start posture, rates and \
-             torques solved together by Gauss-Newton, the support foot kept at ground height): \
-             {}. That is the thesis's order of magnitude (30-36) for a reason, not by a match: \
-             a closure at rounding (~1e-15) times ρ per execution reaches 0.5 rad after \
-             log(0.5 / 1e-15) / log ρ executions.",
-            c.gaits
-                .iter()
-                .zip(&outputs)
-                .map(|(g, o)| format!("{} {:.2}", g.name, o.rho))
-                .collect::<Vec<_>>()
-                .join(", "),
-            per("recorded"),
-            c.linearise.delta_nm,
-            per("linearised"),
-            per("torques-least-squares"),
-            c.params.small_delta_nm,
-            per("linearised-small-delta"),
-            c.params.min_delta_nm,
-            per("linearised-halving-delta"),
-            per("fixed-point"),
-        ));
+        let gain = unactuated_gain(&outputs);
+        out.notes.push(summary_note(&outputs, gain));
+        out.notes.push(measured_note(c, &outputs, tol, gain));
     }
+}
+
+/// One row per gait and reading of its commands (`tol`: the fall limit,
+/// rad; `max_repeats`: the cap on the executions).
+fn readings_table(gaits: &[Gait], outputs: &[GaitMap], tol: f64, max_repeats: u64) -> Table {
+    let mut t = Table::new(
+        "linearise-return-map",
+        &[
+            "gait",
+            "slices",
+            "rho",
+            "reading",
+            "closure_residual",
+            "unactuated_residual",
+            "predicted_repeats",
+            "repeats",
+            "capped_at",
+            "failure",
+        ],
+    );
+    for (g, o) in gaits.iter().zip(outputs) {
+        for r in &o.readings {
+            t.push(vec![
+                g.name.as_str().into(),
+                g.commands.len().into(),
+                o.rho.into(),
+                r.name.as_str().into(),
+                r.closure.into(),
+                r.unactuated.into(),
+                predicted_repeats(o.rho, r.closure, tol).into(),
+                r.repeats.into(),
+                max_repeats.into(),
+                r.failure.clone().unwrap_or("none".into()).into(),
+            ]);
+        }
+    }
+    t
+}
+
+/// One row per gait and eigenvalue of its return map.
+fn eigenvalues_table(gaits: &[Gait], outputs: &[GaitMap]) -> Table {
+    let mut e = Table::new(
+        "linearise-return-map-eigenvalues",
+        &["gait", "k", "re", "im", "modulus"],
+    );
+    for (g, o) in gaits.iter().zip(outputs) {
+        for (k, (re, im)) in o.eigenvalues.iter().enumerate() {
+            e.push(vec![
+                g.name.as_str().into(),
+                k.into(),
+                (*re).into(),
+                (*im).into(),
+                re.hypot(*im).into(),
+            ]);
+        }
+    }
+    e
+}
+
+/// The finding in one sentence (`gain`: the [`unactuated_gain`]).
+fn summary_note(outputs: &[GaitMap], gain: f64) -> String {
+    let fixed: Vec<u64> = outputs
+        .iter()
+        .filter_map(|o| o.readings.iter().find(|r| r.name == "fixed-point"))
+        .map(|r| r.repeats)
+        .collect();
+    let rho = outputs.iter().map(|o| o.rho);
+    format!(
+        "In one sentence: no torque of a step moves the support leg's θ, η, θ' or η' at its \
+         end (largest derivative {}), so a linearisation that changes only torques cannot \
+         close a gait whose error grows ρ = {:.2}-{:.2} times per execution, while solving \
+         the start posture and rates with the torques closes it to rounding and the gait \
+         then repeats {}-{} times open loop.",
+        if gain == 0.0 {
+            "exactly 0".to_owned()
+        } else {
+            format!("{gain:e}")
+        },
+        rho.clone().fold(f64::INFINITY, f64::min),
+        rho.fold(0.0, f64::max),
+        fixed.iter().min().unwrap_or(&0),
+        fixed.iter().max().unwrap_or(&0),
+    )
+}
+
+/// The largest derivative of θ, η, θ' or η' at a step's end with respect
+/// to any torque, over the gaits.
+fn unactuated_gain(outputs: &[GaitMap]) -> f64 {
+    outputs
+        .iter()
+        .map(|o| o.unactuated_gain)
+        .fold(0.0, f64::max)
+}
+
+/// The return map as measured: ρ per gait, and each reading's residual,
+/// predicted and measured executions (`tol`: the fall limit, rad; `gain`:
+/// the [`unactuated_gain`]).
+fn measured_note(c: &StageContext, outputs: &[GaitMap], tol: f64, gain: f64) -> String {
+    let per = |name: &str| -> String {
+        c.gaits
+            .iter()
+            .zip(outputs)
+            .map(|(g, o)| {
+                let r = o
+                    .readings
+                    .iter()
+                    .find(|r| r.name == name)
+                    .expect("a reading");
+                format!(
+                    "{} {:.0e} ({:.1} predicted, {} measured)",
+                    g.name,
+                    r.closure,
+                    predicted_repeats(o.rho, r.closure, tol),
+                    r.repeats
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    format!(
+        "The return map, measured (`linearise-return-map.csv`): the one-execution map from \
+         the angles and rates before an exchange to those before the next, linearised by \
+         central differences (it is affine: 4.1-4.9 are linear between exchanges), has \
+         spectral radius ρ = {} per gait, so an error grows about ρ-fold per execution and a \
+         gait lasts about log(0.5 rad / r) / log ρ executions from a closure residual r. \
+         The hypothesis holds: the largest derivative of θ, η, θ' or η' at a step's end with \
+         respect to any torque of the step is {gain:e} (zero to the last bit) — equations 4.1 and 4.4 contain no \
+         torque — so 6.3.1's linearisation, which changes only torques, cannot touch the \
+         support leg's part of the residual, and solving for the torques exactly (least \
+         squares) leaves it: residual (carried angles and rates), predicted and measured \
+         executions, recorded: {}; linearised (Δ = {} N m): {}; exact least-squares torques: \
+         {}. The readings nobody tried: Δ = {} N m: {}; Δ halving on every stall down to {:e} \
+         N m: {}. Linearisation as a fixed point of the return map (start posture, rates and \
+         torques solved together by Gauss-Newton, the support foot kept at ground height): \
+         {}. That is the thesis's order of magnitude (30-36) for a reason, not by a match: \
+         a closure at rounding (~1e-15) times ρ per execution reaches 0.5 rad after \
+         log(0.5 / 1e-15) / log ρ executions.",
+        c.gaits
+            .iter()
+            .zip(outputs)
+            .map(|(g, o)| format!("{} {:.2}", g.name, o.rho))
+            .collect::<Vec<_>>()
+            .join(", "),
+        per("recorded"),
+        c.linearise.delta_nm,
+        per("linearised"),
+        per("torques-least-squares"),
+        c.params.small_delta_nm,
+        per("linearised-small-delta"),
+        c.params.min_delta_nm,
+        per("linearised-halving-delta"),
+        per("fixed-point"),
+    )
 }

@@ -7,20 +7,26 @@
 //! displacement; the named gaits are the most linear step of the most
 //! regular walk, the most regular forward (backward) walk, and the fastest
 //! forward (backward) walk.
+//!
+//! Its files: this one holds the parameters ([`GaitDiscoveryParams`]), what
+//! the experiment reads of the manifest ([`Inputs`]), the stage [`Rank`]
+//! and [`EXPERIMENT`]; `select` picks the named gaits and the candidate
+//! pool; `tables`, `figures` and `notes` are what the gather writes.
+
+mod figures;
+mod notes;
+mod select;
+mod tables;
 
 use serde::{Deserialize, Serialize};
 
 use model::base::check::Checker;
 use model::base::rng::UnitRng;
 use model::{BipedState, Command, Model, ModelParams, Terrain, Walker};
-use skills::gaits::{Direction, GAIT_NAMES, Gait, GaitLibrary, LIBRARY_FILE, distance, inner};
+use skills::gaits::{Direction, GaitLibrary, LIBRARY_FILE, distance, inner};
 use skills::search::SearchParams;
 use skills::walks::WalkRecord;
-use stage::readout::{Animation, repeated_gait, stick_strip};
-use stage::{
-    Artifacts, Document, Experiment, Figure, Series, SeriesStyle, StageKey, StageOutput, Table,
-    TypedStage, erase,
-};
+use stage::{Artifacts, Document, Experiment, StageKey, StageOutput, TypedStage, erase};
 
 /// What `gait-discovery` reads of the manifest (the catalogue builds it).
 #[derive(Debug, Clone, PartialEq)]
@@ -237,306 +243,31 @@ impl TypedStage for Rank {
         artifacts: &mut Artifacts,
         out: &mut StageOutput,
     ) {
-        let mut table = Table::new(
-            "gait-discovery-walks",
-            &[
-                "search",
-                "cell",
-                "steps",
-                "mean_end_evaluation",
-                "forward_per_step_mm",
-                "mean_step_distance",
-                "most_linear_step",
-                "most_linear_distance",
-            ],
-        );
-        for w in &walks {
-            let best = w.best.first();
-            table.push(vec![
-                c.searches[w.search as usize].0.as_str().into(),
-                w.cell.into(),
-                w.steps.into(),
-                w.mean_end_evaluation.into(),
-                (1000.0 * w.forward_per_step_m).into(),
-                w.mean_step_distance.into(),
-                best.map_or("".into(), |b| b.step.to_string()).into(),
-                best.map_or(f64::NAN, |b| b.distance).into(),
-            ]);
-        }
+        let table = tables::walks_table(&c.searches, &walks);
         let usable: Vec<&WalkStats> = walks.iter().filter(|w| !w.best.is_empty()).collect();
-        let gait_of = |w: &WalkStats, name: &str, selection: String| {
-            let s = &w.best[0];
-            Gait {
-                name: name.into(),
-                direction: Direction::of(s.dx),
-                selection,
-                search: c.searches[w.search as usize].0.clone(),
-                cell: w.cell,
-                step: s.step,
-                start: s.start,
-                commands: s.commands.clone(),
-                recorded: s.commands.clone(),
-                linearised: false,
-                step_length_m: s.dx,
-                recorded_repeats: 0,
-                repeats: 0,
-            }
-        };
-        let mut gaits = Vec::new();
-        let by_e = |a: &&&WalkStats, b: &&&WalkStats| {
-            a.mean_end_evaluation
-                .total_cmp(&b.mean_end_evaluation)
-                .then(a.cell.cmp(&b.cell))
-        };
-        if let Some(w) = usable.iter().min_by(by_e) {
-            gaits.push(gait_of(
-                w,
-                GAIT_NAMES[0],
-                format!(
-                    "the walk with the lowest mean evaluation at its step ends ({:.4}) of {} long walks",
-                    w.mean_end_evaluation,
-                    usable.len()
-                ),
-            ));
-        }
-        for (dir, regular, fast) in [
-            (Direction::Forward, GAIT_NAMES[1], GAIT_NAMES[2]),
-            (Direction::Backward, GAIT_NAMES[3], GAIT_NAMES[4]),
-        ] {
-            let mine: Vec<&&WalkStats> = usable
-                .iter()
-                .filter(|w| Direction::of(w.forward_per_step_m) == dir)
-                .collect();
-            if mine.is_empty() {
-                out.notes.push(format!(
-                    "No long walk moved {}: the library has no `{regular}` or `{fast}` gait.",
-                    dir.name()
-                ));
-                continue;
-            }
-            // Ranks by regularity (lower E first) and by speed (faster first).
-            let rank = |key: &dyn Fn(&WalkStats) -> f64| {
-                let mut order: Vec<usize> = (0..mine.len()).collect();
-                order.sort_by(|&a, &b| key(mine[a]).total_cmp(&key(mine[b])));
-                let mut r = vec![0; mine.len()];
-                for (pos, i) in order.into_iter().enumerate() {
-                    r[i] = pos;
-                }
-                r
-            };
-            let e_rank = rank(&|w| w.mean_end_evaluation);
-            let v_rank = rank(&|w| -w.forward_per_step_m * dir.sign());
-            let regular_i = (0..mine.len())
-                .min_by_key(|&i| (e_rank[i] + v_rank[i], e_rank[i]))
-                .expect("non-empty");
-            let fast_i = (0..mine.len())
-                .min_by_key(|&i| (v_rank[i], e_rank[i]))
-                .expect("non-empty");
-            let w = mine[regular_i];
-            gaits.push(gait_of(
-                w,
-                regular,
-                format!(
-                    "the {} walk with the best sum of regularity rank ({}) and speed rank ({}) of {}",
-                    dir.name(),
-                    e_rank[regular_i] + 1,
-                    v_rank[regular_i] + 1,
-                    mine.len()
-                ),
-            ));
-            let w = mine[fast_i];
-            gaits.push(gait_of(
-                w,
-                fast,
-                format!(
-                    "the fastest {} walk ({:+.1} mm per step) of {}",
-                    dir.name(),
-                    1000.0 * w.forward_per_step_m,
-                    mine.len()
-                ),
-            ));
-        }
-        // The candidate pool: the most linear steps of all walks.
-        let mut pool: Vec<(&WalkStats, &StepCandidate)> = usable
-            .iter()
-            .flat_map(|w| w.best.iter().map(move |s| (*w, s)))
-            .collect();
-        pool.sort_by(|a, b| {
-            a.1.distance
-                .total_cmp(&b.1.distance)
-                .then(a.0.cell.cmp(&b.0.cell))
-        });
-        // gaitfarm-backward's walks are mirror images of gaitfarm's from the
-        // mirrored cells (the model is symmetric in η, ζ and u1): a step and
-        // its mirror image count once.
-        // The named gaits' own steps are in the statistics already.
-        pool.retain(|(w, s)| {
-            !gaits.iter().any(|g| {
-                g.cell == w.cell && g.step == s.step && g.search == c.searches[w.search as usize].0
-            })
-        });
-        let mut seen: Vec<(u64, u64, usize)> = Vec::new();
-        pool.retain(|(_, s)| {
-            let key = (s.distance.to_bits(), s.dx.abs().to_bits(), s.commands.len());
-            let new = !seen.contains(&key);
-            seen.push(key);
-            new
-        });
-        let candidates: Vec<Gait> = pool
-            .iter()
-            .take(c.params.candidates as usize)
-            .map(|(w, s)| {
-                let name = format!(
-                    "candidate-{}-{}-{}",
-                    c.searches[w.search as usize].0, w.cell, s.step
-                );
-                let mut g = gait_of(
-                    w,
-                    &name,
-                    "among the most linear steps of all long walks".into(),
-                );
-                g.step = s.step;
-                g.start = s.start;
-                g.commands = s.commands.clone();
-                g.recorded = s.commands.clone();
-                g.direction = Direction::of(s.dx);
-                g.step_length_m = s.dx;
-                g
-            })
-            .collect();
+        let (gaits, missing) = select::named_gaits(c, &usable);
+        out.notes.extend(missing);
+        let pool = select::pool(c, &usable, &gaits);
+        let candidates = select::candidates(c, &pool);
         let model = Model::new(c.model);
-        let mut gait_table = Table::new(
-            "gaits",
-            &[
-                "gait",
-                "direction",
-                "search",
-                "cell",
-                "step",
-                "slices",
-                "duration_s",
-                "step_length_mm",
-                "start_to_end_distance",
-                "selection",
-            ],
-        );
-        for g in &gaits {
-            let s = usable
-                .iter()
-                .find(|w| w.cell == g.cell && c.searches[w.search as usize].0 == g.search)
-                .and_then(|w| w.best.first());
-            gait_table.push(vec![
-                g.name.as_str().into(),
-                g.direction.name().into(),
-                g.search.as_str().into(),
-                g.cell.into(),
-                g.step.into(),
-                g.commands.len().into(),
-                g.duration_s(&model).into(),
-                (1000.0 * g.step_length_m).into(),
-                s.map_or(f64::NAN, |s| s.distance).into(),
-                g.selection.as_str().into(),
-            ]);
-        }
-        out.notes.push(format!(
-            "{} long walks ({} steps) replayed; {} named gaits and {} candidate steps (most linear \
-             first, start-to-end distance {}) taken into the library and the pool.",
+        let gait_table = tables::gaits_table(&model, &c.searches, &usable, &gaits);
+        out.notes.push(notes::library(
             walks.len(),
             c.long_steps,
             gaits.len(),
             candidates.len(),
-            match (candidates.first(), pool.get(candidates.len().max(1) - 1)) {
-                (Some(_), Some(last)) =>
-                    format!("{:.4} to {:.4}", pool[0].1.distance, last.1.distance),
-                _ => "none".into(),
-            }
+            select::span(&pool, candidates.len()),
         ));
-        // Each named gait executed again and again until it fails, animated.
-        for g in &gaits {
-            let frames = repeated_gait(
-                &model,
-                &Terrain::flat(),
-                g.walker(),
-                &g.commands(),
-                ANIMATED_EXECUTIONS,
-            );
-            out.animations.push(Animation::of_walk(
-                &model,
-                &Terrain::flat(),
-                format!("gait-discovery-{}", g.name),
-                format!(
-                    "Gait `{}` as cut from the walk of `{}` from cell {} (before linearisation), \
-                     executed again and again until it fails (at most {ANIMATED_EXECUTIONS} times)",
-                    g.name, g.search, g.cell
-                ),
-                &frames,
-            ));
-        }
-        // Figures 6.6-6.8: the named gaits' walks from their start cells.
-        for g in &gaits {
-            let Some((si, q, record)) = c
-                .walks
-                .iter()
-                .find(|(si, _, r)| r.cell == g.cell && c.searches[*si].0 == g.search)
-            else {
-                continue;
-            };
-            if c.params.figure_steps == 0 {
-                break;
-            }
-            let torques = &c.searches[*si].1;
-            let mut w = record.first(&model, Walker::at_origin(BipedState::at_rest(*q)));
-            let mut frames = vec![w];
-            for step in record.commands.iter().take(c.params.figure_steps as usize) {
-                w = w.exchange(&model);
-                frames.push(w);
-                for &i in step {
-                    w = Walker {
-                        state: model.step(
-                            &w.state,
-                            Command {
-                                u: torques[i as usize],
-                            },
-                        ),
-                        ..w
-                    };
-                    frames.push(w);
-                }
-            }
-            out.figures.extend(stick_strip(
-                &model,
-                &frames,
-                &format!("gait-discovery-{}", g.name),
-                "Figures 6.6-6.8",
-                &format!(
-                    "the first {} steps of `{}` from the start cell of gait `{}` (cell {})",
-                    c.params.figure_steps, g.search, g.name, g.cell
-                ),
-                "0.04 s apart",
-            ));
-        }
-        // Regularity against displacement: the ranking the selection reads.
-        let series = c
-            .searches
-            .iter()
-            .enumerate()
-            .map(|(si, (name, _))| Series {
-                label: name.clone(),
-                style: SeriesStyle::Points,
-                points: walks
-                    .iter()
-                    .filter(|w| w.search as usize == si)
-                    .map(|w| (1000.0 * w.forward_per_step_m, w.mean_end_evaluation))
-                    .collect(),
-            })
-            .collect();
-        out.figures.push(Figure {
-            name: "gait-discovery-ranking".into(),
-            title: "Long walks: displacement against regularity (the ranking of 6.3)".into(),
-            x_label: "net forward displacement per step (mm)".into(),
-            y_label: "mean evaluation E at the step ends (dimensionless)".into(),
-            series,
-        });
+        out.animations.extend(figures::animations(&model, &gaits));
+        out.figures.extend(figures::walk_strips(
+            &model,
+            &c.searches,
+            &c.walks,
+            c.params.figure_steps,
+            &gaits,
+        ));
+        out.figures
+            .push(figures::ranking(c.searches.iter().map(|(n, _)| n), &walks));
         out.tables.push(gait_table);
         out.tables.push(table);
         let lib = GaitLibrary::new(c.model.dt_s, gaits);

@@ -4,19 +4,29 @@
 //! position, as in step-search), then searches toward the start posture of
 //! gait B, which walks the other way, until it is within a tolerance of it,
 //! and then walks on with the search that found B.
+//!
+//! Its files: this one holds the parameters ([`TurningParams`]), what the
+//! experiment reads of the manifest ([`Inputs`]), the units ([`TurnUnit`]),
+//! the stage [`Walks`] and [`EXPERIMENT`]; `phases` is one turning walk
+//! ([`turn`], [`TurnRecord`], [`turned`]); `tables`, `figures` and `notes`
+//! are what the gather writes.
+
+mod figures;
+mod notes;
+mod phases;
+mod tables;
+
+pub use phases::{Phase, Turn, TurnRecord, TurnStep, turn, turned};
 
 use serde::{Deserialize, Serialize};
 
 use model::base::check::Checker;
 use model::base::rng::UnitRng;
 use model::{BipedState, Model, Terrain, Walker};
-use skills::gaits::{self, Gait, named_gaits};
+use skills::gaits::{Gait, named_gaits};
 use skills::search::weights_for;
 use skills::search::{SearchParams, Searcher};
-use stage::{
-    Artifacts, Experiment, Figure, Series, SeriesStyle, StageKey, StageOutput, Table, TypedStage,
-    erase,
-};
+use stage::{Artifacts, Experiment, StageKey, StageOutput, TypedStage, erase};
 
 /// What `turning` reads of the manifest (the catalogue builds it).
 #[derive(Debug, Clone, PartialEq)]
@@ -87,142 +97,6 @@ impl TurningParams {
             &format!("no search `{}` in [searches]", self.search),
         );
     }
-}
-
-/// A part of the turning walk.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Phase {
-    /// Walking with the from-gait's search.
-    Walk,
-    /// Searching toward the to-gait's start posture.
-    Approach,
-    /// Walking with the to-gait's search.
-    After,
-}
-
-impl Phase {
-    pub fn name(self) -> &'static str {
-        match self {
-            Phase::Walk => "walk",
-            Phase::Approach => "approach",
-            Phase::After => "after",
-        }
-    }
-}
-
-/// One step of a turning walk.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct TurnStep {
-    pub phase: Phase,
-    /// World x and y of the step's support foot, m.
-    pub foot: [f64; 2],
-    /// Distance to the to-gait's start at the step's end.
-    pub distance: f64,
-}
-
-/// A turning walk.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct TurnRecord {
-    pub steps: Vec<TurnStep>,
-    /// Approach steps after which the state was within the tolerance;
-    /// `None` when it never was.
-    pub reached_after: Option<u64>,
-    pub failure: Option<(Phase, String)>,
-}
-
-impl TurnRecord {
-    /// Net x displacement of the support foot over `phase`, m: from the
-    /// last footstep before it to its last footstep (from the start foot at
-    /// x = `x0` when no step precedes it).
-    pub fn displacement(&self, phase: Phase, x0: f64) -> f64 {
-        let mut before = x0;
-        let mut last = None;
-        for s in &self.steps {
-            if s.phase == phase {
-                last = Some(s.foot[0]);
-            } else if last.is_none() {
-                before = s.foot[0];
-            }
-        }
-        last.map_or(0.0, |l| l - before)
-    }
-    pub fn count(&self, phase: Phase) -> usize {
-        self.steps.iter().filter(|s| s.phase == phase).count()
-    }
-}
-
-/// The searches and targets of one turn.
-#[derive(Debug)]
-pub struct Turn<'a> {
-    /// The from-gait's search, its goal from the start.
-    pub walk: &'a Searcher<'a>,
-    /// The search toward the to-gait's start posture.
-    pub approach: &'a Searcher<'a>,
-    /// The to-gait's search.
-    pub after: &'a Searcher<'a>,
-    /// The to-gait (its start is the approach's target).
-    pub to: &'a Gait,
-}
-
-/// Walks `p.walk_steps`, approaches the to-gait's start until within
-/// `p.tolerance` (at most `p.approach_steps`), then walks `p.after_steps`,
-/// all from `start` in the world frame.
-pub fn turn(
-    model: &Model,
-    terrain: &Terrain,
-    t: &Turn<'_>,
-    start: Walker,
-    p: &TurningParams,
-) -> TurnRecord {
-    let target = gaits::inner(model, terrain, &t.to.walker());
-    let dist = |w: &Walker| gaits::distance(&target, &gaits::inner(model, terrain, w));
-    let mut rec = TurnRecord {
-        steps: Vec::new(),
-        reached_after: None,
-        failure: None,
-    };
-    let mut w = start;
-    let go = |searcher: &Searcher<'_>, phase: Phase, w: &mut Walker, rec: &mut TurnRecord| {
-        match searcher.step(w) {
-            Ok(s) => {
-                // The step's support foot: where the exchange put it.
-                rec.steps.push(TurnStep {
-                    phase,
-                    foot: [s.end.foot[0], s.end.foot[1]],
-                    distance: dist(&s.end),
-                });
-                *w = s.end;
-                true
-            }
-            Err(f) => {
-                rec.failure = Some((phase, f.name()));
-                false
-            }
-        }
-    };
-    for _ in 0..p.walk_steps {
-        if !go(t.walk, Phase::Walk, &mut w, &mut rec) {
-            return rec;
-        }
-    }
-    for i in 0..=p.approach_steps {
-        if dist(&w) < p.tolerance {
-            rec.reached_after = Some(i);
-            break;
-        }
-        if i == p.approach_steps {
-            break;
-        }
-        if !go(t.approach, Phase::Approach, &mut w, &mut rec) {
-            return rec;
-        }
-    }
-    for _ in 0..p.after_steps {
-        if !go(t.after, Phase::After, &mut w, &mut rec) {
-            return rec;
-        }
-    }
-    rec
 }
 
 /// One turning walk to compute.
@@ -381,159 +255,25 @@ impl TypedStage for Walks {
     fn gather(c: &Context, walks: Vec<TurnRecord>, _: &mut Artifacts, out: &mut StageOutput) {
         out.notes.extend(c.notes.iter().cloned());
         let p = &c.params;
-        let mut summary = Table::new(
-            "turning",
-            &[
-                "from",
-                "to",
-                "cell",
-                "walk_steps",
-                "approach_steps",
-                "reached",
-                "after_steps",
-                "failure",
-                "walk_mm",
-                "approach_mm",
-                "after_mm",
-                "turned",
-            ],
-        );
-        let mut steps = Table::new(
-            "turning-steps",
-            &[
-                "from",
-                "to",
-                "cell",
-                "step",
-                "phase",
-                "support_x_mm",
-                "support_y_mm",
-                "distance_to_target",
-            ],
-        );
-        let mut turned_count = 0;
-        for (u, r) in c.units.iter().zip(&walks) {
-            let (from, to) = (&c.gaits[u.from], &c.gaits[u.to]);
-            let d = |ph| r.displacement(ph, 0.0);
-            let turned = turned(r, from, to, p);
-            turned_count += usize::from(turned);
-            summary.push(vec![
-                from.name.as_str().into(),
-                to.name.as_str().into(),
-                u.cell.into(),
-                r.count(Phase::Walk).into(),
-                r.count(Phase::Approach).into(),
-                r.reached_after.is_some().to_string().into(),
-                r.count(Phase::After).into(),
-                r.failure
-                    .as_ref()
-                    .map_or("none".to_owned(), |f| format!("{}:{}", f.0.name(), f.1))
-                    .into(),
-                (1000.0 * d(Phase::Walk)).into(),
-                (1000.0 * d(Phase::Approach)).into(),
-                (1000.0 * d(Phase::After)).into(),
-                turned.to_string().into(),
-            ]);
-            for (i, s) in r.steps.iter().enumerate() {
-                steps.push(vec![
-                    from.name.as_str().into(),
-                    to.name.as_str().into(),
-                    u.cell.into(),
-                    (i + 1).into(),
-                    s.phase.name().into(),
-                    (1000.0 * s.foot[0]).into(),
-                    (1000.0 * s.foot[1]).into(),
-                    s.distance.into(),
-                ]);
-            }
-        }
+        let summary = tables::summary_table(p, &c.gaits, &c.units, &walks);
+        let steps = tables::steps_table(&c.gaits, &c.units, &walks);
+        let turned_count = c
+            .units
+            .iter()
+            .zip(&walks)
+            .filter(|(u, r)| turned(r, &c.gaits[u.from], &c.gaits[u.to], p))
+            .count();
         if c.units.is_empty() {
-            out.notes
-                .push("No turns to walk (no gaits for them): the tables are empty.".into());
+            out.notes.push(notes::NO_TURNS.into());
         } else {
-            out.notes.push(format!(
-                "{turned_count} of {} turning walks turned: {} steps one way, the search toward the \
-                 other gait's start reached it within {} (inner-state distance) and the walk then \
-                 completed {} steps whose net displacement has the other gait's direction.",
-                c.units.len(),
-                p.walk_steps,
-                p.tolerance,
-                p.after_steps
-            ));
+            out.notes
+                .push(notes::turned(turned_count, c.units.len(), p));
         }
         out.tables.push(summary);
         out.tables.push(steps);
-
-        // The footstep plots: per turn, the support foot's x over the
-        // steps; the from-gait's own cell by phase, the other cells as lines.
-        for [fname, tname] in &p.turns {
-            let mine: Vec<(&TurnUnit, &TurnRecord)> = c
-                .units
-                .iter()
-                .zip(&walks)
-                .filter(|(u, _)| c.gaits[u.from].name == *fname && c.gaits[u.to].name == *tname)
-                .collect();
-            let Some(((first, r0), others)) = mine.split_first().map(|(f, o)| (*f, o)) else {
-                continue;
-            };
-            let mut series: Vec<Series> = [Phase::Walk, Phase::Approach, Phase::After]
-                .iter()
-                .map(|&ph| Series {
-                    label: format!(
-                        "cell {}: {}",
-                        first.cell,
-                        match ph {
-                            Phase::Walk => "walking",
-                            Phase::Approach => "approaching",
-                            Phase::After => "walking back",
-                        }
-                    ),
-                    style: SeriesStyle::Points,
-                    points: r0
-                        .steps
-                        .iter()
-                        .enumerate()
-                        .filter(|(_, s)| s.phase == ph)
-                        .map(|(i, s)| ((i + 1) as f64, 1000.0 * s.foot[0]))
-                        .collect(),
-                })
-                .collect();
-            for (u, r) in others {
-                series.push(Series {
-                    label: format!("cell {}", u.cell),
-                    style: SeriesStyle::Line,
-                    points: r
-                        .steps
-                        .iter()
-                        .enumerate()
-                        .map(|(i, s)| ((i + 1) as f64, 1000.0 * s.foot[0]))
-                        .collect(),
-                });
-            }
-            out.figures.push(Figure {
-                name: format!("turning-footsteps-{fname}-to-{tname}"),
-                title: format!("Figures 6.9-6.12: turning from `{fname}` to `{tname}`"),
-                x_label: format!(
-                    "step ({} walking, up to {} approaching `{tname}`'s start, {} walking back)",
-                    p.walk_steps, p.approach_steps, p.after_steps
-                ),
-                y_label: "forward position of the support foot (mm)".into(),
-                series,
-            });
-        }
+        out.figures
+            .extend(figures::footsteps(p, &c.gaits, &c.units, &walks));
     }
-}
-
-/// A turn succeeded: no failure, the target reached, the walk before and
-/// after complete, and the two walks' net displacements in the directions
-/// of their gaits.
-pub fn turned(r: &TurnRecord, from: &Gait, to: &Gait, p: &TurningParams) -> bool {
-    r.failure.is_none()
-        && r.reached_after.is_some()
-        && r.count(Phase::Walk) as u64 == p.walk_steps
-        && r.count(Phase::After) as u64 == p.after_steps
-        && r.displacement(Phase::Walk, 0.0) * from.direction.sign() > 0.0
-        && r.displacement(Phase::After, 0.0) * to.direction.sign() > 0.0
 }
 
 /// Up to `n` start cells besides `g`'s own whose walk with `g`'s search
