@@ -13,7 +13,6 @@ use skills::switching::{ChainRecord, GaitGraph, SwitchParams, execute_chain};
 
 use serde::{Deserialize, Serialize};
 
-use model::base::check::Checker;
 use model::base::rng::UnitRng;
 use model::{Model, Terrain};
 use skills::gaits::{GAIT_NAMES, Gait, named_gaits};
@@ -32,44 +31,39 @@ pub struct Inputs {
     pub gait_switching: GaitSwitchingParams,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct GaitSwitchingParams {
-    /// The graph's nodes, by library name.
-    pub gaits: Vec<String>,
-    /// The search toward a gait's start posture (a name in `[searches]`;
-    /// its goal is replaced).
-    pub search: String,
-    /// Executions of the first gait before the first switch.
-    pub lead_in: u64,
-    /// Search steps a switch may take to get within `tolerance`.
-    pub approach_steps: u64,
-    /// Distance to the target gait's start (inner state space) below which
-    /// the target gait takes over.
-    pub tolerance: f64,
-    /// Executions of the target gait that make a switch successful.
-    pub confirm: u64,
-    /// The thesis's chain (11.3.2), executed whatever the graph says.
-    pub thesis_chain: Vec<String>,
-}
-
-impl Default for GaitSwitchingParams {
-    fn default() -> Self {
-        GaitSwitchingParams {
-            gaits: GAIT_NAMES.map(String::from).to_vec(),
-            search: "gaitfarm".into(),
-            lead_in: 1,
-            approach_steps: 8,
-            tolerance: 0.05,
-            confirm: 1,
-            thesis_chain: [
-                "fast-forward",
-                "regular-forward",
-                "regular-backward",
-                "fast-backward",
-            ]
-            .map(String::from)
-            .to_vec(),
+model::params! {
+    pub struct GaitSwitchingParams {
+        /// The graph's nodes, by library name.
+        gaits: Vec<String> = GAIT_NAMES.map(String::from).to_vec();
+        /// The search toward a gait's start posture (a name in `[searches]`;
+        /// its goal is replaced).
+        search: String = "gaitfarm".into();
+        /// Executions of the first gait before the first switch.
+        lead_in: u64 = 1, count(0, 1000);
+        /// Search steps a switch may take to get within `tolerance`.
+        approach_steps: u64 = 8, count(0, 1000);
+        /// Distance to the target gait's start (inner state space) below which
+        /// the target gait takes over.
+        tolerance: f64 = 0.05, real(0.0, 100.0);
+        /// Executions of the target gait that make a switch successful.
+        confirm: u64 = 1, count(1, 1000);
+        /// The thesis's chain (11.3.2), executed whatever the graph says.
+        thesis_chain: Vec<String> = ["fast-forward", "regular-forward", "regular-backward", "fast-backward"] .map(String::from) .to_vec();
+    }
+    check(p, c, searches: &std::collections::BTreeMap<String, SearchParams>) {
+        c.count("gaits", p.gaits.len() as u64, 0, 100);
+        c.custom(
+            "search",
+            searches.contains_key(&p.search),
+            &format!("no search `{}` in [searches]", p.search),
+        );
+        c.count("thesis-chain", p.thesis_chain.len() as u64, 0, 100);
+        for (i, g) in p.thesis_chain.iter().enumerate() {
+            c.custom(
+                &format!("thesis-chain[{i}]"),
+                p.gaits.contains(g),
+                &format!("`{g}` is not one of `gaits`"),
+            );
         }
     }
 }
@@ -82,30 +76,6 @@ impl GaitSwitchingParams {
             approach_steps: self.approach_steps,
             tolerance: self.tolerance,
             confirm: self.confirm,
-        }
-    }
-    pub fn check(
-        &self,
-        c: &mut Checker,
-        searches: &std::collections::BTreeMap<String, SearchParams>,
-    ) {
-        c.count("gaits", self.gaits.len() as u64, 0, 100);
-        c.custom(
-            "search",
-            searches.contains_key(&self.search),
-            &format!("no search `{}` in [searches]", self.search),
-        );
-        c.count("lead-in", self.lead_in, 0, 1000);
-        c.count("approach-steps", self.approach_steps, 0, 1000);
-        c.real("tolerance", self.tolerance, 0.0, 100.0);
-        c.count("confirm", self.confirm, 1, 1000);
-        c.count("thesis-chain", self.thesis_chain.len() as u64, 0, 100);
-        for (i, g) in self.thesis_chain.iter().enumerate() {
-            c.custom(
-                &format!("thesis-chain[{i}]"),
-                self.gaits.contains(g),
-                &format!("`{g}` is not one of `gaits`"),
-            );
         }
     }
 }

@@ -8,7 +8,6 @@
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use model::base::check::Checker;
 use model::base::rng::UnitRng;
 use model::{BipedState, Model, Terrain, Walker};
 use skills::gaits::INNER_NAMES as INNER;
@@ -28,53 +27,29 @@ pub struct Inputs {
     pub weightings: WeightingsParams,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct WeightingsParams {
-    /// The search whose evaluation is reweighted (a name in `[searches]`;
-    /// empty: the one that walked best in step-search).
-    pub search: String,
-    /// Steps per walk (the thesis: the first 200).
-    pub steps: u64,
-    /// Random normal weightings of the inner state space (the thesis: 50).
-    pub random_inner: u64,
-    /// Random weightings over the angles and their rates.
-    pub random_dynamic: u64,
-    /// The start cell; none: the search's most regular 200-step walker.
-    pub start_cell: Option<u64>,
-    /// A walk is comparable to the survival weighting's when it walks as
-    /// many steps and its forward displacement is within this fraction.
-    pub comparable_within: f64,
-}
-
-impl Default for WeightingsParams {
-    fn default() -> Self {
-        WeightingsParams {
-            search: String::new(),
-            steps: 200,
-            random_inner: 50,
-            random_dynamic: 10,
-            start_cell: None,
-            comparable_within: 0.5,
-        }
+model::params! {
+    pub struct WeightingsParams {
+        /// The search whose evaluation is reweighted (a name in `[searches]`;
+        /// empty: the one that walked best in step-search).
+        search: String = String::new();
+        /// Steps per walk (the thesis: the first 200).
+        steps: u64 = 200, count(1, 100_000);
+        /// Random normal weightings of the inner state space (the thesis: 50).
+        random_inner: u64 = 50, count(0, 100_000);
+        /// Random weightings over the angles and their rates.
+        random_dynamic: u64 = 10, count(0, 100_000);
+        /// The start cell; none: the search's most regular 200-step walker.
+        start_cell: Option<u64> = None;
+        /// A walk is comparable to the survival weighting's when it walks as
+        /// many steps and its forward displacement is within this fraction.
+        comparable_within: f64 = 0.5, real(0.0, 100.0);
     }
-}
-
-impl WeightingsParams {
-    pub fn check(
-        &self,
-        c: &mut Checker,
-        searches: &std::collections::BTreeMap<String, SearchParams>,
-    ) {
+    check(p, c, searches: &std::collections::BTreeMap<String, SearchParams>) {
         c.custom(
             "search",
-            self.search.is_empty() || searches.contains_key(&self.search),
-            &format!("no search `{}` in [searches]", self.search),
+            p.search.is_empty() || searches.contains_key(&p.search),
+            &format!("no search `{}` in [searches]", p.search),
         );
-        c.count("steps", self.steps, 1, 100_000);
-        c.count("random-inner", self.random_inner, 0, 100_000);
-        c.count("random-dynamic", self.random_dynamic, 0, 100_000);
-        c.real("comparable-within", self.comparable_within, 0.0, 100.0);
     }
 }
 

@@ -20,7 +20,6 @@ mod tables;
 
 use serde::{Deserialize, Serialize};
 
-use model::base::check::Checker;
 use model::base::rng::UnitRng;
 use model::{BipedState, Command, Model, ModelParams, Terrain, Walker};
 use skills::gaits::{Direction, GaitLibrary, LIBRARY_FILE, distance, inner};
@@ -40,53 +39,32 @@ pub struct Inputs {
 /// Executions of a named gait in its animation, at most.
 const ANIMATED_EXECUTIONS: u64 = 40;
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct GaitDiscoveryParams {
-    /// Searches whose long walks are ranked (their walks come from
-    /// step-search, which must run them).
-    pub searches: Vec<String>,
-    /// A step moves "forward" or "backward" when it covers at least this, m.
-    pub min_step_m: f64,
-    /// Steps of more slices are not made into gaits (6.3.1 tries 3^n
-    /// changes per motor; the thesis's steps had about 5 slices).
-    pub max_slices: u64,
-    /// Most linear steps of each walk offered to the candidate pool.
-    pub steps_per_walk: u64,
-    /// Candidate gaits (the most linear steps of all walks) whose
-    /// linearisation 6.3.1's statistics are taken over.
-    pub candidates: u64,
-    /// Steps of each named gait's walk drawn as stick figures (6.6-6.8).
-    pub figure_steps: u64,
-}
-
-impl Default for GaitDiscoveryParams {
-    fn default() -> Self {
-        GaitDiscoveryParams {
-            searches: vec!["gaitfarm".into(), "gaitfarm-backward".into()],
-            min_step_m: 0.005,
-            max_slices: 8,
-            steps_per_walk: 3,
-            candidates: 40,
-            figure_steps: 3,
-        }
+model::params! {
+    pub struct GaitDiscoveryParams {
+        /// Searches whose long walks are ranked (their walks come from
+        /// step-search, which must run them).
+        searches: Vec<String> = vec!["gaitfarm".into(), "gaitfarm-backward".into()];
+        /// A step moves "forward" or "backward" when it covers at least this, m.
+        min_step_m: f64 = 0.005, real(0.0, 0.3);
+        /// Steps of more slices are not made into gaits (6.3.1 tries 3^n
+        /// changes per motor; the thesis's steps had about 5 slices).
+        max_slices: u64 = 8, count(1, 10);
+        /// Most linear steps of each walk offered to the candidate pool.
+        steps_per_walk: u64 = 3, count(1, 1000);
+        /// Candidate gaits (the most linear steps of all walks) whose
+        /// linearisation 6.3.1's statistics are taken over.
+        candidates: u64 = 40, count(0, 10_000);
+        /// Steps of each named gait's walk drawn as stick figures (6.6-6.8).
+        figure_steps: u64 = 3, count(0, 50);
     }
-}
-
-impl GaitDiscoveryParams {
-    pub fn check(&self, c: &mut Checker, step_searches: &[String]) {
-        for (i, s) in self.searches.iter().enumerate() {
+    check(p, c, step_searches: &[String]) {
+        for (i, s) in p.searches.iter().enumerate() {
             c.custom(
                 &format!("searches[{i}]"),
                 step_searches.contains(s),
                 &format!("`{s}` is not one of step-search.searches, so it has no walks"),
             );
         }
-        c.real("min-step-m", self.min_step_m, 0.0, 0.3);
-        c.count("max-slices", self.max_slices, 1, 10);
-        c.count("steps-per-walk", self.steps_per_walk, 1, 1000);
-        c.count("candidates", self.candidates, 0, 10_000);
-        c.count("figure-steps", self.figure_steps, 0, 50);
     }
 }
 

@@ -20,7 +20,6 @@ pub use trial::{Action, Failed, Trial, decide, interleave};
 
 use serde::{Deserialize, Serialize};
 
-use model::base::check::Checker;
 use model::base::rng::UnitRng;
 use model::{Model, Terrain};
 use skills::gaits::{GAIT_NAMES, Gait, named_gaits};
@@ -36,50 +35,31 @@ pub struct Inputs {
     pub interleave: InterleaveParams,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct InterleaveParams {
-    /// The gaits interleaved with search, by library name (missing ones
-    /// are skipped and named in the notes).
-    pub gaits: Vec<String>,
-    /// The search that steps back toward a gait's start (a name in
-    /// `[searches]`; its goal is replaced by the start posture).
-    pub search: String,
-    /// The tolerances Θ tried (distance in the inner state space). Each
-    /// gait also gets a trial that only executes the gait (Θ = ∞).
-    pub thetas: Vec<f64>,
-    /// Actions per trial (the thesis: 40 steps or gait executions).
-    pub max_steps: u64,
-}
-
-impl Default for InterleaveParams {
-    fn default() -> Self {
-        InterleaveParams {
-            gaits: GAIT_NAMES.map(String::from).to_vec(),
-            search: "gaitfarm".into(),
-            thetas: (0..=10).map(|i| f64::from(i) * 0.01).collect(),
-            max_steps: 40,
-        }
+model::params! {
+    pub struct InterleaveParams {
+        /// The gaits interleaved with search, by library name (missing ones
+        /// are skipped and named in the notes).
+        gaits: Vec<String> = GAIT_NAMES.map(String::from).to_vec();
+        /// The search that steps back toward a gait's start (a name in
+        /// `[searches]`; its goal is replaced by the start posture).
+        search: String = "gaitfarm".into();
+        /// The tolerances Θ tried (distance in the inner state space). Each
+        /// gait also gets a trial that only executes the gait (Θ = ∞).
+        thetas: Vec<f64> = (0..=10).map(|i| f64::from(i) * 0.01).collect();
+        /// Actions per trial (the thesis: 40 steps or gait executions).
+        max_steps: u64 = 40, count(1, 100_000);
     }
-}
-
-impl InterleaveParams {
-    pub fn check(
-        &self,
-        c: &mut Checker,
-        searches: &std::collections::BTreeMap<String, SearchParams>,
-    ) {
+    check(p, c, searches: &std::collections::BTreeMap<String, SearchParams>) {
         c.custom(
             "search",
-            searches.contains_key(&self.search),
-            &format!("no search `{}` in [searches]", self.search),
+            searches.contains_key(&p.search),
+            &format!("no search `{}` in [searches]", p.search),
         );
-        c.count("thetas", self.thetas.len() as u64, 1, 1000);
-        for (i, t) in self.thetas.iter().enumerate() {
+        c.count("thetas", p.thetas.len() as u64, 1, 1000);
+        for (i, t) in p.thetas.iter().enumerate() {
             c.real(&format!("thetas[{i}]"), *t, 0.0, 100.0);
         }
-        c.count("gaits", self.gaits.len() as u64, 0, 100);
-        c.count("max-steps", self.max_steps, 1, 100_000);
+        c.count("gaits", p.gaits.len() as u64, 0, 100);
     }
 }
 

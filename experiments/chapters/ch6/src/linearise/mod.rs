@@ -22,7 +22,6 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use model::base::check::Checker;
 use model::base::rng::UnitRng;
 use model::{Command, Model, ModelParams, Terrain};
 use skills::gaits::{
@@ -38,41 +37,19 @@ pub struct Inputs {
     pub linearise: LineariseParams,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct LineariseParams {
-    /// Δ, the change of one motor's torque in one slice, N m (the thesis:
-    /// "some small amount"; a fifth of the commands' step of u1 and u3).
-    pub delta_nm: f64,
-    /// Hill-climbing rounds over the three motors at most.
-    pub max_rounds: u64,
-    /// Executions in a row counted at most.
-    pub max_repeats: u64,
-    /// Step ends drawn in the strip of figure 6.13 (and the last ones in 6.14).
-    pub strip_steps: u64,
-    /// The return map's readings (gaitfarm's analysis).
-    pub return_map: return_map::ReturnMapParams,
-}
-
-impl Default for LineariseParams {
-    fn default() -> Self {
-        LineariseParams {
-            delta_nm: 0.01,
-            max_rounds: 50,
-            max_repeats: 200,
-            strip_steps: 16,
-            return_map: return_map::ReturnMapParams::default(),
-        }
-    }
-}
-
-impl LineariseParams {
-    pub fn check(&self, c: &mut Checker) {
-        c.real("delta-nm", self.delta_nm, 0.0, 1.0);
-        c.count("max-rounds", self.max_rounds, 1, 10_000);
-        c.count("max-repeats", self.max_repeats, 1, 100_000);
-        c.count("strip-steps", self.strip_steps, 0, 200);
-        c.section("linearise.return-map", |c| self.return_map.check(c));
+model::params! {
+    pub struct LineariseParams {
+        /// Δ, the change of one motor's torque in one slice, N m (the thesis:
+        /// "some small amount"; a fifth of the commands' step of u1 and u3).
+        delta_nm: f64 = 0.01, real(0.0, 1.0);
+        /// Hill-climbing rounds over the three motors at most.
+        max_rounds: u64 = 50, count(1, 10_000);
+        /// Executions in a row counted at most.
+        max_repeats: u64 = 200, count(1, 100_000);
+        /// Step ends drawn in the strip of figure 6.13 (and the last ones in 6.14).
+        strip_steps: u64 = 16, count(0, 200);
+        /// The return map's readings (gaitfarm's analysis).
+        return_map: return_map::ReturnMapParams = return_map::ReturnMapParams::default(), section;
     }
 }
 

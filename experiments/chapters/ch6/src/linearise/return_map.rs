@@ -16,38 +16,15 @@ use skills::return_map::{
 };
 use stage::{Artifacts, StageKey, StageOutput, Table, TypedStage};
 
-/// `[linearise]`'s readings of the return map.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct ReturnMapParams {
-    /// The smaller fixed Δ tried beside the reading of record, N m.
-    pub small_delta_nm: f64,
-    /// The halving Δ stops below this, N m.
-    pub min_delta_nm: f64,
-    /// Gauss-Newton iterations for the fixed point at most.
-    pub fixed_point_iterations: u64,
-}
-
-impl Default for ReturnMapParams {
-    fn default() -> Self {
-        ReturnMapParams {
-            small_delta_nm: 0.001,
-            min_delta_nm: 1e-5,
-            fixed_point_iterations: 30,
-        }
-    }
-}
-
-impl ReturnMapParams {
-    pub fn check(&self, c: &mut model::base::check::Checker) {
-        c.real("small-delta-nm", self.small_delta_nm, 1e-9, 1.0);
-        c.real("min-delta-nm", self.min_delta_nm, 1e-9, 1.0);
-        c.count(
-            "fixed-point-iterations",
-            self.fixed_point_iterations,
-            1,
-            1000,
-        );
+model::params! {
+    /// `[linearise]`'s readings of the return map.
+    pub struct ReturnMapParams {
+        /// The smaller fixed Δ tried beside the reading of record, N m.
+        small_delta_nm: f64 = 0.001, real(1e-9, 1.0);
+        /// The halving Δ stops below this, N m.
+        min_delta_nm: f64 = 1e-5, real(1e-9, 1.0);
+        /// Gauss-Newton iterations for the fixed point at most.
+        fixed_point_iterations: u64 = 30, count(1, 1000);
     }
 }
 

@@ -16,7 +16,6 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use model::base::check::Checker;
 use model::base::rng::UnitRng;
 use model::{BipedState, Model, ModelParams, Terrain, Walker};
 use skills::search::weights_for;
@@ -46,38 +45,23 @@ pub struct Reading {
     pub search: String,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct ModelSweepParams {
-    /// Steps each walk is given (the thesis's success criterion: 20).
-    pub steps: u64,
-    /// Every `cell-stride`-th start cell walks (1: all 392).
-    pub cell_stride: u64,
-    /// The readings; empty: the ablation of the manifest's model and its
-    /// `gaitfarm` search.
-    pub readings: Vec<Reading>,
-}
-
-impl Default for ModelSweepParams {
-    fn default() -> Self {
-        ModelSweepParams {
-            steps: 20,
-            cell_stride: 1,
-            readings: Vec::new(),
-        }
+model::params! {
+    pub struct ModelSweepParams {
+        /// Steps each walk is given (the thesis's success criterion: 20).
+        steps: u64 = 20, count(1, 100_000);
+        /// Every `cell-stride`-th start cell walks (1: all 392).
+        cell_stride: u64 = 1, count(1, 100_000);
+        /// The readings; empty: the ablation of the manifest's model and its
+        /// `gaitfarm` search.
+        readings: Vec<Reading> = Vec::new();
     }
-}
-
-impl ModelSweepParams {
-    pub fn check(&self, c: &mut Checker, searches: &BTreeMap<String, SearchParams>) {
-        c.count("steps", self.steps, 1, 100_000);
-        c.count("cell-stride", self.cell_stride, 1, 100_000);
+    check(p, c, searches: &BTreeMap<String, SearchParams>) {
         c.custom(
             "readings",
-            self.readings.len() <= 100_000,
+            p.readings.len() <= 100_000,
             "at most 100,000 readings",
         );
-        for (i, r) in self.readings.iter().enumerate() {
+        for (i, r) in p.readings.iter().enumerate() {
             c.section(&format!("model-sweep.readings[{i}]"), |c| {
                 c.custom(
                     "search",

@@ -15,7 +15,6 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use model::base::check::Checker;
 use model::base::rng::UnitRng;
 use model::{BipedState, Model, Terrain, Walker};
 use skills::search::weights_for;
@@ -34,53 +33,31 @@ pub struct Inputs {
     pub step_search: StepSearchParams,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct StepSearchParams {
-    /// The searches to run, by name (see `[searches]`).
-    pub searches: Vec<String>,
-    /// Steps per walk (the thesis: 20, and 200 for gait discovery).
-    pub max_steps: u64,
-    /// The shorter milestone the thesis reports (20 steps).
-    pub short_steps: u64,
-    /// Cells whose walks are drawn as footstep plots.
-    pub footstep_plots: u64,
-}
-
-impl Default for StepSearchParams {
-    fn default() -> Self {
-        StepSearchParams {
-            searches: vec![
-                "thesis".into(),
-                "thesis-backtrack".into(),
-                "gaitfarm".into(),
-                "gaitfarm-backward".into(),
-                "gaitfarm-capture".into(),
-            ],
-            max_steps: 200,
-            short_steps: 20,
-            footstep_plots: 6,
-        }
+model::params! {
+    pub struct StepSearchParams {
+        /// The searches to run, by name (see `[searches]`).
+        searches: Vec<String> = vec!["thesis".into(), "thesis-backtrack".into(), "gaitfarm".into(), "gaitfarm-backward".into(), "gaitfarm-capture".into()];
+        /// Steps per walk (the thesis: 20, and 200 for gait discovery).
+        max_steps: u64 = 200, count(1, 100_000);
+        /// The shorter milestone the thesis reports (20 steps).
+        short_steps: u64 = 20;
+        /// Cells whose walks are drawn as footstep plots.
+        footstep_plots: u64 = 6, count(0, 1000);
     }
-}
-
-impl StepSearchParams {
-    pub fn check(&self, c: &mut Checker, searches: &BTreeMap<String, SearchParams>) {
+    check(p, c, searches: &BTreeMap<String, SearchParams>) {
         c.custom(
             "searches",
-            !self.searches.is_empty(),
+            !p.searches.is_empty(),
             "names at least one search",
         );
-        for (i, s) in self.searches.iter().enumerate() {
+        for (i, s) in p.searches.iter().enumerate() {
             c.custom(
                 &format!("searches[{i}]"),
                 searches.contains_key(s),
                 &format!("no search `{s}` in [searches]"),
             );
         }
-        c.count("max-steps", self.max_steps, 1, 100_000);
-        c.count("short-steps", self.short_steps, 1, self.max_steps.max(1));
-        c.count("footstep-plots", self.footstep_plots, 0, 1000);
+        c.count("short-steps", p.short_steps, 1, p.max_steps.max(1));
     }
 }
 
