@@ -20,7 +20,6 @@ pub use phases::{Phase, Turn, TurnRecord, TurnStep, turn, turned};
 
 use serde::{Deserialize, Serialize};
 
-use model::base::check::Checker;
 use model::base::rng::UnitRng;
 use model::{BipedState, Model, Terrain, Walker};
 use skills::gaits::{Gait, named_gaits};
@@ -36,67 +35,46 @@ pub struct Inputs {
     pub turning: TurningParams,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case", default)]
-pub struct TurningParams {
-    /// Turns as `[from, to]` gait names.
-    pub turns: Vec<[String; 2]>,
-    /// Start cells per turn besides the from-gait's own cell (cells whose
-    /// walk with the from-gait's search lasted `walk-steps` in step-search,
-    /// spread over the cell numbers).
-    pub extra_starts: u64,
-    /// Steps walked before turning.
-    pub walk_steps: u64,
-    /// Search toward the to-gait's start for at most this many steps.
-    pub approach_steps: u64,
-    /// The turn is reached within this distance of the to-gait's start
-    /// (inner state space).
-    pub tolerance: f64,
-    /// Steps walked after turning.
-    pub after_steps: u64,
-    /// The search toward the to-gait's start posture (a name in
-    /// `[searches]`; its goal is replaced).
-    pub search: String,
-}
-
-impl Default for TurningParams {
-    fn default() -> Self {
-        let turn = |a: &str, b: &str| [a.to_owned(), b.to_owned()];
-        TurningParams {
-            turns: vec![
-                turn("regular-forward", "regular-backward"),
-                turn("regular-backward", "regular-forward"),
-                turn("fast-forward", "fast-backward"),
-                turn("fast-backward", "fast-forward"),
-            ],
-            extra_starts: 2,
-            walk_steps: 10,
-            approach_steps: 10,
-            tolerance: 0.05,
-            after_steps: 10,
-            search: "gaitfarm".into(),
-        }
+model::params! {
+    pub struct TurningParams {
+        /// Turns as `[from, to]` gait names.
+        turns: Vec<[String; 2]> = default_turns();
+        /// Start cells per turn besides the from-gait's own cell (cells whose
+        /// walk with the from-gait's search lasted `walk-steps` in step-search,
+        /// spread over the cell numbers).
+        extra_starts: u64 = 2, count(0, 1000);
+        /// Steps walked before turning.
+        walk_steps: u64 = 10, count(1, 10_000);
+        /// Search toward the to-gait's start for at most this many steps.
+        approach_steps: u64 = 10, count(0, 10_000);
+        /// The turn is reached within this distance of the to-gait's start
+        /// (inner state space).
+        tolerance: f64 = 0.05, real(0.0, 100.0);
+        /// Steps walked after turning.
+        after_steps: u64 = 10, count(1, 10_000);
+        /// The search toward the to-gait's start posture (a name in
+        /// `[searches]`; its goal is replaced).
+        search: String = "gaitfarm".into();
     }
-}
-
-impl TurningParams {
-    pub fn check(
-        &self,
-        c: &mut Checker,
-        searches: &std::collections::BTreeMap<String, SearchParams>,
-    ) {
-        c.count("turns", self.turns.len() as u64, 0, 100);
-        c.count("extra-starts", self.extra_starts, 0, 1000);
-        c.count("walk-steps", self.walk_steps, 1, 10_000);
-        c.count("approach-steps", self.approach_steps, 0, 10_000);
-        c.real("tolerance", self.tolerance, 0.0, 100.0);
-        c.count("after-steps", self.after_steps, 1, 10_000);
+    check(p, c, searches: &std::collections::BTreeMap<String, SearchParams>) {
+        c.count("turns", p.turns.len() as u64, 0, 100);
         c.custom(
             "search",
-            searches.contains_key(&self.search),
-            &format!("no search `{}` in [searches]", self.search),
+            searches.contains_key(&p.search),
+            &format!("no search `{}` in [searches]", p.search),
         );
     }
+}
+
+/// The four turns of figures 6.9-6.12.
+fn default_turns() -> Vec<[String; 2]> {
+    let turn = |a: &str, b: &str| [a.to_owned(), b.to_owned()];
+    vec![
+        turn("regular-forward", "regular-backward"),
+        turn("regular-backward", "regular-forward"),
+        turn("fast-forward", "fast-backward"),
+        turn("fast-backward", "fast-forward"),
+    ]
 }
 
 /// One turning walk to compute.
