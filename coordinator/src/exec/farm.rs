@@ -22,25 +22,34 @@
 //!   back uncharged;
 //! - a unit that fails every attempt becomes a [`UnitFailure`]; every other
 //!   unit still completes, and `run_units` then returns [`UnitsFailed`].
+//!
+//! Here: the farm, its stage state (`Batch`, `Progress`) and the
+//! [`Executor`]; in `workers` starting, greeting and replacing worker
+//! processes; in `schedule` cutting batches and the loop that hands them
+//! out; in `results` what workers send back; in `faults` charging a failed
+//! batch and the units given up on.
 
 use std::collections::VecDeque;
 use std::path::PathBuf;
-use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
-use anyhow::{Context, anyhow, bail};
+use anyhow::{anyhow, bail};
 use experiments::manifest::FarmParams;
 use experiments::stage::{Prepared, Stage};
-use protocol::channel::{ChannelParams, CoordinatorLink, RunNode, coordinator_link, with_waiter};
+use protocol::ToWorker;
+use protocol::channel::{ChannelParams, CoordinatorLink, RunNode};
 use protocol::run::{Run, RunId, cleanup_dead_runs, init_logging, remove_run_files};
 use protocol::state::StateDir;
-use protocol::{FromWorker, PROTOCOL_VERSION, Role, ToWorker};
 
 use super::{Executor, WorkerRecord};
 
 mod faults;
+mod results;
+mod schedule;
+mod workers;
 
 pub use faults::{FAILURES_CSV_HEADER, UnitFailure, UnitsFailed, failures_csv};
+use workers::Slot;
 
 /// Environment variable naming the worker binary (default: `gaitfarm-worker`
 /// next to the running executable).
@@ -75,24 +84,6 @@ struct Batch {
     tried: Vec<usize>,
 }
 
-/// One worker slot: its process and bookkeeping (its channels live in
-/// `Farm::links`, so that they can be borrowed while this is mutated).
-#[derive(Debug)]
-struct Slot {
-    generation: u32,
-    /// `None` once reaped.
-    child: Option<Child>,
-    pid: u32,
-    in_flight: VecDeque<Batch>,
-    /// When the worker last sent anything, or was given work while idle.
-    last_heard: Instant,
-    units_done: u64,
-    batches_done: u64,
-    restarts: u32,
-    /// Deaths in a row with nothing in flight to blame.
-    idle_deaths: u32,
-}
-
 impl Batch {
     /// The units not yet delivered, as a batch of their own (same id).
     fn rest(&self) -> Batch {
@@ -102,27 +93,6 @@ impl Batch {
             done: 0,
             ..self.clone()
         }
-    }
-}
-
-impl Slot {
-    fn push(&mut self, batch: Batch) {
-        if self.in_flight.is_empty() {
-            // Idle until now: silence counts from here.
-            self.last_heard = Instant::now();
-        }
-        self.in_flight.push_back(batch);
-    }
-
-    /// Takes in-flight batch `id` out (after its failure, or once done).
-    fn take(&mut self, id: u64) -> Option<Batch> {
-        let at = self.in_flight.iter().position(|b| b.id == id)?;
-        self.in_flight.remove(at)
-    }
-
-    /// How long a worker holding work has been silent, if it holds any.
-    fn silent_for(&self) -> Option<Duration> {
-        (!self.in_flight.is_empty()).then(|| self.last_heard.elapsed())
     }
 }
 
@@ -144,31 +114,18 @@ pub struct Farm {
     failures: Vec<UnitFailure>,
 }
 
-/// Why a worker is being replaced.
-#[derive(Debug)]
-enum Death {
-    Exited(ExitStatus),
-    /// Killed after holding work and sending nothing for this long.
-    Hung(Duration),
-}
-
-impl std::fmt::Display for Death {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Death::Exited(status) => write!(f, "died ({status})"),
-            Death::Hung(d) => write!(
-                f,
-                "hung (sent nothing for {:.1} s while holding work, past its unit-deadline-s) and was killed",
-                d.as_secs_f64()
-            ),
-        }
-    }
-}
-
-/// What ended a stretch of waiting.
-enum Outcome {
-    Done,
-    Died(usize, Death),
+/// The stage being run: its queue and where its outputs go.
+struct Progress<'p> {
+    stage_seq: u64,
+    key: String,
+    stage_msg: ToWorker,
+    pending: VecDeque<Batch>,
+    next_id: u64,
+    /// Units neither delivered nor given up on.
+    remaining: u64,
+    deaths: u32,
+    failures: Vec<UnitFailure>,
+    on_output: &'p mut dyn FnMut(u64, Vec<u8>),
 }
 
 impl Farm {
@@ -259,421 +216,6 @@ impl Farm {
         self.node
             .as_ref()
             .ok_or_else(|| anyhow!("the farm was shut down"))
-    }
-
-    /// Creates the channels of `slot` and starts its worker.
-    fn spawn(&self, slot: usize, generation: u32) -> anyhow::Result<(Child, CoordinatorLink)> {
-        let link = coordinator_link(self.node()?, slot as u32, generation, self.channels)
-            .with_context(|| format!("creating the channels of worker {slot}"))?;
-        let child = Command::new(&self.worker_exe)
-            .arg("--run-id")
-            .arg(self.run.id().as_str())
-            .arg("--state-dir")
-            .arg(self.run.state().path())
-            .arg("--slot")
-            .arg(slot.to_string())
-            .arg("--generation")
-            .arg(generation.to_string())
-            .arg("--parent")
-            .arg(std::process::id().to_string())
-            .stdin(Stdio::null())
-            .stdout(Stdio::null())
-            .spawn()
-            .with_context(|| format!("starting worker {slot} ({})", self.worker_exe.display()))?;
-        Ok((child, link))
-    }
-
-    /// Waits for the hello of a just-started worker and answers it.
-    fn await_hello(
-        &self,
-        slot: usize,
-        mut child: Child,
-        link: &CoordinatorLink,
-    ) -> anyhow::Result<(Child, u32)> {
-        let deadline = Instant::now() + HELLO_TIMEOUT;
-        let greeted = with_waiter(&[&link.results], |waiter| -> anyhow::Result<u32> {
-            loop {
-                // A worker sends nothing else before the coordinator's hello.
-                if let Some(message) = link.results.drain()?.into_iter().next() {
-                    match message {
-                        FromWorker::Hello {
-                            pid, slot: theirs, ..
-                        } if theirs as usize == slot => return Ok(pid),
-                        other => bail!("expected a hello, got {other:?}"),
-                    }
-                }
-                if let Some(status) = child.try_wait()? {
-                    bail!("exited ({status}) before saying hello");
-                }
-                if Instant::now() > deadline {
-                    bail!("no hello within {HELLO_TIMEOUT:?}");
-                }
-                waiter.wait(WAIT)?;
-            }
-        });
-        let pid = match greeted.map_err(anyhow::Error::from).and_then(|r| r) {
-            Ok(pid) => pid,
-            Err(e) => {
-                let _ = child.kill();
-                let _ = child.wait();
-                return Err(e.context(format!(
-                    "worker {slot} (pid {}, {})",
-                    child.id(),
-                    self.worker_exe.display()
-                )));
-            }
-        };
-        link.jobs
-            .send(&ToWorker::Hello {
-                version: PROTOCOL_VERSION,
-                role: Role::Coordinator,
-                run_id: self.run.id().as_str().to_owned(),
-            })
-            .with_context(|| format!("answering the hello of worker {slot}"))?;
-        Ok((child, pid))
-    }
-
-    /// The size of the next batch when `remaining` units are still to be
-    /// cut. Automatic sizing is guided self-scheduling: each batch takes a
-    /// quarter of a worker's fair share of what remains (at most 4096), so
-    /// early batches amortise dispatch and the last ones are single units
-    /// that even out the tail when units differ in cost.
-    fn batch_size(&self, remaining: u64) -> u64 {
-        match self.batch_size {
-            0 => remaining
-                .div_ceil(self.slots.len() as u64 * 4)
-                .clamp(1, 4096),
-            n => n,
-        }
-    }
-
-    /// Replaces the dead (or hung, then killed) worker of `slot`: its
-    /// oldest batch is charged with the death, the others go back to the
-    /// queue as they were.
-    fn replace(&mut self, slot: usize, death: Death, run: &mut Progress<'_>) -> anyhow::Result<()> {
-        let unit_deadline = self.unit_deadline;
-        let s = &mut self.slots[slot];
-        let pid = s.pid;
-        if let Some(mut child) = s.child.take() {
-            let _ = child.kill();
-            let _ = child.wait();
-        }
-        // Only what has not arrived goes back.
-        let blamed = s.in_flight.pop_front().map(|b| b.rest());
-        for batch in s.in_flight.drain(..).rev() {
-            run.pending.push_front(batch.rest());
-        }
-        run.deaths += 1;
-        match blamed {
-            Some(batch) => {
-                s.idle_deaths = 0;
-                eprintln!(
-                    "gaitfarm: worker {slot} (pid {pid}) {death} on units {}..{} of {}; restarting it",
-                    batch.first,
-                    batch.first + batch.count,
-                    run.key
-                );
-                let error = match &death {
-                    Death::Exited(status) => format!("the worker computing it died ({status})"),
-                    Death::Hung(_) => format!(
-                        "the worker computing it sent nothing for its unit-deadline-s ({} s) and was killed",
-                        unit_deadline.as_secs_f64()
-                    ),
-                };
-                run.charge(batch, slot, error);
-            }
-            None => {
-                s.idle_deaths += 1;
-                eprintln!("gaitfarm: worker {slot} (pid {pid}) {death} while idle; restarting it");
-                if s.idle_deaths >= MAX_IDLE_DEATHS {
-                    bail!(
-                        "worker {slot} died {} times in a row without a batch to blame; giving up",
-                        s.idle_deaths
-                    );
-                }
-            }
-        }
-        if run.deaths > MAX_DEATHS_PER_STAGE {
-            bail!(
-                "workers died or hung {} times in stage {}; giving up",
-                run.deaths,
-                run.key
-            );
-        }
-        s.restarts += 1;
-        s.generation += 1;
-        let generation = s.generation;
-        // The dead worker was reaped, so iceoryx2 sees its node as dead.
-        self.node()?.cleanup_dead_nodes();
-        let (child, link) = self.spawn(slot, generation)?;
-        let (child, pid) = self.await_hello(slot, child, &link)?;
-        link.jobs
-            .send(&run.stage_msg)
-            .with_context(|| format!("sending the stage to worker {slot}"))?;
-        self.links[slot] = link;
-        let s = &mut self.slots[slot];
-        s.child = Some(child);
-        s.pid = pid;
-        Ok(())
-    }
-
-    fn kill_all(&mut self) {
-        for slot in &mut self.slots {
-            if let Some(mut child) = slot.child.take() {
-                let _ = child.kill();
-                let _ = child.wait();
-            }
-        }
-    }
-
-    /// The scheduling loop of one stage; returns when every unit is done or
-    /// given up on.
-    fn drive(&mut self, run: &mut Progress<'_>) -> anyhow::Result<()> {
-        for (k, (link, slot)) in self.links.iter().zip(self.slots.iter_mut()).enumerate() {
-            if let Err(e) = link.jobs.send(&run.stage_msg) {
-                // A dead worker is found and replaced by the loop below.
-                if !exited(slot) {
-                    return Err(e).context(format!("sending the stage to worker {k}"));
-                }
-            }
-        }
-        loop {
-            let outcome = {
-                let Farm {
-                    links,
-                    slots,
-                    in_flight,
-                    unit_deadline,
-                    ..
-                } = &mut *self;
-                let (in_flight, unit_deadline) = (*in_flight, *unit_deadline);
-                let receivers: Vec<_> = links.iter().map(|l| &l.results).collect();
-                with_waiter(&receivers, |waiter| -> anyhow::Result<Outcome> {
-                    let mut checked = Instant::now();
-                    loop {
-                        crate::interrupt::check()?;
-                        for (k, (link, slot)) in links.iter().zip(slots.iter_mut()).enumerate() {
-                            for message in link
-                                .results
-                                .drain()
-                                .with_context(|| format!("worker {k}"))?
-                            {
-                                run.accept(k, slot, message)?;
-                            }
-                        }
-                        if run.remaining == 0 {
-                            return Ok(Outcome::Done);
-                        }
-                        let n = slots.len();
-                        for (k, (link, slot)) in links.iter().zip(slots.iter_mut()).enumerate() {
-                            while slot.child.is_some() && slot.in_flight.len() < in_flight {
-                                let Some(b) = run.next_for(k, n) else {
-                                    break;
-                                };
-                                let message = ToWorker::Batch {
-                                    stage_seq: run.stage_seq,
-                                    batch_id: b.id,
-                                    first: b.first,
-                                    count: b.count,
-                                };
-                                slot.push(b);
-                                if let Err(e) = link.jobs.send(&message) {
-                                    // A dead worker is found below; anything
-                                    // else is an error.
-                                    if !exited(slot) {
-                                        return Err(e)
-                                            .context(format!("sending a batch to worker {k}"));
-                                    }
-                                    break;
-                                }
-                            }
-                        }
-                        let woken = waiter.wait(WAIT)?;
-                        if !woken || checked.elapsed() >= WAIT {
-                            checked = Instant::now();
-                            for (k, (link, slot)) in links.iter().zip(slots.iter_mut()).enumerate()
-                            {
-                                let Some(child) = slot.child.as_mut() else {
-                                    continue;
-                                };
-                                if let Some(status) = child.try_wait()? {
-                                    // Take what it sent before dying.
-                                    for message in link.results.drain().unwrap_or_default() {
-                                        run.accept(k, slot, message)?;
-                                    }
-                                    return Ok(Outcome::Died(k, Death::Exited(status)));
-                                }
-                                if let Some(silent) = slot.silent_for()
-                                    && silent > unit_deadline
-                                {
-                                    return Ok(Outcome::Died(k, Death::Hung(silent)));
-                                }
-                            }
-                        }
-                    }
-                })??
-            };
-            match outcome {
-                Outcome::Done => return Ok(()),
-                Outcome::Died(k, death) => {
-                    // Ctrl-C reaches the workers' process group too: stop,
-                    // do not restart.
-                    crate::interrupt::check()?;
-                    self.replace(k, death, run)?;
-                }
-            }
-        }
-    }
-}
-
-/// The stage being run: its queue and where its outputs go.
-struct Progress<'p> {
-    stage_seq: u64,
-    key: String,
-    stage_msg: ToWorker,
-    pending: VecDeque<Batch>,
-    next_id: u64,
-    /// Units neither delivered nor given up on.
-    remaining: u64,
-    deaths: u32,
-    failures: Vec<UnitFailure>,
-    on_output: &'p mut dyn FnMut(u64, Vec<u8>),
-}
-
-impl Progress<'_> {
-    fn new_batch(&mut self, first: u64, count: u64, tried: Vec<usize>) -> Batch {
-        self.next_id += 1;
-        Batch {
-            id: self.next_id,
-            first,
-            count,
-            done: 0,
-            attempts: 0,
-            tried,
-        }
-    }
-
-    /// The next pending batch for slot `k` of `n`: the first one that `k`
-    /// has not failed on, or that every slot has failed on.
-    fn next_for(&mut self, k: usize, n: usize) -> Option<Batch> {
-        let at = self
-            .pending
-            .iter()
-            .position(|b| !b.tried.contains(&k) || (0..n).all(|j| b.tried.contains(&j)))?;
-        self.pending.remove(at)
-    }
-
-    /// A batch failed on slot `k` with `error`: bisect it, retry it, or give
-    /// its single unit up.
-    fn charge(&mut self, mut batch: Batch, k: usize, error: String) {
-        if !batch.tried.contains(&k) {
-            batch.tried.push(k);
-        }
-        if batch.count > 1 {
-            // Halves run as new batches; splitting costs no attempt.
-            let half = batch.count / 2;
-            let second =
-                self.new_batch(batch.first + half, batch.count - half, batch.tried.clone());
-            let first = self.new_batch(batch.first, half, batch.tried);
-            self.pending.push_front(second);
-            self.pending.push_front(first);
-            return;
-        }
-        batch.attempts += 1;
-        if batch.attempts >= MAX_ATTEMPTS {
-            eprintln!(
-                "gaitfarm: unit {} of {} failed {} times; giving up on it: {error}",
-                batch.first, self.key, batch.attempts
-            );
-            self.failures.push(UnitFailure {
-                stage: self.key.clone(),
-                unit: batch.first,
-                attempts: batch.attempts,
-                error,
-            });
-            self.remaining -= 1;
-        } else {
-            self.pending.push_front(batch);
-        }
-    }
-
-    /// Takes one message from worker `k`.
-    fn accept(&mut self, k: usize, slot: &mut Slot, message: FromWorker) -> anyhow::Result<()> {
-        slot.last_heard = Instant::now();
-        match message {
-            FromWorker::Results {
-                stage_seq,
-                batch_id,
-                first,
-                outputs,
-            } => {
-                let at = (stage_seq == self.stage_seq)
-                    .then(|| slot.in_flight.iter().position(|b| b.id == batch_id))
-                    .flatten();
-                let Some(at) = at else {
-                    bail!(
-                        "worker {k} returned batch {batch_id} of stage {stage_seq}, which it was not sent"
-                    );
-                };
-                let batch = &mut slot.in_flight[at];
-                let n = outputs.len() as u64;
-                if first != batch.first + batch.done || n == 0 || n > batch.count - batch.done {
-                    bail!(
-                        "worker {k} returned units {first}+{n} for batch {batch_id} of units {}+{}, {} of them already received",
-                        batch.first,
-                        batch.count,
-                        batch.done
-                    );
-                }
-                for (unit, output) in (first..).zip(outputs) {
-                    (self.on_output)(unit, output);
-                }
-                batch.done += n;
-                let complete = batch.done == batch.count;
-                if complete {
-                    slot.in_flight.remove(at);
-                    slot.batches_done += 1;
-                }
-                slot.units_done += n;
-                slot.idle_deaths = 0;
-                self.remaining -= n;
-                Ok(())
-            }
-            FromWorker::Failed {
-                stage_seq,
-                batch_id: Some(batch_id),
-                message,
-            } if stage_seq == self.stage_seq => {
-                let Some(batch) = slot.take(batch_id) else {
-                    bail!(
-                        "worker {k} reported a failure of batch {batch_id}, which it was not sent"
-                    );
-                };
-                eprintln!("gaitfarm: worker {k} (pid {}): {message}", slot.pid);
-                // The worker names the unit: the first it had not sent. It
-                // alone is charged; the rest goes back as it was.
-                let rest = batch.rest();
-                if rest.count > 1 {
-                    let after = self.new_batch(rest.first + 1, rest.count - 1, Vec::new());
-                    self.pending.push_front(after);
-                }
-                let unit = Batch { count: 1, ..rest };
-                self.charge(unit, k, message);
-                Ok(())
-            }
-            FromWorker::Failed {
-                batch_id, message, ..
-            } => {
-                let what =
-                    batch_id.map_or("loading the stage".to_owned(), |b| format!("batch {b}"));
-                bail!(
-                    "worker {k} (pid {}) failed on {what} of {}: {message}",
-                    slot.pid,
-                    self.key
-                )
-            }
-            FromWorker::Hello { .. } => bail!("worker {k} said hello twice"),
-        }
     }
 }
 
@@ -813,12 +355,4 @@ impl Drop for Farm {
             eprintln!("gaitfarm: shutting down the farm: {e:#}");
         }
     }
-}
-
-/// Whether the slot's process has exited (without reaping it in the
-/// caller's view: the status is found again by the regular check).
-fn exited(slot: &mut Slot) -> bool {
-    slot.child
-        .as_mut()
-        .is_none_or(|c| matches!(c.try_wait(), Ok(Some(_))))
 }

@@ -9,6 +9,8 @@ use std::ops::Range;
 
 use experiments::Manifest;
 use experiments::stage::{Figure, SeriesStyle};
+use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 /// The plot's size; a legend adds its own width on the right.
@@ -154,19 +156,7 @@ fn draw(
     let x_range = padded(points().map(|p| p.0));
     let y_range = padded(points().map(|p| p.1));
     let colours = colours(figure, palette);
-    let legend: Vec<(usize, String)> = figure
-        .series
-        .iter()
-        .enumerate()
-        .filter(|(_, s)| !s.label.is_empty() && s.style != SeriesStyle::Text)
-        .map(|(i, s)| {
-            let mut l: String = s.label.chars().take(LEGEND_CHARS).collect();
-            if s.label.chars().count() > LEGEND_CHARS {
-                l.push('…');
-            }
-            (i, l)
-        })
-        .collect();
+    let legend = legend_entries(figure);
     let legend_width = legend
         .iter()
         .map(|(_, l)| l.chars().count())
@@ -190,6 +180,41 @@ fn draw(
         .axis_desc_style(("sans-serif", 17))
         .draw()?;
 
+    draw_series(&mut chart, figure, &colours)?;
+    // The legend, beside the plot.
+    draw_legend(&side, figure, &legend, &colours)?;
+    let _ = y_range;
+    root.present()?;
+    Ok(())
+}
+
+/// The legend's entries: each labelled series (text series aside) by
+/// index, its label cut to [`LEGEND_CHARS`].
+fn legend_entries(figure: &Figure) -> Vec<(usize, String)> {
+    figure
+        .series
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| !s.label.is_empty() && s.style != SeriesStyle::Text)
+        .map(|(i, s)| {
+            let mut l: String = s.label.chars().take(LEGEND_CHARS).collect();
+            if s.label.chars().count() > LEGEND_CHARS {
+                l.push('…');
+            }
+            (i, l)
+        })
+        .collect()
+}
+
+/// The chart `draw` builds: f64 axes on the SVG backend.
+type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Draws every series of `figure` on `chart`, each in its style.
+fn draw_series(
+    chart: &mut Chart<'_, '_>,
+    figure: &Figure,
+    colours: &[RGBColor],
+) -> Result<(), Box<dyn std::error::Error>> {
     // Terrain first, so that everything else is drawn over it.
     let order = figure
         .series
@@ -247,7 +272,17 @@ fn draw(
             }
         }
     }
-    // The legend, beside the plot.
+    Ok(())
+}
+
+/// Draws the legend's entries on `side`, one row each: the series' mark,
+/// then its label.
+fn draw_legend(
+    side: &DrawingArea<SVGBackend<'_>, Shift>,
+    figure: &Figure,
+    legend: &[(usize, String)],
+    colours: &[RGBColor],
+) -> Result<(), Box<dyn std::error::Error>> {
     for (row, (i, label)) in legend.iter().enumerate() {
         let y = 60 + 24 * row as i32;
         let colour = colours[*i];
@@ -292,8 +327,6 @@ fn draw(
             ("sans-serif", 15).into_font(),
         ))?;
     }
-    let _ = y_range;
-    root.present()?;
     Ok(())
 }
 

@@ -34,37 +34,9 @@ pub fn page(run: &RunRecord, svgs: &BTreeMap<String, String>) -> String {
             _ => None,
         })
         .unwrap_or("gaitfarm");
-    let _ = write!(
-        h,
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
-         <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
-         <title>{}</title>\n<style>\n{STYLE}</style>\n</head>\n<body>\n",
-        text(title)
-    );
-    // The table of contents: every level-2 heading, level 3 beneath.
-    h.push_str("<nav id=\"toc\"><h2>Contents</h2>\n<ul>\n");
-    let mut open = false;
-    for b in &blocks {
-        if let Block::Heading { level, text: t, id } = b {
-            match level {
-                2 => {
-                    if open {
-                        h.push_str("</ul></li>\n");
-                    }
-                    let _ = write!(h, "<li><a href=\"#{id}\">{}</a><ul>", inline(t));
-                    open = true;
-                }
-                3 => {
-                    let _ = write!(h, "<li><a href=\"#{id}\">{}</a></li>", inline(t));
-                }
-                _ => {}
-            }
-        }
-    }
-    if open {
-        h.push_str("</ul></li>\n");
-    }
-    h.push_str("</ul></nav>\n<main>\n");
+    head(&mut h, title);
+    contents(&mut h, &blocks);
+    h.push_str("<main>\n");
     let mut list = false;
     for b in &blocks {
         let item = matches!(b, Block::Paragraph(t) if t.starts_with("- "));
@@ -91,77 +63,135 @@ pub fn page(run: &RunRecord, svgs: &BTreeMap<String, String>) -> String {
                 columns,
                 rows,
                 right,
-            } => {
-                if let Some((name, n)) = csv {
-                    let _ = writeln!(
-                        h,
-                        "<p class=\"table-name\"><b>Table <code>{}</code></b> ({n} row{}): \
-                         <a href=\"{}.csv\">{}.csv</a></p>",
-                        text(name),
-                        if *n == 1 { "" } else { "s" },
-                        attr(name),
-                        text(name)
-                    );
-                }
-                if columns.is_empty() {
-                    continue;
-                }
-                h.push_str("<div class=\"table\"><table>\n<thead><tr>");
-                for c in columns {
-                    let _ = write!(h, "<th>{}</th>", text(c));
-                }
-                h.push_str("</tr></thead>\n<tbody>\n");
-                for r in rows {
-                    h.push_str("<tr>");
-                    for (i, c) in r.iter().enumerate() {
-                        let class = if right.get(i).copied().unwrap_or(false) {
-                            " class=\"num\""
-                        } else {
-                            ""
-                        };
-                        let _ = write!(h, "<td{class}>{}</td>", inline(c));
-                    }
-                    h.push_str("</tr>\n");
-                }
-                h.push_str("</tbody></table></div>\n");
-            }
-            Block::Figure { name, title } => {
-                let svg = svgs.get(name).map_or("", |s| inline_svg(s));
-                let _ = writeln!(
-                    h,
-                    "<figure id=\"fig-{}\">{svg}<figcaption>{} \
-                     (<a href=\"figures/{}.svg\">SVG</a>)</figcaption></figure>",
-                    attr(name),
-                    inline(title),
-                    attr(name)
-                );
-            }
-            Block::Animations => {
-                for a in &animations {
-                    let _ = writeln!(
-                        h,
-                        "<figure class=\"walk\" id=\"walk-{name}\" data-walk=\"{name}\">\
-                         <figcaption>{}</figcaption></figure>",
-                        inline(&a.title),
-                        name = attr(&a.name)
-                    );
-                }
-            }
+            } => table(&mut h, csv.as_ref(), columns, rows, right),
+            Block::Figure { name, title } => figure(&mut h, name, title, svgs),
+            Block::Animations => walks(&mut h, &animations),
         }
     }
     if list {
         h.push_str("</ul>\n");
     }
     h.push_str("</main>\n");
+    scripts(&mut h, &animations);
+    h.push_str("</body>\n</html>\n");
+    h
+}
+
+/// The document's start: its head, with the styles, and `<body>`.
+fn head(h: &mut String, title: &str) {
+    let _ = write!(
+        h,
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n\
+         <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n\
+         <title>{}</title>\n<style>\n{STYLE}</style>\n</head>\n<body>\n",
+        text(title)
+    );
+}
+
+/// The table of contents: every level-2 heading, level 3 beneath.
+fn contents(h: &mut String, blocks: &[Block]) {
+    h.push_str("<nav id=\"toc\"><h2>Contents</h2>\n<ul>\n");
+    let mut open = false;
+    for b in blocks {
+        if let Block::Heading { level, text: t, id } = b {
+            match level {
+                2 => {
+                    if open {
+                        h.push_str("</ul></li>\n");
+                    }
+                    let _ = write!(h, "<li><a href=\"#{id}\">{}</a><ul>", inline(t));
+                    open = true;
+                }
+                3 => {
+                    let _ = write!(h, "<li><a href=\"#{id}\">{}</a></li>", inline(t));
+                }
+                _ => {}
+            }
+        }
+    }
+    if open {
+        h.push_str("</ul></li>\n");
+    }
+    h.push_str("</ul></nav>\n");
+}
+
+/// A table: its CSV's name and link, then its cells when it has any.
+fn table(
+    h: &mut String,
+    csv: Option<&(String, usize)>,
+    columns: &[String],
+    rows: &[Vec<String>],
+    right: &[bool],
+) {
+    if let Some((name, n)) = csv {
+        let _ = writeln!(
+            h,
+            "<p class=\"table-name\"><b>Table <code>{}</code></b> ({n} row{}): \
+             <a href=\"{}.csv\">{}.csv</a></p>",
+            text(name),
+            if *n == 1 { "" } else { "s" },
+            attr(name),
+            text(name)
+        );
+    }
+    if columns.is_empty() {
+        return;
+    }
+    h.push_str("<div class=\"table\"><table>\n<thead><tr>");
+    for c in columns {
+        let _ = write!(h, "<th>{}</th>", text(c));
+    }
+    h.push_str("</tr></thead>\n<tbody>\n");
+    for r in rows {
+        h.push_str("<tr>");
+        for (i, c) in r.iter().enumerate() {
+            let class = if right.get(i).copied().unwrap_or(false) {
+                " class=\"num\""
+            } else {
+                ""
+            };
+            let _ = write!(h, "<td{class}>{}</td>", inline(c));
+        }
+        h.push_str("</tr>\n");
+    }
+    h.push_str("</tbody></table></div>\n");
+}
+
+/// A figure, its SVG inline.
+fn figure(h: &mut String, name: &str, title: &str, svgs: &BTreeMap<String, String>) {
+    let svg = svgs.get(name).map_or("", |s| inline_svg(s));
+    let _ = writeln!(
+        h,
+        "<figure id=\"fig-{}\">{svg}<figcaption>{} \
+         (<a href=\"figures/{}.svg\">SVG</a>)</figcaption></figure>",
+        attr(name),
+        inline(title),
+        attr(name)
+    );
+}
+
+/// The placeholders of the animated walks, which the player fills.
+fn walks(h: &mut String, animations: &[&Animation]) {
+    for a in animations {
+        let _ = writeln!(
+            h,
+            "<figure class=\"walk\" id=\"walk-{name}\" data-walk=\"{name}\">\
+             <figcaption>{}</figcaption></figure>",
+            inline(&a.title),
+            name = attr(&a.name)
+        );
+    }
+}
+
+/// The walks' data and the player, when there are walks.
+fn scripts(h: &mut String, animations: &[&Animation]) {
     if !animations.is_empty() {
         h.push_str("<script type=\"application/json\" id=\"walks\">");
-        h.push_str(&animations_json(&animations).replace("</", "<\\/"));
+        h.push_str(&animations_json(animations).replace("</", "<\\/"));
         h.push_str("</script>\n<script>\n");
         h.push_str(PLAYER);
         h.push_str("</script>\n");
     }
-    h.push_str("</body>\n</html>\n");
-    h
 }
 
 /// The animations as JSON: per walk its name, title, slice time (s), the

@@ -9,9 +9,9 @@ use std::fmt::Write;
 
 use experiments::stage::{Table, Value};
 
-use super::RunRecord;
 use super::headline::{self, Kind};
 use super::numbers::sig3;
+use super::{ExperimentResult, RunRecord};
 
 /// Tables up to this many rows are shown inline as well as linked.
 pub const INLINE_ROWS: usize = 30;
@@ -63,6 +63,18 @@ fn heading(level: u8, text: impl Into<String>) -> Block {
 /// The report as blocks.
 pub fn blocks(run: &RunRecord) -> Vec<Block> {
     let mut b = Vec::new();
+    intro(run, &mut b);
+    thesis_beside_run(run, &mut b);
+    animations(run, &mut b);
+    model_of_record(run, &mut b);
+    for r in &run.results {
+        experiment(r, &mut b);
+    }
+    b
+}
+
+/// The title and what the run is.
+fn intro(run: &RunRecord, b: &mut Vec<Block>) {
     let m = &run.manifest;
     let names: Vec<String> = run
         .results
@@ -83,7 +95,10 @@ pub fn blocks(run: &RunRecord) -> Vec<Block> {
             names.join(", ")
         },
     )));
+}
 
+/// The thesis's metrics beside this run's, then gaitfarm's departures.
+fn thesis_beside_run(run: &RunRecord, b: &mut Vec<Block>) {
     b.push(heading(2, "The thesis beside this run"));
     let rows = headline::rows(&run.results);
     if rows.is_empty() {
@@ -153,7 +168,10 @@ pub fn blocks(run: &RunRecord) -> Vec<Block> {
             right: vec![false, false, false, true],
         });
     }
+}
 
+/// The list of animated walks, when there are any.
+fn animations(run: &RunRecord, b: &mut Vec<Block>) {
     if run.results.iter().any(|r| !r.output.animations.is_empty()) {
         b.push(heading(2, "Walks, animated"));
         b.push(Block::Paragraph(
@@ -172,7 +190,10 @@ pub fn blocks(run: &RunRecord) -> Vec<Block> {
         }
         b.push(Block::Animations);
     }
+}
 
+/// The model's options as this run used them.
+fn model_of_record(run: &RunRecord, b: &mut Vec<Block>) {
     b.push(heading(2, "The model of record"));
     b.push(Block::Paragraph(
         "Every detail the thesis leaves unprinted is a named option of the model; these are the \
@@ -180,34 +201,34 @@ pub fn blocks(run: &RunRecord) -> Vec<Block> {
             .into(),
     ));
     b.push(table(&run.manifest.manifest.model.record_table()));
+}
 
-    for r in &run.results {
-        let e = r.experiment;
-        b.push(heading(2, format!("{} (thesis {})", e.name, e.section)));
-        for text in std::iter::once(e.method).chain(r.output.notes.iter().map(String::as_str)) {
-            let text = text.trim();
-            if !text.is_empty() {
-                b.push(Block::Paragraph(text.to_owned()));
-            }
-        }
-        for (key, n) in &r.rounds {
-            let s = if *n == 1 { "" } else { "s" };
-            b.push(Block::Paragraph(format!(
-                "Stage `{key}` runs in rounds, as many as its data asks for (up to its own \
-                 limit): this run took {n} round{s}."
-            )));
-        }
-        for t in &r.output.tables {
-            b.push(table(t));
-        }
-        for figure in &r.output.figures {
-            b.push(Block::Figure {
-                name: figure.name.clone(),
-                title: figure.title.clone(),
-            });
+/// One experiment's section: its method, notes, rounds, tables, figures.
+fn experiment(r: &ExperimentResult, b: &mut Vec<Block>) {
+    let e = r.experiment;
+    b.push(heading(2, format!("{} (thesis {})", e.name, e.section)));
+    for text in std::iter::once(e.method).chain(r.output.notes.iter().map(String::as_str)) {
+        let text = text.trim();
+        if !text.is_empty() {
+            b.push(Block::Paragraph(text.to_owned()));
         }
     }
-    b
+    for (key, n) in &r.rounds {
+        let s = if *n == 1 { "" } else { "s" };
+        b.push(Block::Paragraph(format!(
+            "Stage `{key}` runs in rounds, as many as its data asks for (up to its own \
+             limit): this run took {n} round{s}."
+        )));
+    }
+    for t in &r.output.tables {
+        b.push(table(t));
+    }
+    for figure in &r.output.figures {
+        b.push(Block::Figure {
+            name: figure.name.clone(),
+            title: figure.title.clone(),
+        });
+    }
 }
 
 /// A results table as a block: numbers to three significant digits.

@@ -1,4 +1,7 @@
-//! Units the farm gave up on, and how they are reported (`failures.csv`).
+//! A failed batch is charged: bisected, retried, or its single unit given
+//! up on. Units given up on, and how they are reported (`failures.csv`).
+
+use super::{Batch, MAX_ATTEMPTS, Progress};
 
 /// A unit that failed [`super::MAX_ATTEMPTS`] times (its worker panicked,
 /// died or hung on it each time) and was given up on.
@@ -48,6 +51,42 @@ pub fn failures_csv(failures: &[UnitFailure]) -> Vec<u8> {
         .expect("csv into memory");
     }
     w.into_inner().expect("csv into memory")
+}
+
+impl Progress<'_> {
+    /// A batch failed on slot `k` with `error`: bisect it, retry it, or give
+    /// its single unit up.
+    pub(super) fn charge(&mut self, mut batch: Batch, k: usize, error: String) {
+        if !batch.tried.contains(&k) {
+            batch.tried.push(k);
+        }
+        if batch.count > 1 {
+            // Halves run as new batches; splitting costs no attempt.
+            let half = batch.count / 2;
+            let second =
+                self.new_batch(batch.first + half, batch.count - half, batch.tried.clone());
+            let first = self.new_batch(batch.first, half, batch.tried);
+            self.pending.push_front(second);
+            self.pending.push_front(first);
+            return;
+        }
+        batch.attempts += 1;
+        if batch.attempts >= MAX_ATTEMPTS {
+            eprintln!(
+                "gaitfarm: unit {} of {} failed {} times; giving up on it: {error}",
+                batch.first, self.key, batch.attempts
+            );
+            self.failures.push(UnitFailure {
+                stage: self.key.clone(),
+                unit: batch.first,
+                attempts: batch.attempts,
+                error,
+            });
+            self.remaining -= 1;
+        } else {
+            self.pending.push_front(batch);
+        }
+    }
 }
 
 #[cfg(test)]
