@@ -34,21 +34,21 @@ pub enum PsiAtExchange {
     Keep,
 }
 
-crate::params! {
-    /// Neutral torque and step per motor (thesis 6.2.1).
-    #[derive(Copy)]
-    pub struct Torques {
-        /// Neutral torques of u1, u2, u3 in N m: 0.1, 0.6, 0.0.
-        neutral_nm: [f64; 3] = [0.1, 0.6, 0.0];
-        /// Change per motor in N m: 0.05, 0.15, 0.05.
-        step_nm: [f64; 3] = [0.05, 0.15, 0.05];
-    }
-    check(p, c) {
-        for (i, v) in p.neutral_nm.iter().enumerate() {
-            c.real(&format!("neutral-nm[{i}]"), *v, -10.0, 10.0);
-        }
-        for (i, v) in p.step_nm.iter().enumerate() {
-            c.real(&format!("step-nm[{i}]"), *v, 0.0, 10.0);
+/// Neutral torque and step per motor (thesis 6.2.1).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct Torques {
+    /// Neutral torques of u1, u2, u3 in N m: 0.1, 0.6, 0.0.
+    pub neutral_nm: [f64; 3],
+    /// Change per motor in N m: 0.05, 0.15, 0.05.
+    pub step_nm: [f64; 3],
+}
+
+impl Default for Torques {
+    fn default() -> Self {
+        Torques {
+            neutral_nm: [0.1, 0.6, 0.0],
+            step_nm: [0.05, 0.15, 0.05],
         }
     }
 }
@@ -116,10 +116,18 @@ crate::params! {
         integrator: Integrator = Integrator::SemiImplicitEuler;
         psi_reading: PsiReading = PsiReading::HipHolds;
         psi_at_exchange: PsiAtExchange = PsiAtExchange::Mirror;
-        torques: Torques = Torques::default(), section;
+        torques: Torques = Torques::default();
         contact: ContactParams = ContactParams::default(), section;
         failure: FailureParams = FailureParams::default(), section;
         codes: TorqueCodes = TorqueCodes::default(), section;
+    }
+    check(p, c) {
+        for (i, v) in p.torques.neutral_nm.iter().enumerate() {
+            c.real(&format!("torques.neutral-nm[{i}]"), *v, -10.0, 10.0);
+        }
+        for (i, v) in p.torques.step_nm.iter().enumerate() {
+            c.real(&format!("torques.step-nm[{i}]"), *v, 0.0, 10.0);
+        }
     }
 }
 
