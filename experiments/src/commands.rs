@@ -208,7 +208,6 @@ pub struct WalkSession {
     gait: Gait,
     controller: Option<Controller>,
     search: Option<(String, skills::search::SearchParams)>,
-    dt_s: f64,
 }
 
 /// One walk by the gait alone.
@@ -261,7 +260,6 @@ impl WalkSession {
             gait: found.clone(),
             controller: None,
             search,
-            dt_s: manifest.model.dt_s,
         })
     }
 
@@ -279,7 +277,7 @@ impl WalkSession {
             self.gait.name,
             self.gait.direction.name(),
             self.gait.commands.len(),
-            self.dt_s,
+            self.model.params().dt_s,
             self.controller
                 .as_ref()
                 .map_or("none (open loop)", |c| c.name.as_str())
