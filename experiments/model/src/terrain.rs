@@ -161,6 +161,20 @@ impl Terrain {
         hit.map(|(_, k)| k)
     }
 
+    /// The terrain as seen up to world `x_max`: the obstacles whose near
+    /// edge lies at or before it, the ground beyond continuing as they
+    /// leave it (a robot's view of the ground within its sensing range).
+    pub fn seen_up_to(&self, x_max: f64) -> Terrain {
+        Terrain {
+            obstacles: self
+                .obstacles
+                .iter()
+                .filter(|o| o.x <= x_max)
+                .copied()
+                .collect(),
+        }
+    }
+
     /// The nearest obstacle of `kind` not yet passed at world `x`: the one
     /// with the smallest near edge among those whose far edge lies ahead.
     pub fn nearest(&self, kind: ObstacleKind, x: f64) -> Option<(usize, &Obstacle)> {
@@ -171,13 +185,15 @@ impl Terrain {
             .min_by(|a, b| a.1.x.total_cmp(&b.1.x))
     }
 
-    /// Rough terrain (10.2): from `start_x` on, segments of `segment_m` whose
-    /// gradients are drawn uniformly from ±`max_gradient`.
+    /// Rough terrain (10.2): from `start_x` on, segments whose lengths are
+    /// drawn uniformly from `segment_m` (shortest, longest) and whose
+    /// gradients are drawn uniformly from ±`max_gradient` (a fixed length
+    /// draws no number for it).
     pub fn rough(
         rng: &mut impl Rng,
         start_x: f64,
         length_m: f64,
-        segment_m: f64,
+        segment_m: (f64, f64),
         max_gradient: f64,
     ) -> Self {
         let mut obstacles = Vec::new();
@@ -185,14 +201,19 @@ impl Terrain {
         let mut x = start_x;
         while x < start_x + length_m {
             let g = rng.random_range(-max_gradient..=max_gradient);
+            let width = if segment_m.0 < segment_m.1 {
+                rng.random_range(segment_m.0..=segment_m.1)
+            } else {
+                segment_m.1
+            };
             obstacles.push(Obstacle {
                 kind: ObstacleKind::Slope,
                 x,
                 height: g - gradient,
-                width: segment_m,
+                width,
             });
             gradient = g;
-            x += segment_m;
+            x += width;
         }
         obstacles.push(Obstacle {
             kind: ObstacleKind::Slope,
@@ -260,7 +281,7 @@ mod tests {
     #[test]
     fn rough_terrain_is_continuous_and_ends_flat() {
         let mut rng = crate::base::rng::unit_rng(1, "t", "t", 0);
-        let t = Terrain::rough(&mut rng, 0.0, 0.5, 0.05, 0.2);
+        let t = Terrain::rough(&mut rng, 0.0, 0.5, (0.02, 0.05), 0.2);
         let (a, b) = (t.surface(0.6).height, t.surface(0.7).height);
         assert!((a - b).abs() < 1e-12);
         for i in 0..100 {

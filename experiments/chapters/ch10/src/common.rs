@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::params::RandomCoursesParams;
+use crate::params::{ObstacleCount, RandomCoursesParams};
 use model::base::rng::UnitRng;
 use model::{Failure, Model, ModelParams, Obstacle, ObstacleKind, Terrain};
 use skills::obstacle_space::ObstacleBox;
@@ -47,7 +47,7 @@ impl Kind {
 
 /// A course's terrain for `kinds` spaced `spacing` apart from `x0`; the
 /// world x where each obstacle starts and where it is crossed.
-pub(crate) fn lay(
+pub fn lay(
     p: &RandomCoursesParams,
     kinds: &[Kind],
     x0: f64,
@@ -105,17 +105,30 @@ pub(crate) fn lay(
     (Terrain { obstacles }, marks)
 }
 
-/// Where a course's first obstacle starts: `first-gap-m` ahead of the
-/// front foot of chapter 9's start.
-pub(crate) fn course_start(model: &Model, start: &model::Walker, p: &RandomCoursesParams) -> f64 {
-    start.foot[0].max(start.free_foot(model)[0]) + p.first_gap_m
+/// Where a course laid `spacing` apart starts: its first obstacle
+/// `first-gap-m` (by default the spacing) ahead of the front foot of
+/// chapter 9's start.
+pub fn course_start(
+    model: &Model,
+    start: &model::Walker,
+    p: &RandomCoursesParams,
+    spacing: f64,
+) -> f64 {
+    start.foot[0].max(start.free_foot(model)[0]) + p.first_gap(spacing)
 }
 
-/// A course's obstacles: up to `obstacles` drawn uniformly from the five
-/// kinds, as many as fit `length-m` at the wide spacing.
-pub(crate) fn draw(p: &RandomCoursesParams, rng: &mut UnitRng, x0: f64) -> Vec<Kind> {
+/// A course's obstacles: with `obstacle-count = "up-to"` a number drawn
+/// uniformly from 1 to `obstacles`, else `obstacles`, each kind drawn
+/// uniformly from the five, as many as fit `length-m` (from the first
+/// obstacle's near edge) at the wide spacing.
+pub fn draw(p: &RandomCoursesParams, rng: &mut UnitRng) -> Vec<Kind> {
+    let n = match p.obstacle_count {
+        ObstacleCount::UpTo => rng.random_range(1..=p.obstacles),
+        ObstacleCount::Exactly => p.obstacles,
+    };
+    let x0 = 0.0;
     let mut kinds: Vec<Kind> = Vec::new();
-    while (kinds.len() as u64) < p.obstacles {
+    while (kinds.len() as u64) < n {
         let k = Kind::ALL[rng.random_range(0..Kind::ALL.len())];
         let mut trial = kinds.clone();
         trial.push(k);
@@ -134,6 +147,9 @@ pub struct CoursesContext {
     pub params: RandomCoursesParams,
     /// Chapter 9's adjusted boxes.
     pub boxes: Vec<ObstacleBox>,
+    /// gaitfarm's terrain walker: chapter 9's start and gait with its own
+    /// search (the obstacle's profile in its goal).
+    pub ahead: WalkSetup,
 }
 
 impl CoursesContext {
@@ -154,18 +170,30 @@ pub(crate) fn context(
     let v = a.virtual_evaluation.as_ref();
     let search = searches[&p.search].clone();
     let survival = a.weights.as_ref().map_or([1.0; 7], |w| w.inner7());
+    let walk = WalkSetup {
+        model: model.crossing(),
+        weights: weights_for(&search.weights, survival),
+        search,
+        theta: v.map_or(0.0, |v| v.threshold),
+        params: p.walk,
+        start: v.map(|v| v.start),
+        gait: v.and_then(|v| v.gait.clone()),
+    };
+    let t = &p.terrain_walker;
+    let ahead_search = SearchParams {
+        profile_lead_m: Some(t.profile_lead_m),
+        ..searches[&t.search].clone()
+    };
+    let ahead = WalkSetup {
+        weights: weights_for(&ahead_search.weights, survival),
+        search: ahead_search,
+        ..walk.clone()
+    };
     CoursesContext {
-        walk: WalkSetup {
-            model: model.crossing(),
-            weights: weights_for(&search.weights, survival),
-            search,
-            theta: v.map_or(0.0, |v| v.threshold),
-            params: p.walk,
-            start: v.map(|v| v.start),
-            gait: v.and_then(|v| v.gait.clone()),
-        },
+        walk,
         params: p.clone(),
         boxes: v.map(|v| v.adjuster.boxes.clone()).unwrap_or_default(),
+        ahead,
     }
 }
 
@@ -177,8 +205,36 @@ pub type LaidWalk = (Terrain, Vec<(f64, f64)>, CourseWalk);
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CourseOutput {
     pub kinds: Vec<Kind>,
-    /// Per spacing (90 mm, then 120 mm).
+    /// Per spacing (`spacing-m`, then `wide-spacing-m`): the thesis's
+    /// walker.
     pub walks: Vec<LaidWalk>,
+    /// Per spacing, on the same terrain: gaitfarm's terrain walker.
+    pub ahead: Vec<CourseWalk>,
+}
+
+/// The obstacle a walk that stopped with its feet from `rear` to `front`
+/// is charged with, of the obstacles extending over `marks` (near edge,
+/// far edge): the one whose extent is nearest the feet (the first of
+/// equals), and where the feet were against it (`before`, `astride`,
+/// `after`). `None` without obstacles.
+pub fn charge(marks: &[(f64, f64)], rear: f64, front: f64) -> Option<(usize, &'static str)> {
+    let place = |(near, far): (f64, f64)| {
+        if front < near {
+            ("before", near - front)
+        } else if rear > far {
+            ("after", rear - far)
+        } else {
+            ("astride", 0.0)
+        }
+    };
+    (0..marks.len())
+        .min_by(|&a, &b| {
+            place(marks[a])
+                .1
+                .total_cmp(&place(marks[b]).1)
+                .then(a.cmp(&b))
+        })
+        .map(|k| (k, place(marks[k]).0))
 }
 
 /// What ended a failed walk, in the terms of 10.1: the legs spread around

@@ -5,13 +5,14 @@
 use std::collections::BTreeMap;
 
 use crate::common::{
-    CourseOutput, CoursesContext, Kind, context, course_start, draw, failure_class, lay,
+    CourseOutput, CoursesContext, Kind, charge, context, course_start, draw, failure_class, lay,
 };
 use crate::figures;
 use crate::params::Inputs;
 use model::base::rng::UnitRng;
 use model::{BipedState, Joint, Model};
 use skills::obstacle_walk::{CourseWalk, NormalWalk};
+use stage::readout::{Count, Departure};
 use stage::thesis::metric;
 use stage::{
     Artifacts, Experiment, Metric, StageKey, StageOutput, Table, TypedStage, Value, erase,
@@ -54,18 +55,25 @@ impl TypedStage for Courses {
         let model = Model::new(c.walk.model);
         let p = &c.params;
         let start = c.walk.start.expect("units exist only with a start");
-        let x0 = course_start(&model, &start, p);
-        let kinds = draw(p, rng, x0);
-        let walks = [p.spacing_m, p.wide_spacing_m]
+        let kinds = draw(p, rng);
+        let (walks, ahead) = [p.spacing_m, p.wide_spacing_m]
             .iter()
             .map(|&s| {
+                let x0 = course_start(&model, &start, p, s);
                 let (terrain, marks) = lay(p, &kinds, x0, s);
                 let goal = marks.last().map_or(x0, |m| m.1) + p.goal_margin_m;
                 let w = c.walk.walk(&model, &terrain, &c.boxes, goal);
-                (terrain, marks, w)
+                let a = c
+                    .ahead
+                    .walk_ahead(&model, &terrain, &p.terrain_walker, goal);
+                ((terrain, marks, w), a)
             })
-            .collect();
-        CourseOutput { kinds, walks }
+            .unzip();
+        CourseOutput {
+            kinds,
+            walks,
+            ahead,
+        }
     }
 
     fn gather(
@@ -75,18 +83,28 @@ impl TypedStage for Courses {
         out: &mut StageOutput,
     ) {
         let n = outputs.len();
-        let tally = Tally::of(&outputs, c.walk.model.failure.fall_rad);
+        let mm = spacings_mm(&c.params);
+        let fall = c.walk.model.failure.fall_rad;
+        let tally = Tally::of(&outputs, fall, mm, Walker::Thesis);
+        let ahead = Tally::of(&outputs, fall, mm, Walker::Ahead);
         if n > 0 {
             out.metrics.extend(tally.metrics(n));
+            out.departures.extend(ahead.departures(n, c));
         }
         out.notes.push(tally.normal_note(c));
-        out.notes.push(tally.failures_note(n));
-        out.notes.push(tally.causes_note(c, &outputs));
+        out.notes
+            .push(tally.failures_note(n, "the thesis's walker"));
+        out.notes
+            .push(tally.causes_note(c, &outputs, Walker::Thesis));
+        out.notes
+            .push(ahead.failures_note(n, "gaitfarm's terrain walker"));
+        out.notes
+            .push(ahead.causes_note(c, &outputs, Walker::Ahead));
         out.figures
-            .push(figures::backtracks(&outputs, tally.fails[0]));
-        out.figures.extend(figures::course_figures(&outputs));
+            .push(figures::backtracks(&outputs, tally.fails[0], mm[0]));
+        out.figures.extend(figures::course_figures(&outputs, mm));
         out.tables
-            .extend([tally.by_kind(), tally.causes(), tally.table]);
+            .extend([tally.by_kind(), tally.causes(), tally.table, ahead.table]);
     }
 }
 
@@ -96,11 +114,11 @@ struct Read<'a> {
     w: &'a CourseWalk,
     /// The rear foot's x at the end (−∞ without dots).
     rear: f64,
-    /// The obstacle it ended at: the first whose far side lies beyond the
-    /// rear foot (`None`: past the last).
+    /// The obstacle a failed walk is charged with: the one whose extent
+    /// lies nearest its feet where it stopped ([`charge`]).
     at: Option<usize>,
-    /// Where a failed walk stopped at the obstacle it did not cross
-    /// (`before`, `astride`, `past-last`); empty for a crossed walk.
+    /// Where a failed walk stopped against the obstacle it is charged with
+    /// (`before`, `astride`, `after`); empty for a crossed walk.
     stopped: &'static str,
     class: Option<&'static str>,
     /// Its step starts leaning the wrong way, and whether the last did.
@@ -112,14 +130,12 @@ impl<'a> Read<'a> {
     fn of(marks: &[(f64, f64)], w: &'a CourseWalk, fall_rad: f64) -> Self {
         let last = w.dots.last();
         let rear = last.map_or(f64::NEG_INFINITY, |d| d.free[0].min(d.support[0]));
-        let at = marks.iter().position(|m| m.1 > rear);
         let front = last.map_or(f64::NEG_INFINITY, |d| d.free[0].max(d.support[0]));
-        // Where the walk stopped at the obstacle it did not cross.
-        let stopped = match at {
-            _ if w.crossed() => "",
-            Some(k) if front < marks[k].0 => "before",
-            Some(_) => "astride",
-            None => "past-last",
+        // The obstacle a failed walk is charged with, and where it stopped.
+        let (at, stopped) = match charge(marks, rear, front) {
+            _ if w.crossed() => (None, ""),
+            Some((k, place)) => (Some(k), place),
+            None => (None, "no-obstacle"),
         };
         Read {
             w,
@@ -177,12 +193,52 @@ impl<'a> Read<'a> {
             Value::Int(self.backward as i64),
             Value::Int(i64::from(self.last_backward)),
             Value::Int(w.gait_steps as i64),
+            Value::Text(
+                match (w.crossed(), w.nothing_to_backtrack_to) {
+                    (true, _) => "",
+                    (false, true) => "nothing-to-backtrack-to",
+                    (false, false) => "backtracks-spent",
+                }
+                .into(),
+            ),
         ]
     }
 }
 
+/// Which walker's walks a tally counts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Walker {
+    /// The thesis's: the normal steps, chapter 9's boxes, backtracking.
+    Thesis,
+    /// gaitfarm's terrain walker.
+    Ahead,
+}
+
+impl Walker {
+    /// Its walk over course `o` at spacing `s`, with the course's marks.
+    fn walk(self, o: &CourseOutput, s: usize) -> (&[(f64, f64)], &CourseWalk) {
+        let (_, marks, w) = &o.walks[s];
+        match self {
+            Walker::Thesis => (marks, w),
+            Walker::Ahead => (marks, &o.ahead[s]),
+        }
+    }
+}
+
+/// The two spacings of `p` in whole millimetres, as the rows and labels
+/// give them.
+pub(crate) fn spacings_mm(p: &crate::params::RandomCoursesParams) -> [i64; 2] {
+    [p.spacing_m, p.wide_spacing_m].map(|m| (1000.0 * m).round() as i64)
+}
+
 /// 10.1's counts over every course's walks, and `random-courses.csv`.
 struct Tally {
+    /// The spacings, mm.
+    mm: [i64; 2],
+    /// Failed walks at the first spacing that spent every backtrack, and
+    /// that stopped with backtracks left (no normal step to go back to).
+    spent: usize,
+    nothing: usize,
     /// One row per course and spacing.
     table: Table,
     /// Steps of the 90 mm walks (the attempt shown), and of them the
@@ -207,10 +263,16 @@ struct Tally {
 }
 
 impl Tally {
-    fn of(outputs: &[CourseOutput], fall_rad: f64) -> Self {
+    fn of(outputs: &[CourseOutput], fall_rad: f64, mm: [i64; 2], which: Walker) -> Self {
         let mut t = Tally {
+            mm,
+            spent: 0,
+            nothing: 0,
             table: Table::new(
-                "random-courses",
+                match which {
+                    Walker::Thesis => "random-courses",
+                    Walker::Ahead => "random-courses-terrain-walker",
+                },
                 &[
                     "course",
                     "obstacles",
@@ -231,6 +293,7 @@ impl Tally {
                     "backward_step_starts",
                     "last_start_backward",
                     "gait_steps",
+                    "gave_up",
                 ],
             ),
             all_steps: 0,
@@ -244,8 +307,8 @@ impl Tally {
             fail_kinds: BTreeMap::new(),
         };
         for (i, o) in outputs.iter().enumerate() {
-            for (s, (_, marks, w)) in o.walks.iter().enumerate() {
-                let spacing = if s == 0 { 90 } else { 120 };
+            for (s, &spacing) in mm.iter().enumerate() {
+                let (marks, w) = which.walk(o, s);
                 let r = Read::of(marks, w, fall_rad);
                 t.add(s, &o.kinds, &r);
                 t.table.push(r.row(i, &o.kinds, spacing));
@@ -260,6 +323,13 @@ impl Tally {
         let w = r.w;
         if !w.crossed() {
             self.fails[s] += 1;
+            if s == 0 {
+                if w.nothing_to_backtrack_to {
+                    self.nothing += 1;
+                } else {
+                    self.spent += 1;
+                }
+            }
             if s == 0
                 && let Some(k) = r.at
             {
@@ -309,10 +379,57 @@ impl Tally {
         metrics
     }
 
+    /// gaitfarm's terrain walker's rows (departures): the failure rates at
+    /// both spacings with their counts, the crossed courses by backtracks,
+    /// and the share crossed with none.
+    fn departures(&self, n: usize, c: &CoursesContext) -> Vec<Departure> {
+        let t = &c.params.terrain_walker;
+        let by = format!(
+            "gaitfarm's terrain walker (search `{}`, sensing range {} mm, {} steps planned)",
+            t.search,
+            (1000.0 * t.sensing_range_m).round(),
+            t.plan_steps
+        );
+        let mut d = Vec::new();
+        for (s, key) in ["failure_rate_90mm", "failure_rate_120mm"]
+            .iter()
+            .enumerate()
+        {
+            d.push(Departure::rate(
+                COURSES,
+                format!("terrain-walker.{key}"),
+                by.clone(),
+                Count {
+                    hits: self.fails[s] as u64,
+                    of: n as u64,
+                },
+            ));
+        }
+        d.push(Departure::rate(
+            COURSES,
+            "terrain-walker.crossed_no_backtrack_90mm".into(),
+            by.clone(),
+            Count {
+                hits: self.hist[0] as u64,
+                of: n as u64,
+            },
+        ));
+        for (k, h) in self.hist.iter().enumerate() {
+            d.push(Departure::new(
+                COURSES,
+                format!("terrain-walker.backtracks_{k}"),
+                by.clone(),
+                *h as f64,
+            ));
+        }
+        d
+    }
+
     /// `random-courses-failures.csv`: the failed 90 mm walks by the kind of
     /// obstacle they stopped at.
     fn by_kind(&self) -> Table {
-        let mut by_kind = Table::new("random-courses-failures", &["kind", "failures_at_90mm"]);
+        let col = format!("failures_at_{}mm", self.mm[0]);
+        let mut by_kind = Table::new("random-courses-failures", &["kind", col.as_str()]);
         for (k, v) in &self.fail_kinds {
             by_kind.push(vec![Value::Text((*k).into()), Value::Int(*v as i64)]);
         }
@@ -321,9 +438,10 @@ impl Tally {
 
     /// `random-courses-causes.csv`: the failed walks by what ended them.
     fn causes(&self) -> Table {
+        let cols = self.mm.map(|mm| format!("failures_at_{mm}mm"));
         let mut causes = Table::new(
             "random-courses-causes",
-            &["failure", "roll", "failures_at_90mm", "failures_at_120mm"],
+            &["failure", "roll", cols[0].as_str(), cols[1].as_str()],
         );
         for (k, v) in &self.classes {
             causes.push(vec![
@@ -341,7 +459,7 @@ impl Tally {
         let (all_steps, gait_steps) = (self.all_steps, self.gait_steps);
         format!(
             "Between obstacles the normal steps are walked by {}: of the {all_steps} steps of the \
-             90 mm walks, {gait_steps} were executions of the strong pair's first gait under \
+             {} mm walks, {gait_steps} were executions of the strong pair's first gait under \
              gaitfarm's controller, the rest the search's or a VEF's.",
             match (c.walk.params.normal, c.walk.gait.is_some()) {
                 (NormalWalk::Search, _) => "the search alone (`walk.normal = \"search\"`)",
@@ -349,23 +467,29 @@ impl Tally {
                     "gaitfarm's controller holding chapter 8's strong pair's first gait where it holds it, the search otherwise",
                 (NormalWalk::Controller, false) =>
                     "the search: chapter 9 designed no controller for the strong pair's first gait",
-            }
+            },
+            self.mm[0],
         )
     }
 
-    /// The courses not crossed at each spacing, and where at 90 mm.
-    fn failures_note(&self, n: usize) -> String {
+    /// The courses not crossed at each spacing, and where at the first.
+    fn failures_note(&self, n: usize, who: &str) -> String {
+        let [a, b] = self.mm;
         format!(
-            "Of {n} courses, {} were not crossed with 90 mm between obstacles and {} with 120 mm. \
-             The obstacle each failed walk stopped at (90 mm): {}.",
+            "With {who}: of {n} courses, {} were not crossed with {a} mm between obstacles and {} \
+             with {b} mm. The obstacle each failed walk is charged with ({a} mm; the one nearest its \
+             feet where it stopped): {}. Of the failed walks at {a} mm, {} spent every backtrack and \
+             {} stopped with backtracks left, no earlier normal step having a length not yet tried.",
             self.fails[0],
             self.fails[1],
-            listed(&self.fail_kinds)
+            listed(&self.fail_kinds),
+            self.spent,
+            self.nothing,
         )
     }
 
     /// What ended the failed 90 mm walks, and their posture at the stop.
-    fn causes_note(&self, c: &CoursesContext, outputs: &[CourseOutput]) -> String {
+    fn causes_note(&self, c: &CoursesContext, outputs: &[CourseOutput], which: Walker) -> String {
         let (classes, last_back) = (&self.classes, self.last_back);
         let roll: usize = classes
             .iter()
@@ -374,7 +498,7 @@ impl Tally {
             .sum();
         let failed_90: Vec<&CourseWalk> = outputs
             .iter()
-            .map(|o| &o.walks[0].2)
+            .map(|o| which.walk(o, 0).1)
             .filter(|w| !w.crossed())
             .collect();
         let spread = median(
@@ -385,7 +509,7 @@ impl Tally {
         );
         let pitch = median(failed_90.iter().map(|w| w.last.q[3].to_degrees()).collect());
         format!(
-            "What ended the failed walks at 90 mm, in the furthest attempt of each (10.1 names two \
+            "What ended the failed walks at {} mm, in the furthest attempt of each (10.1 names two \
              limits): {}. The legs spread around the roll axis (the roll-spread limit, or the \
              support leg rolled past the fall limit) in {roll} of {}; {last_back} ended on a step \
              that started leaning the wrong way (the support hip moving back over its foot just \
@@ -394,6 +518,7 @@ impl Tally {
              the stop the median roll spread |θ − φ| was {spread:.1}° (limit {:.1}°) and the \
              median support-leg pitch η {pitch:.1}° (fall limit {:.1}°). Every class is in \
              `random-courses-causes.csv`.",
+            self.mm[0],
             if classes.is_empty() {
                 "none".to_string()
             } else {

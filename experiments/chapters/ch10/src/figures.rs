@@ -6,9 +6,9 @@ use std::collections::BTreeMap;
 use crate::common::{CourseOutput, LaidWalk};
 use stage::{Figure, Series, SeriesStyle};
 
-/// Figure 9.1: the courses crossed 90 mm apart by the backtracks they
+/// Figure 9.1: the courses crossed `mm` apart by the backtracks they
 /// needed, and at 21 the `not_crossed` courses not crossed with 20.
-pub(crate) fn backtracks(outputs: &[CourseOutput], not_crossed: usize) -> Figure {
+pub(crate) fn backtracks(outputs: &[CourseOutput], not_crossed: usize, mm: i64) -> Figure {
     let mut crossed_bt: BTreeMap<u64, usize> = BTreeMap::new();
     for o in outputs {
         let w = &o.walks[0].2;
@@ -23,8 +23,9 @@ pub(crate) fn backtracks(outputs: &[CourseOutput], not_crossed: usize) -> Figure
     points.push((21.0, not_crossed as f64));
     Figure {
         name: "random-courses-backtracks".into(),
-        title: "Figure 9.1: backtracks needed per course (90 mm apart); at 21: not crossed with 20"
-            .into(),
+        title: format!(
+            "Figure 9.1: backtracks needed per course ({mm} mm apart); at 21: not crossed with 20"
+        ),
         x_label: "backtracks (count)".into(),
         y_label: "courses (count)".into(),
         series: vec![Series {
@@ -39,7 +40,7 @@ pub(crate) fn backtracks(outputs: &[CourseOutput], not_crossed: usize) -> Figure
 /// dots at 90 mm, one above the other, the end of a failed walk marked;
 /// then 10.8 and 10.9: the first courses not crossed at 90 mm, and the
 /// same courses 120 mm apart.
-pub(crate) fn course_figures(outputs: &[CourseOutput]) -> Vec<Figure> {
+pub(crate) fn course_figures(outputs: &[CourseOutput], mm: [i64; 2]) -> Vec<Figure> {
     const PER_FIGURE: usize = 5;
     let mut figures: Vec<Figure> = outputs
         .chunks(PER_FIGURE)
@@ -50,8 +51,9 @@ pub(crate) fn course_figures(outputs: &[CourseOutput]) -> Vec<Figure> {
             stacked(
                 format!("random-courses-{}", f + 1),
                 format!(
-                    "Figures 10.1-10.11: courses {first}-{} (90 mm apart), one per row from the bottom",
-                    first + chunk.len() - 1
+                    "Figures 10.1-10.11: courses {first}-{} ({} mm apart), one per row from the bottom",
+                    first + chunk.len() - 1,
+                    mm[0]
                 ),
                 chunk.iter().map(|o| &o.walks[0]).collect(),
             )
@@ -69,12 +71,13 @@ pub(crate) fn course_figures(outputs: &[CourseOutput]) -> Vec<Figure> {
             .map(|(i, _)| i.to_string())
             .collect::<Vec<_>>()
             .join(", ");
-        for (s, (name, spacing)) in [("90mm", 90), ("120mm", 120)].into_iter().enumerate() {
+        for (s, spacing) in mm.into_iter().enumerate() {
             figures.push(stacked(
-                format!("random-courses-failed-at-90mm-{name}"),
+                format!("random-courses-failed-at-{}mm-{spacing}mm", mm[0]),
                 format!(
-                    "Figure 10.{}: courses {which} (not crossed 90 mm apart), {spacing} mm apart",
-                    8 + s
+                    "Figure 10.{}: courses {which} (not crossed {} mm apart), {spacing} mm apart",
+                    8 + s,
+                    mm[0]
                 ),
                 failed.iter().map(|(_, o)| &o.walks[s]).collect(),
             ));

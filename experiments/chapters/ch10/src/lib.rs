@@ -22,7 +22,10 @@ mod sweep;
 
 /// 10.1 and 10.2: `random-courses` and `rough-terrain`.
 pub mod random_courses {
-    pub use crate::common::{CourseOutput, CoursesContext, Kind, LaidWalk, failure_class};
+    pub use crate::common::{
+        CourseOutput, CoursesContext, Kind, LaidWalk, charge, course_start, draw, failure_class,
+        lay,
+    };
     pub use crate::courses::{Courses, EXPERIMENT};
     pub use crate::params::{Inputs, RandomCoursesParams, RoughTerrainParams};
     pub use crate::rough::{ROUGH_EXPERIMENT, Rough, RoughContext};

@@ -8,6 +8,7 @@ use crate::params::{Inputs, RoughTerrainParams};
 use model::base::rng::UnitRng;
 use model::{Model, Terrain};
 use skills::obstacle_walk::CourseWalk;
+use stage::readout::{Count, Departure};
 use stage::thesis::metric;
 use stage::{Artifacts, Experiment, StageKey, StageOutput, Table, TypedStage, Value, erase};
 
@@ -20,13 +21,22 @@ pub struct RoughContext {
     pub rough: RoughTerrainParams,
 }
 
+/// One rough surface walked by both walkers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RoughWalks {
+    /// The thesis's walker (chapter 9's boxes).
+    pub thesis: CourseWalk,
+    /// gaitfarm's terrain walker.
+    pub ahead: CourseWalk,
+}
+
 #[derive(Debug)]
 pub struct Rough;
 
 impl TypedStage for Rough {
     type Inputs = Inputs;
     type Context = RoughContext;
-    type Output = CourseWalk;
+    type Output = RoughWalks;
     const KEY: StageKey = StageKey {
         experiment: ROUGH,
         stage: "surfaces",
@@ -43,19 +53,32 @@ impl TypedStage for Rough {
         c.courses.units(c.rough.surfaces)
     }
 
-    fn run_unit(c: &RoughContext, _unit: u64, rng: &mut UnitRng) -> CourseWalk {
+    fn run_unit(c: &RoughContext, _unit: u64, rng: &mut UnitRng) -> RoughWalks {
         let (walk, p) = (&c.courses.walk, &c.courses.params);
         let model = Model::new(walk.model);
         let start = walk.start.expect("units exist only with a start");
-        let x0 = course_start(&model, &start, p);
+        let x0 = course_start(&model, &start, p, p.spacing_m);
         let r = &c.rough;
-        let terrain = Terrain::rough(rng, x0, r.length_m, r.segment_m, r.max_gradient);
-        walk.walk(&model, &terrain, &c.courses.boxes, x0 + r.length_m)
+        let terrain = Terrain::rough(
+            rng,
+            x0,
+            r.length_m,
+            (r.min_segment_m, r.segment_m),
+            r.max_gradient,
+        );
+        let goal = x0 + r.length_m;
+        RoughWalks {
+            thesis: walk.walk(&model, &terrain, &c.courses.boxes, goal),
+            ahead: c
+                .courses
+                .ahead
+                .walk_ahead(&model, &terrain, &p.terrain_walker, goal),
+        }
     }
 
     fn gather(
-        _c: &RoughContext,
-        outputs: Vec<CourseWalk>,
+        c: &RoughContext,
+        outputs: Vec<RoughWalks>,
         _a: &mut Artifacts,
         out: &mut StageOutput,
     ) {
@@ -69,9 +92,14 @@ impl TypedStage for Rough {
                 "steps",
                 "vef_slices",
                 "gait_steps",
+                "walker",
             ],
         );
-        for (i, w) in outputs.iter().enumerate() {
+        let rows = outputs
+            .iter()
+            .enumerate()
+            .flat_map(|(i, o)| [(i, "thesis", &o.thesis), (i, "terrain-walker", &o.ahead)]);
+        for (i, who, w) in rows {
             table.push(vec![
                 Value::Int(i as i64),
                 Value::Text(w.end.name().into()),
@@ -80,13 +108,29 @@ impl TypedStage for Rough {
                 Value::Int(w.steps as i64),
                 Value::Int(w.vef_slices as i64),
                 Value::Int(w.gait_steps as i64),
+                Value::Text(who.into()),
             ]);
         }
         let n = outputs.len();
-        let fails = outputs.iter().filter(|w| !w.crossed()).count();
+        let fails = outputs.iter().filter(|o| !o.thesis.crossed()).count();
+        let ahead = outputs.iter().filter(|o| !o.ahead.crossed()).count();
         if n > 0 {
             out.metrics
                 .push(metric(ROUGH, "failure_rate", fails as f64 / n as f64).with_count(fails, n));
+            let t = &c.courses.params.terrain_walker;
+            out.departures.push(Departure::rate(
+                ROUGH,
+                "terrain-walker.failure_rate".into(),
+                format!(
+                    "gaitfarm's terrain walker (search `{}`, sensing range {} mm)",
+                    t.search,
+                    (1000.0 * t.sensing_range_m).round()
+                ),
+                Count {
+                    hits: ahead as u64,
+                    of: n as u64,
+                },
+            ));
         }
         out.tables.push(table);
     }

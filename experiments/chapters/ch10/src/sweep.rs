@@ -159,8 +159,7 @@ impl TypedStage for Points {
         let model = Model::new(walk.model);
         let start = walk.start.expect("units exist only with a start");
         let p = &c.courses.params;
-        let x0 = course_start(&model, &start, p);
-        let kinds = draw(p, rng, x0);
+        let kinds = draw(p, rng);
         let fall_rad = walk.model.failure.fall_rad;
         let walks = c
             .sweep
@@ -172,6 +171,7 @@ impl TypedStage for Points {
                     step_height_m: height,
                     ..p.clone()
                 };
+                let x0 = course_start(&model, &start, p, spacing);
                 let (terrain, marks) = lay(&at, &kinds, x0, spacing);
                 let goal = marks.last().map_or(x0, |m| m.1) + p.goal_margin_m;
                 let w = walk.walk(&model, &terrain, &c.courses.boxes, goal);

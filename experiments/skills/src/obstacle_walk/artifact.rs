@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use model::{Model, Terrain, Walker};
 
 use super::outcome::CourseWalk;
-use super::params::WalkParams;
+use super::params::{AheadParams, WalkParams};
 use super::walker::Walking;
 use crate::obstacle_space::{Adjuster, ObstacleBox};
 use crate::search::SearchParams;
@@ -52,6 +52,34 @@ impl WalkSetup {
             theta: self.theta,
             params: &self.params,
             gait: self.gait.as_ref(),
+            ahead: None,
+        }
+        .walk(self.start.expect("units exist only with a start"), goal_x)
+    }
+
+    /// Walks `terrain` with gaitfarm's terrain walker (no boxes: it plans
+    /// on the ground within its sensing range) until both feet stand
+    /// beyond `goal_x`.
+    ///
+    /// # Panics
+    /// Without a start: a stage has no units then.
+    pub fn walk_ahead(
+        &self,
+        model: &Model,
+        terrain: &Terrain,
+        ahead: &AheadParams,
+        goal_x: f64,
+    ) -> CourseWalk {
+        Walking {
+            model,
+            terrain,
+            search: &self.search,
+            weights: self.weights,
+            boxes: &[],
+            theta: self.theta,
+            params: &self.params,
+            gait: self.gait.as_ref(),
+            ahead: Some(ahead),
         }
         .walk(self.start.expect("units exist only with a start"), goal_x)
     }

@@ -52,7 +52,7 @@ mod walker;
 
 pub use artifact::{Course, VirtualEvaluationArtifacts, WalkSetup};
 pub use outcome::{Cause, CourseWalk, Dot, WalkEnd};
-pub use params::{NormalWalk, WalkParams};
+pub use params::{AheadParams, NormalWalk, WalkParams};
 pub use space::{
     DIMS, DISTANCE, FOOT_HEIGHT, INNER, NO_OBSTACLE_M, OBSTACLE_HEIGHT, OBSTACLE_WIDTH,
     coordinates, inner,

@@ -65,6 +65,9 @@ pub struct CourseWalk {
     /// The last state that attempt reached (after a failing slice: the
     /// failed state).
     pub last: BipedState,
+    /// The walk stopped with backtracks left: no earlier normal step had a
+    /// length not yet tried (false for a crossed walk).
+    pub nothing_to_backtrack_to: bool,
 }
 
 /// What ended a walk's final attempt.

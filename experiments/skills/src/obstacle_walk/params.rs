@@ -49,3 +49,30 @@ impl NormalWalk {
         }
     }
 }
+
+model::params! {
+    /// gaitfarm's terrain walker (a departure): how far it sees and how far
+    /// it plans. It walks with no boxes: while the ground in view is not
+    /// level it plans `plan-steps` steps ahead on the ground it sees.
+    pub struct AheadParams {
+        /// Its search (one of `[searches]`), with the obstacle's profile in
+        /// its goal (`profile-lead-m`).
+        search: String = "gaitfarm-capture".into();
+        /// The free foot's height is measured above the highest ground from
+        /// under it to this far ahead of it, m (the search's
+        /// `profile-lead-m`).
+        profile_lead_m: f64 = 0.02, real(0.0, 1.0);
+        /// The ground is visible this far ahead of the front foot, m; beyond
+        /// it the walker assumes the ground goes on as the last obstacle in
+        /// view leaves it.
+        sensing_range_m: f64 = 0.1, real(0.0, 1.0);
+        /// Steps planned ahead while the ground in view is not level: every
+        /// one must end where the next can start.
+        plan_steps: u64 = 3, count(1, 20);
+        /// Surviving step ends tried at each planned step, best first.
+        plan_branches: u64 = 3, count(1, 50);
+        /// Beam searches one plan may spend; when it is spent the plan that
+        /// got furthest is taken.
+        plan_budget: u64 = 30, count(1, 100_000);
+    }
+}

@@ -110,6 +110,7 @@ fn without_boxes<'a>(
         theta: 0.03,
         params,
         gait,
+        ahead: None,
     }
 }
 

@@ -2,12 +2,13 @@
 //! outside the obstacle spaces, a box's VEF inside it, and 9.3's
 //! step-length adjustment by backtracking.
 
+use std::borrow::Cow;
 use std::collections::VecDeque;
 
-use model::{BipedState, Command, Model, Terrain, Walker};
+use model::{BipedState, Command, Model, Obstacle, Terrain, Walker};
 
 use super::outcome::{Cause, CourseWalk, Dot, WalkEnd};
-use super::params::{NormalWalk, WalkParams};
+use super::params::{AheadParams, NormalWalk, WalkParams};
 use super::space::{coordinates, seen};
 use super::transition::vef_successor;
 use crate::gaits::execute;
@@ -74,6 +75,19 @@ pub struct Walking<'a> {
     /// The walk's gait under gaitfarm's controller (with `normal` =
     /// `controller`).
     pub gait: Option<&'a StepFeedback>,
+    /// gaitfarm's terrain walker: plan on the ground in view, steps ahead
+    /// (`None`: the thesis's walker).
+    pub ahead: Option<&'a AheadParams>,
+}
+
+/// The rest of a plan of the terrain walker: the view it was made on, the
+/// state the next step starts from (after its exchange), and its steps'
+/// torques.
+#[derive(Clone)]
+struct Planned {
+    view: Vec<Obstacle>,
+    next: Walker,
+    steps: VecDeque<(Vec<Command>, Walker)>,
 }
 
 /// The torques of the next execution under `f` from `before` (a walker
@@ -101,11 +115,12 @@ impl Walking<'_> {
             _ => return None,
         };
         let mut m = memory.clone();
-        let commands = controlled(f, &mut m, self.terrain, before);
-        let end = execute(self.model, self.terrain, before, &commands).ok()?;
+        let view = self.view(before);
+        let commands = controlled(f, &mut m, &view, before);
+        let end = execute(self.model, &view, before, &commands).ok()?;
         let flat = Terrain::flat();
         let mut ahead = end;
-        ahead.foot[2] -= self.terrain.surface(end.foot[0]).height;
+        ahead.foot[2] -= view.surface(end.foot[0]).height;
         let mut predicted = m.clone();
         for _ in 0..self.params.hold_check {
             let c = controlled(f, &mut predicted, &flat, &ahead);
@@ -142,7 +157,8 @@ impl Walking<'_> {
             at.keep_if_furthest(failure, cause);
             // Backtrack: the last normal step with a length not yet tried.
             if !at.backtrack(self.params.max_backtracks) {
-                return at.furthest();
+                let left = at.backtracks < self.params.max_backtracks;
+                return at.furthest(left);
             }
         }
     }
@@ -171,6 +187,157 @@ impl Walking<'_> {
             .plan(w)
             .ok()
             .or_else(|| (p.widen > 1).then(|| wide.plan(w).ok()).flatten())
+    }
+
+    /// The ground as the walker sees it from `w`: all of it for the
+    /// thesis's walker, for the terrain walker up to its sensing range
+    /// ahead of the front foot.
+    fn view(&self, w: &Walker) -> Cow<'_, Terrain> {
+        match self.ahead {
+            None => Cow::Borrowed(self.terrain),
+            Some(a) => {
+                let front = w.foot[0].max(w.free_foot(self.model)[0]);
+                Cow::Owned(self.terrain.seen_up_to(front + a.sensing_range_m))
+            }
+        }
+    }
+
+    /// Whether the biped at `w` sees an obstacle on `view`: within
+    /// `look-ahead-m` of the front foot (the thesis's walker), or within the
+    /// sensing range (the terrain walker).
+    fn in_sight(&self, view: &Terrain, w: &Walker) -> bool {
+        match self.ahead {
+            None => seen(self.model, view, w, self.params).is_some(),
+            Some(a) => {
+                let p = WalkParams {
+                    look_ahead_m: a.sensing_range_m,
+                    ..*self.params
+                };
+                seen(self.model, view, w, &p).is_some()
+            }
+        }
+    }
+
+    /// The terrain walker's plan from `cur` (after its exchange) on
+    /// `view`: up to `plan-steps` steps, each the best surviving end of
+    /// the (wide) search such that the steps after it survive too, found
+    /// depth first within `plan-budget` searches; the first step by `sp`,
+    /// the rest by the walker's search. The plan that got furthest when
+    /// none is complete; empty when not even the first step has an end.
+    fn plan_ahead(
+        &self,
+        a: &AheadParams,
+        sp: &SearchParams,
+        goal: Goal,
+        view: &Terrain,
+        cur: Walker,
+    ) -> Vec<Step> {
+        let (first_sp, rest_sp) = (self.wider(sp), self.wider(self.search));
+        let first = Searcher::with_goal(self.model, view, &first_sp, self.weights, goal);
+        let rest = Searcher::with_goal(self.model, view, &rest_sp, self.weights, goal);
+        let mut plan = Plan {
+            a,
+            view,
+            budget: a.plan_budget,
+            path: Vec::new(),
+            best: Vec::new(),
+        };
+        self.deepen(&mut plan, &first, &rest, cur);
+        plan.best
+    }
+
+    /// One level of [`Walking::plan_ahead`]'s depth-first search from `w`
+    /// (after its exchange); whether the plan is complete.
+    fn deepen(
+        &self,
+        plan: &mut Plan<'_>,
+        s: &Searcher<'_>,
+        rest: &Searcher<'_>,
+        w: Walker,
+    ) -> bool {
+        if plan.budget == 0 {
+            return false;
+        }
+        plan.budget -= 1;
+        for st in s.plans(w, plan.a.plan_branches as usize) {
+            let end = st.end;
+            plan.path.push(st);
+            let complete =
+                plan.path.len() as u64 >= plan.a.plan_steps || !self.in_sight(plan.view, &end);
+            if complete || plan.path.len() > plan.best.len() {
+                plan.best = plan.path.clone();
+            }
+            if complete {
+                return true;
+            }
+            if end.can_exchange(self.model, plan.view).is_ok() {
+                let next = end.exchange(self.model);
+                if next.posture_failure(self.model, plan.view).is_none()
+                    && self.deepen(plan, rest, rest, next)
+                {
+                    return true;
+                }
+            }
+            plan.path.pop();
+        }
+        false
+    }
+
+    /// The terrain walker's next step from `cur` (after its exchange): the
+    /// rest of its plan while the view is the one it was made on, else a
+    /// new plan (by `sp` for its first step).
+    fn ahead_step(
+        &self,
+        a: &AheadParams,
+        sp: &SearchParams,
+        goal: Goal,
+        at: &mut Progress,
+        cur: Walker,
+        replan: bool,
+    ) -> Option<Vec<Command>> {
+        let view = self.view(&cur);
+        if !replan
+            && let Some(mut p) = at.planned.take()
+            && p.view == view.obstacles
+            && p.next == cur
+            && let Some((commands, end)) = p.steps.pop_front()
+        {
+            p.next = end.exchange(self.model);
+            if !p.steps.is_empty() {
+                at.planned = Some(p);
+            }
+            return Some(commands);
+        }
+        at.planned = None;
+        let steps = self.plan_ahead(a, sp, goal, &view, cur);
+        let mut steps = steps.into_iter();
+        let first = steps.next()?;
+        let torques = |st: &Step| {
+            st.commands
+                .iter()
+                .map(|&u| self.searcher_commands()[u as usize])
+                .collect::<Vec<_>>()
+        };
+        let rest: VecDeque<(Vec<Command>, Walker)> =
+            steps.map(|st| (torques(&st), st.end)).collect();
+        if !rest.is_empty() {
+            at.planned = Some(Planned {
+                view: view.obstacles.clone(),
+                next: first.end.exchange(self.model),
+                steps: rest,
+            });
+        }
+        Some(torques(&first))
+    }
+
+    /// The 27 commands of the walker's searches (the same for every
+    /// search of a walk: they share the neutral torques).
+    fn searcher_commands(&self) -> [Command; 27] {
+        let mut torques = self.model.params().torques;
+        if let Some(n) = self.search.neutral_nm {
+            torques.neutral_nm = n;
+        }
+        Command::all(&torques)
     }
 
     /// The box of the obstacle space that holds `x`, if any.
@@ -253,23 +420,28 @@ impl Walking<'_> {
         before: Walker,
         cur: Walker,
     ) -> Result<Vec<Command>, Failed> {
-        let p = self.params;
         let (variant, planned) = match at.redo.take() {
             Some(d) => (d.variant, d.planned),
             None => (0, 0),
         };
-        let gait = (variant == 0 && seen(self.model, self.terrain, &cur, p).is_none())
+        let gait = (variant == 0 && !self.in_sight(&self.view(&cur), &cur))
             .then(|| self.gait_step(&mut at.memory, &before))
             .flatten();
-        let step = match (variant, gait) {
-            (0, Some(commands)) => {
+        let step = match (variant, gait, self.ahead) {
+            (0, Some(commands), _) => {
+                at.planned = None;
                 at.taken.last_mut().expect("pushed above").by_gait = true;
                 Some(commands)
             }
-            (0, None) => self
+            (0, None, Some(a)) => self.ahead_step(a, self.search, s.goal, at, cur, false),
+            (0, None, None) => self
                 .plan_step(&s.real, &s.wide, cur)
                 .map(|st| s.real.torques(&st.commands)),
-            (v, _) => self.adjusted_step(s, v, planned, cur)?,
+            (v, _, Some(a)) => {
+                let sp = self.adjusted_params(v, planned)?;
+                self.ahead_step(a, &sp, s.goal, at, cur, true)
+            }
+            (v, _, None) => self.adjusted_step(s, v, planned, cur)?,
         };
         let Some(step) = step else {
             return Err((WalkEnd::NoStep, Cause::NoStep));
@@ -298,6 +470,20 @@ impl Walking<'_> {
         planned: u64,
         cur: Walker,
     ) -> Result<Option<Vec<Command>>, Failed> {
+        let sp = self.adjusted_params(variant, planned)?;
+        let wide_sp = self.wider(&sp);
+        Ok(self
+            .plan_step(
+                &Searcher::with_goal(self.model, self.terrain, &sp, self.weights, s.goal),
+                &Searcher::with_goal(self.model, self.terrain, &wide_sp, self.weights, s.goal),
+                cur,
+            )
+            .map(|st| s.real.torques(&st.commands)))
+    }
+
+    /// The search of a step planned again after a backtrack (see
+    /// [`Walking::adjusted_step`]).
+    fn adjusted_params(&self, variant: u8, planned: u64) -> Result<SearchParams, Failed> {
         let p = self.params;
         let mut sp = self.search.clone();
         if variant == 1 {
@@ -309,14 +495,7 @@ impl Walking<'_> {
         } else {
             return Err((WalkEnd::NoStep, Cause::NoStep));
         }
-        let wide_sp = self.wider(&sp);
-        Ok(self
-            .plan_step(
-                &Searcher::with_goal(self.model, self.terrain, &sp, self.weights, s.goal),
-                &Searcher::with_goal(self.model, self.terrain, &wide_sp, self.weights, s.goal),
-                cur,
-            )
-            .map(|st| s.real.torques(&st.commands)))
+        Ok(sp)
     }
 
     /// One slice from `cur` under box `b`'s VEF.
@@ -386,6 +565,15 @@ impl Walking<'_> {
 /// What ended an attempt: how, and why.
 type Failed = (WalkEnd, Cause);
 
+/// [`Walking::plan_ahead`]'s search under way.
+struct Plan<'v> {
+    a: &'v AheadParams,
+    view: &'v Terrain,
+    budget: u64,
+    path: Vec<Step>,
+    best: Vec<Step>,
+}
+
 /// The searches of one walk, toward its goal: the normal search on the
 /// real terrain, the same on flat ground (the standard transition), and
 /// the normal search `widen` times wider.
@@ -413,6 +601,8 @@ struct Progress {
     last: BipedState,
     /// The variant of the next normal step (set by a backtrack).
     redo: Option<Decision>,
+    /// The terrain walker's plan, while it has steps left.
+    planned: Option<Planned>,
 }
 
 impl Progress {
@@ -430,6 +620,7 @@ impl Progress {
             furthest: None,
             last: start.state,
             redo: None,
+            planned: None,
         }
     }
 
@@ -448,6 +639,7 @@ impl Progress {
             gait_steps,
             commands,
             last: self.w.state,
+            nothing_to_backtrack_to: false,
         }
     }
 
@@ -487,6 +679,7 @@ impl Progress {
                         ..d
                     });
                     self.backtracks += 1;
+                    self.planned = None;
                     return true;
                 }
             }
@@ -494,8 +687,10 @@ impl Progress {
         false
     }
 
-    /// The walk, no backtrack being left: the furthest attempt shown.
-    fn furthest(self) -> CourseWalk {
+    /// The walk, no backtrack being left (`left`: none was left to take,
+    /// though the walk had backtracks to spend): the furthest attempt
+    /// shown.
+    fn furthest(self, left: bool) -> CourseWalk {
         let a = self.furthest.expect("a failed attempt was just kept");
         let (starts, gait_steps, commands) = split(a.taken, a.steps);
         CourseWalk {
@@ -510,6 +705,7 @@ impl Progress {
             commands,
             cause: Some(a.cause),
             last: a.last,
+            nothing_to_backtrack_to: left,
         }
     }
 }

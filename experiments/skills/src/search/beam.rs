@@ -35,8 +35,26 @@ impl Searcher<'_> {
         width: usize,
         candidates: usize,
         lookahead: u64,
-        mut skip: usize,
+        skip: usize,
     ) -> Result<Step, WalkFailure> {
+        let mut ends = self.beam_ends(start, width, candidates, lookahead, skip + 1);
+        if ends.len() > skip {
+            Ok(ends.swap_remove(skip))
+        } else {
+            Err(WalkFailure::NoStepEnd)
+        }
+    }
+
+    /// The beam's best surviving step ends from `start`, best first, at
+    /// most `keep` of them (of the `candidates` checked).
+    pub(super) fn beam_ends(
+        &self,
+        start: Walker,
+        width: usize,
+        candidates: usize,
+        lookahead: u64,
+        keep: usize,
+    ) -> Vec<Step> {
         let window = self.model.params().contact.exchange_window_m;
         let root = Node {
             e: self.e(&start),
@@ -119,16 +137,16 @@ impl Searcher<'_> {
             ends.truncate(candidates);
         }
         ends.sort_unstable_by(by_rank);
+        let mut kept = Vec::new();
         for (e, depth, index) in ends.into_iter().take(candidates) {
+            if kept.len() >= keep {
+                break;
+            }
             let w = layers[depth][index].walker;
             let next = w.exchange(self.model);
             if next.posture_failure(self.model, self.terrain).is_none()
                 && self.survivable(&next, lookahead)
             {
-                if skip > 0 {
-                    skip -= 1;
-                    continue;
-                }
                 let mut commands = Vec::with_capacity(depth);
                 let (mut d, mut i) = (depth, index);
                 while d > 0 {
@@ -138,8 +156,7 @@ impl Searcher<'_> {
                     d -= 1;
                 }
                 commands.reverse();
-                *self.layers.borrow_mut() = layers;
-                return Ok(Step {
+                kept.push(Step {
                     commands,
                     end: w,
                     evaluation: e,
@@ -147,6 +164,6 @@ impl Searcher<'_> {
             }
         }
         *self.layers.borrow_mut() = layers;
-        Err(WalkFailure::NoStepEnd)
+        kept
     }
 }

@@ -238,6 +238,22 @@ impl<'a> Searcher<'a> {
         self.plan_skipping(w, 0)
     }
 
+    /// The best surviving ends of the rest of a step from `w`, best first,
+    /// at most `n` (the greedy search has one end).
+    pub fn plans(&self, w: Walker, n: usize) -> Vec<Step> {
+        let p = self.params;
+        match p.algorithm {
+            Algorithm::Greedy => self.greedy(w, p.backtrack).ok().into_iter().collect(),
+            Algorithm::Beam => self.beam_ends(
+                w,
+                p.beam_width as usize,
+                p.candidates as usize,
+                p.lookahead,
+                n,
+            ),
+        }
+    }
+
     fn plan_skipping(&self, w: Walker, skip: usize) -> Result<Step, WalkFailure> {
         let p = self.params;
         match p.algorithm {
