@@ -89,6 +89,8 @@ pub struct Manifest {
     #[serde(default)]
     pub virtual_evaluation: ch9::virtual_evaluation::VirtualEvaluationParams,
     #[serde(default)]
+    pub terrain_walker: skills::obstacle_walk::AheadParams,
+    #[serde(default)]
     pub random_courses: ch10::random_courses::RandomCoursesParams,
     #[serde(default)]
     pub rough_terrain: ch10::random_courses::RoughTerrainParams,
@@ -169,6 +171,9 @@ impl Manifest {
         c.section("gaitfarm-control", |c| self.gaitfarm_control.check(c));
         c.section("virtual-evaluation", |c| {
             self.virtual_evaluation.check(c, &self.searches)
+        });
+        c.section("terrain-walker", |c| {
+            self.terrain_walker.check(c, &self.searches)
         });
         c.section("random-courses", |c| {
             self.random_courses.check(c, &self.searches)

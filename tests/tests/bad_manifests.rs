@@ -107,6 +107,30 @@ fn each_bad_manifest_names_its_file_line_and_field() {
             ":3:",
             "random",
         ),
+        (
+            "spacing-holds-no-obstacle.toml",
+            "seed = 1\n[random-courses]\nspacing-m = 0\n",
+            ":3:",
+            "random-courses.spacing-m",
+        ),
+        (
+            "wide-spacing-holds-no-obstacle.toml",
+            "seed = 1\n[random-courses]\nwide-spacing-m = 0.02\n",
+            ":3:",
+            "random-courses.wide-spacing-m",
+        ),
+        (
+            "unknown-terrain-walker-search.toml",
+            "seed = 1\n[random-courses.terrain-walker]\nsearch = \"blind\"\n",
+            ":3:",
+            "random-courses.terrain-walker.search",
+        ),
+        (
+            "rough-segments-inverted.toml",
+            "seed = 1\n[rough-terrain]\nmin-segment-m = 0.05\n",
+            ":3:",
+            "rough-terrain.min-segment-m",
+        ),
         ("float-seed.toml", "seed = 1.5\n", ":1:", "seed"),
         ("string-seed.toml", "seed = \"1991\"\n", ":1:", "seed"),
         (

@@ -40,18 +40,27 @@ fn each_course_is_one_row_per_spacing_and_the_metrics_are_reported() {
     let failed_at = rows[0].iter().position(|c| c == "failed_at_kind").unwrap();
     let failure = rows[0].iter().position(|c| c == "failure").unwrap();
     let stopped = rows[0].iter().position(|c| c == "stopped").unwrap();
-    for r in &rows[1..] {
-        // A failed walk says what ended it and where it stopped, and names
-        // the obstacle it stopped at unless it was past the last one; a
-        // crossed walk says none of it.
-        let past_last = r[stopped] == "past-last";
-        assert_eq!(
-            r[crossed] == "1" || past_last,
-            r[failed_at].is_empty(),
+    let gave_up = rows[0].iter().position(|c| c == "gave_up").unwrap();
+    // gaitfarm's terrain walker: the same courses, the same columns.
+    let ahead = csv_rows(&out.join("random-courses-terrain-walker.csv"));
+    assert_eq!(ahead[0], rows[0]);
+    assert_eq!(ahead.len(), rows.len());
+    for r in rows[1..].iter().chain(&ahead[1..]) {
+        // A failed walk says what ended it, where it stopped, the obstacle
+        // it is charged with and how it gave up; a crossed walk none of it.
+        let crossed = r[crossed] == "1";
+        assert_eq!(crossed, r[failed_at].is_empty(), "{r:?}");
+        assert_eq!(crossed, r[failure].is_empty(), "{r:?}");
+        assert!(
+            ["", "before", "astride", "after"].contains(&r[stopped].as_str()),
             "{r:?}"
         );
-        assert_eq!(r[crossed] == "1", r[failure].is_empty(), "{r:?}");
-        assert_eq!(r[crossed] == "1", r[stopped].is_empty(), "{r:?}");
+        assert_eq!(crossed, r[stopped].is_empty(), "{r:?}");
+        assert!(
+            ["", "backtracks-spent", "nothing-to-backtrack-to"].contains(&r[gave_up].as_str()),
+            "{r:?}"
+        );
+        assert_eq!(crossed, r[gave_up].is_empty(), "{r:?}");
     }
     // The causes table counts every failed walk once, per spacing.
     let causes = csv_rows(&out.join("random-courses-causes.csv"));
@@ -84,6 +93,46 @@ fn each_course_is_one_row_per_spacing_and_the_metrics_are_reported() {
             "{e}/{m} missing from summary.csv"
         );
     }
+}
+
+/// Rows, columns and figure titles say the spacings the manifest gives.
+#[test]
+fn the_labels_come_from_the_spacings_of_the_manifest() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = SMALL_MANIFEST.replace(
+        "[random-courses]\ncourses = 3\n",
+        "[random-courses]\ncourses = 2\nspacing-m = 0.1\nwide-spacing-m = 0.15\n",
+    );
+    assert_ne!(text, SMALL_MANIFEST);
+    let manifest = write_file(tmp.path(), "spaced.toml", &text);
+    let out = tmp.path().join("run");
+    run_ok(&[
+        "run",
+        &manifest,
+        "--workers",
+        "0",
+        "--only",
+        "random-courses",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    for csv in ["random-courses.csv", "random-courses-terrain-walker.csv"] {
+        let rows = csv_rows(&out.join(csv));
+        let spacing = rows[0].iter().position(|c| c == "spacing_mm").unwrap();
+        let mut spacings: Vec<&str> = rows[1..].iter().map(|r| r[spacing].as_str()).collect();
+        spacings.sort_unstable();
+        assert_eq!(spacings, ["100", "100", "150", "150"], "{csv}");
+    }
+    let causes = csv_rows(&out.join("random-courses-causes.csv"));
+    assert_eq!(
+        causes[0],
+        ["failure", "roll", "failures_at_100mm", "failures_at_150mm"]
+    );
+    let figure =
+        std::fs::read_to_string(out.join("figures/random-courses-backtracks.svg")).unwrap();
+    assert!(figure.contains("100 mm apart"), "{figure}");
+    assert!(!figure.contains("90 mm"), "{figure}");
 }
 
 #[test]

@@ -11,7 +11,7 @@ use crate::params::{ObstacleCount, RandomCoursesParams};
 use model::base::rng::UnitRng;
 use model::{Failure, Model, ModelParams, Obstacle, ObstacleKind, Terrain};
 use skills::obstacle_space::ObstacleBox;
-use skills::obstacle_walk::{Cause, CourseWalk, WalkSetup};
+use skills::obstacle_walk::{AheadParams, Cause, CourseWalk, WalkSetup};
 use skills::search::{SearchParams, weights_for};
 use stage::Artifacts;
 
@@ -148,8 +148,10 @@ pub struct CoursesContext {
     /// Chapter 9's adjusted boxes.
     pub boxes: Vec<ObstacleBox>,
     /// gaitfarm's terrain walker: chapter 9's start and gait with its own
-    /// search (the obstacle's profile in its goal).
+    /// search (the obstacle's profile in its goal), and what it sees and
+    /// plans.
     pub ahead: WalkSetup,
+    pub terrain_walker: AheadParams,
 }
 
 impl CoursesContext {
@@ -165,6 +167,7 @@ pub(crate) fn context(
     model: &ModelParams,
     searches: &BTreeMap<String, SearchParams>,
     p: &RandomCoursesParams,
+    t: &AheadParams,
     a: &Artifacts,
 ) -> CoursesContext {
     let v = a.virtual_evaluation.as_ref();
@@ -179,7 +182,6 @@ pub(crate) fn context(
         start: v.map(|v| v.start),
         gait: v.and_then(|v| v.gait.clone()),
     };
-    let t = &p.terrain_walker;
     let ahead_search = SearchParams {
         profile_lead_m: Some(t.profile_lead_m),
         ..searches[&t.search].clone()
@@ -194,6 +196,7 @@ pub(crate) fn context(
         params: p.clone(),
         boxes: v.map(|v| v.adjuster.boxes.clone()).unwrap_or_default(),
         ahead,
+        terrain_walker: t.clone(),
     }
 }
 
@@ -261,6 +264,93 @@ pub fn failure_class(w: &CourseWalk, fall_rad: f64) -> Option<&'static str> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::params::ObstacleCount;
+
+    /// A walk that stopped standing on a step up (both feet just beyond its
+    /// edge) is charged with the step up, not with the fence after it; one
+    /// that stopped astride the fence or in front of it, with the fence.
+    #[test]
+    fn a_failure_is_charged_to_the_obstacle_nearest_the_feet() {
+        let p = RandomCoursesParams::default();
+        let kinds = [Kind::StepUp, Kind::Fence, Kind::SlopeUp];
+        let (terrain, marks) = lay(&p, &kinds, 0.09, p.spacing_m);
+        let step = marks[0].0;
+        // On the step: the ground under both feet is the step's.
+        let (rear, front) = (step + 0.004, step + 0.017);
+        assert_eq!(terrain.surface(rear).height, p.step_height_m);
+        assert_eq!(charge(&marks, rear, front), Some((0, "after")));
+        // The rule it replaces, the first far edge beyond the rear foot,
+        // names the fence.
+        assert_eq!(marks.iter().position(|m| m.1 > rear), Some(1));
+        let fence = marks[1].0;
+        assert_eq!(
+            charge(&marks, fence - 0.01, fence + 0.005),
+            Some((1, "astride"))
+        );
+        assert_eq!(
+            charge(&marks, fence - 0.03, fence - 0.01),
+            Some((1, "before"))
+        );
+        // Past the last obstacle: charged to it.
+        let last = marks[2].1;
+        assert_eq!(charge(&marks, last + 0.01, last + 0.02), Some((2, "after")));
+        // Before any obstacle, or with no dots: the first.
+        assert_eq!(
+            charge(&marks, f64::NEG_INFINITY, f64::NEG_INFINITY),
+            Some((0, "before"))
+        );
+        assert_eq!(charge(&[], 0.0, 0.0), None);
+    }
+
+    /// The generator follows the manifest: over 10,000 draws the five kinds
+    /// are uniform and, with `up-to`, so are the counts 1-4 (χ² below its
+    /// 0.1% quantile: 18.47 with 4 degrees of freedom, 16.27 with 3);
+    /// `exactly` always draws `obstacles`; laid, the obstacles stand the
+    /// spacing apart.
+    #[test]
+    fn the_generator_draws_kinds_counts_and_spacings_as_the_manifest_says() {
+        let chi2 = |counts: &[u64]| {
+            let n: u64 = counts.iter().sum();
+            let e = n as f64 / counts.len() as f64;
+            counts
+                .iter()
+                .map(|&c| (c as f64 - e).powi(2) / e)
+                .sum::<f64>()
+        };
+        let p = RandomCoursesParams::default();
+        let (mut kinds, mut counts) = ([0u64; 5], [0u64; 4]);
+        for unit in 0..10_000 {
+            let mut rng = model::base::rng::unit_rng(1991, "t", "t", unit);
+            let drawn = draw(&p, &mut rng);
+            counts[drawn.len() - 1] += 1;
+            for k in &drawn {
+                kinds[Kind::ALL.iter().position(|a| a == k).unwrap()] += 1;
+            }
+            let (_, marks) = lay(&p, &drawn, 0.1, p.spacing_m);
+            for w in marks.windows(2) {
+                assert!((w[1].0 - w[0].1 - p.spacing_m).abs() < 1e-12);
+            }
+        }
+        assert!(chi2(&kinds) < 18.47, "kinds {kinds:?}");
+        assert!(chi2(&counts) < 16.27, "counts {counts:?}");
+        let exactly = RandomCoursesParams {
+            obstacle_count: ObstacleCount::Exactly,
+            obstacles: 3,
+            ..p.clone()
+        };
+        for unit in 0..100 {
+            let mut rng = model::base::rng::unit_rng(1991, "t", "t", unit);
+            assert_eq!(draw(&exactly, &mut rng).len(), 3);
+        }
+        // A spacing too short to hold an obstacle is refused.
+        let short = RandomCoursesParams {
+            spacing_m: 0.005,
+            ..p
+        };
+        let mut c = model::base::check::Checker::default();
+        short.check(&mut c, &skills::search::default_searches());
+        assert!(format!("{c:?}").contains("spacing-m"), "{c:?}");
+    }
 
     #[test]
     fn a_course_lays_its_obstacles_spacing_apart() {

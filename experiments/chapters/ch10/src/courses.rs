@@ -44,7 +44,13 @@ impl TypedStage for Courses {
     };
 
     fn prepare(m: &Inputs, a: &Artifacts) -> CoursesContext {
-        context(&m.model, &m.searches, &m.random_courses, a)
+        context(
+            &m.model,
+            &m.searches,
+            &m.random_courses,
+            &m.terrain_walker,
+            a,
+        )
     }
 
     fn units(c: &CoursesContext) -> u64 {
@@ -65,7 +71,7 @@ impl TypedStage for Courses {
                 let w = c.walk.walk(&model, &terrain, &c.boxes, goal);
                 let a = c
                     .ahead
-                    .walk_ahead(&model, &terrain, &p.terrain_walker, goal);
+                    .walk_ahead(&model, &terrain, &c.terrain_walker, goal);
                 ((terrain, marks, w), a)
             })
             .unzip();
@@ -383,7 +389,7 @@ impl Tally {
     /// both spacings with their counts, the crossed courses by backtracks,
     /// and the share crossed with none.
     fn departures(&self, n: usize, c: &CoursesContext) -> Vec<Departure> {
-        let t = &c.params.terrain_walker;
+        let t = &c.terrain_walker;
         let by = format!(
             "gaitfarm's terrain walker (search `{}`, sensing range {} mm, {} steps planned)",
             t.search,

@@ -39,9 +39,6 @@ model::params! {
         walk: WalkParams = WalkParams { max_backtracks: 20, max_steps: 200, ..WalkParams::default() };
         /// A course is crossed with both feet this far beyond its last obstacle.
         goal_margin_m: f64 = 0.02, real(0.0, 1.0);
-        /// gaitfarm's terrain walker (a departure), walked on the same
-        /// courses with the same `walk` limits.
-        terrain_walker: AheadParams = AheadParams::default();
     }
     check(p, c, searches: &BTreeMap<String, SearchParams>) {
         c.custom(
@@ -64,14 +61,6 @@ model::params! {
             );
         }
         c.section("walk", |c| p.walk.check(c));
-        c.section("terrain-walker", |c| {
-            p.terrain_walker.check(c);
-            c.custom(
-                "search",
-                searches.contains_key(&p.terrain_walker.search),
-                &format!("`{}` is not one of the searches", p.terrain_walker.search),
-            );
-        });
     }
 }
 
@@ -127,6 +116,9 @@ pub struct Inputs {
     pub searches: BTreeMap<String, SearchParams>,
     pub random_courses: RandomCoursesParams,
     pub rough_terrain: RoughTerrainParams,
+    /// gaitfarm's terrain walker, walked on the same courses with the same
+    /// `walk` limits.
+    pub terrain_walker: AheadParams,
 }
 
 impl Default for Inputs {
@@ -136,6 +128,7 @@ impl Default for Inputs {
             searches: skills::search::default_searches(),
             random_courses: RandomCoursesParams::default(),
             rough_terrain: RoughTerrainParams::default(),
+            terrain_walker: AheadParams::default(),
         }
     }
 }

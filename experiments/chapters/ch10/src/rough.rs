@@ -44,7 +44,13 @@ impl TypedStage for Rough {
 
     fn prepare(m: &Inputs, a: &Artifacts) -> RoughContext {
         RoughContext {
-            courses: context(&m.model, &m.searches, &m.random_courses, a),
+            courses: context(
+                &m.model,
+                &m.searches,
+                &m.random_courses,
+                &m.terrain_walker,
+                a,
+            ),
             rough: m.rough_terrain.clone(),
         }
     }
@@ -72,7 +78,7 @@ impl TypedStage for Rough {
             ahead: c
                 .courses
                 .ahead
-                .walk_ahead(&model, &terrain, &p.terrain_walker, goal),
+                .walk_ahead(&model, &terrain, &c.courses.terrain_walker, goal),
         }
     }
 
@@ -117,7 +123,7 @@ impl TypedStage for Rough {
         if n > 0 {
             out.metrics
                 .push(metric(ROUGH, "failure_rate", fails as f64 / n as f64).with_count(fails, n));
-            let t = &c.courses.params.terrain_walker;
+            let t = &c.courses.terrain_walker;
             out.departures.push(Departure::rate(
                 ROUGH,
                 "terrain-walker.failure_rate".into(),

@@ -95,6 +95,7 @@ pub struct Inputs {
     pub searches: BTreeMap<String, SearchParams>,
     pub random_courses: RandomCoursesParams,
     pub course_sweep: CourseSweepParams,
+    pub terrain_walker: skills::obstacle_walk::AheadParams,
 }
 
 impl Default for Inputs {
@@ -104,6 +105,7 @@ impl Default for Inputs {
             searches: skills::search::default_searches(),
             random_courses: RandomCoursesParams::default(),
             course_sweep: CourseSweepParams::default(),
+            terrain_walker: skills::obstacle_walk::AheadParams::default(),
         }
     }
 }
@@ -145,7 +147,13 @@ impl TypedStage for Points {
 
     fn prepare(m: &Inputs, a: &Artifacts) -> SweepContext {
         SweepContext {
-            courses: context(&m.model, &m.searches, &m.random_courses, a),
+            courses: context(
+                &m.model,
+                &m.searches,
+                &m.random_courses,
+                &m.terrain_walker,
+                a,
+            ),
             sweep: m.course_sweep.clone(),
         }
     }

@@ -51,9 +51,10 @@ impl NormalWalk {
 }
 
 model::params! {
-    /// gaitfarm's terrain walker (a departure): how far it sees and how far
-    /// it plans. It walks with no boxes: while the ground in view is not
-    /// level it plans `plan-steps` steps ahead on the ground it sees.
+    /// `[terrain-walker]`: gaitfarm's terrain walker (a departure), walked
+    /// beside the thesis's walker in 9.4 and chapter 10: how far it sees and
+    /// how far it plans. It walks with no boxes: while the ground in view is
+    /// not level it plans `plan-steps` steps ahead on the ground it sees.
     pub struct AheadParams {
         /// Its search (one of `[searches]`), with the obstacle's profile in
         /// its goal (`profile-lead-m`).
@@ -74,5 +75,12 @@ model::params! {
         /// Beam searches one plan may spend; when it is spent the plan that
         /// got furthest is taken.
         plan_budget: u64 = 30, count(1, 100_000);
+    }
+    check(p, c, searches: &std::collections::BTreeMap<String, crate::search::SearchParams>) {
+        c.custom(
+            "search",
+            searches.contains_key(&p.search),
+            &format!("`{}` is not one of the searches", p.search),
+        );
     }
 }

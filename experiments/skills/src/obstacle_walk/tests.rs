@@ -219,3 +219,93 @@ fn on_flat_ground_the_controller_walks_every_step_and_search_mode_none() {
     assert_eq!(searched, walk(&p, None), "`search` ignores the gait");
     assert_ne!(searched.dots, held.dots);
 }
+
+/// gaitfarm's terrain walker over `terrain` from the fixture's start, with
+/// the capture search and the obstacle's profile in its goal, and no gait.
+fn ahead_walk(model: &Model, terrain: &Terrain, a: &AheadParams, goal: f64) -> CourseWalk {
+    let search = SearchParams {
+        profile_lead_m: Some(a.profile_lead_m),
+        ..SearchParams::gaitfarm_capture()
+    };
+    let p = WalkParams {
+        max_backtracks: 20,
+        max_steps: 200,
+        ..WalkParams::default()
+    };
+    Walking {
+        ahead: Some(a),
+        weights: [0.0, 1.0, 1.0, 0.0, 1.0, 1.0, 1.0],
+        ..without_boxes(model, terrain, &search, &p, None)
+    }
+    .walk(gait_from_walk(189, 3).walker(), goal)
+}
+
+/// A course that opens with a fence one spacing (90 mm) ahead of the front
+/// foot: the normal search, which reads the ground only under the free
+/// foot, walks into it and fails; the terrain walker, planning over the
+/// ground it sees, crosses it.
+#[test]
+fn the_terrain_walker_crosses_a_fence_the_blind_search_fails() {
+    let model = model();
+    let start = gait_from_walk(189, 3).walker();
+    let front = start.foot[0].max(start.free_foot(&model)[0]);
+    let terrain = fence_at(front + 0.09);
+    let goal = front + 0.09 + WALL_WIDTH_M + 0.02;
+    let search = SearchParams::gaitfarm();
+    let p = WalkParams {
+        max_backtracks: 20,
+        max_steps: 200,
+        ..WalkParams::default()
+    };
+    let blind = without_boxes(&model, &terrain, &search, &p, None).walk(start, goal);
+    assert!(
+        !blind.crossed(),
+        "the blind search crossed: {:?}",
+        blind.end
+    );
+    let a = AheadParams::default();
+    let ahead = ahead_walk(&model, &terrain, &a, goal);
+    assert!(ahead.crossed(), "{:?} {:?}", ahead.end, ahead.cause);
+}
+
+/// The terrain walker senses only the ground within its range: a fence
+/// placed just beyond the range of every step start changes nothing of the
+/// plan while it is out of sight, and a range that reaches it does.
+#[test]
+fn the_terrain_walkers_plan_ignores_the_ground_beyond_its_sensing_range() {
+    let model = model();
+    let start = gait_from_walk(189, 3).walker();
+    let front = start.foot[0].max(start.free_foot(&model)[0]);
+    let a = AheadParams {
+        sensing_range_m: 0.05,
+        ..AheadParams::default()
+    };
+    let near = fence_at(front + 0.03);
+    let goal = front + 0.03 + WALL_WIDTH_M + 0.02;
+    let alone = ahead_walk(&model, &near, &a, goal);
+    // A second fence just beyond the range from the furthest front foot of
+    // the walk over the first one alone.
+    let furthest = alone
+        .dots
+        .iter()
+        .map(|d| d.free[0].max(d.support[0]))
+        .fold(front, f64::max);
+    let mut far = near.clone();
+    far.obstacles
+        .push(fence_at(furthest + a.sensing_range_m + 0.005).obstacles[0]);
+    let both = ahead_walk(&model, &far, &a, goal);
+    assert_eq!(alone.commands, both.commands);
+    assert_eq!(alone.dots, both.dots);
+    // And the first step: a fence just beyond the range at the start is
+    // not in it, one the range reaches changes it.
+    let step = |range: f64, terrain: &Terrain| {
+        let a = AheadParams {
+            sensing_range_m: range,
+            ..AheadParams::default()
+        };
+        ahead_walk(&model, terrain, &a, goal).commands[0].clone()
+    };
+    let close = fence_at(front + 0.015);
+    assert_eq!(step(0.01, &close), step(0.01, &Terrain::flat()));
+    assert_ne!(step(0.03, &close), step(0.03, &Terrain::flat()));
+}
