@@ -19,6 +19,18 @@
 //! successes, fewer bounding planes, narrower). It stops when every box in
 //! turn kept its bounds.
 //!
+//! **Two departures, each an option** (9.2.3 adjusts a box's bounds and
+//! drops its dimensions; 9.2.4 removes an overlap from one box when "the
+//! obstacle crossing capabilities of the robot remain unaffected"):
+//! * removing a whole box is a candidate ([`Adjuster::with_box_removal`],
+//!   on by default; off, a box keeps at least its VEF, and an overlap with
+//!   no bounded dimension to cut along is left);
+//! * an overlap is cut by the cut that crosses most even when it crosses
+//!   fewer than before ([`OverlapCuts::Best`], the default), or, 9.2.4's
+//!   reading ([`OverlapCuts::Unaffected`]), only by a cut that crosses as
+//!   many as before; an overlap no cut keeps so is left, and the boxes'
+//!   moves may keep it (they never add one).
+//!
 //! **Compound moves** (gaitfarm's, `compound`): a round that keeps a move
 //! of a box's bounds also remembers every other move of that box that
 //! scored as well; the next round adds one more candidate, all of them at
@@ -113,6 +125,27 @@ impl ObstacleBox {
     }
 }
 
+/// How the adjuster cuts overlapping boxes apart (9.2.4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OverlapCuts {
+    /// gaitfarm's: every overlap is cut, by the cut that crosses most, even
+    /// when that is fewer than before.
+    Best,
+    /// 9.2.4's reading: a cut is kept only when the crossings stay as they
+    /// were (the best such); an overlap no cut keeps so is left.
+    Unaffected,
+}
+
+impl OverlapCuts {
+    pub fn name(self) -> &'static str {
+        match self {
+            OverlapCuts::Best => "best",
+            OverlapCuts::Unaffected => "unaffected",
+        }
+    }
+}
+
 /// What the adjuster does next.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 enum Phase {
@@ -138,19 +171,21 @@ pub struct Adjuster {
     /// The compound move the next round tries: box `boxed` with every
     /// move of the last round that scored as well as the one kept.
     pending: Option<ObstacleBox>,
+    /// Whether removing a whole box is a candidate (gaitfarm's).
+    remove: bool,
+    /// How overlaps are cut apart.
+    cuts: OverlapCuts,
+    /// Overlapping pairs left as they are (no cut kept the crossings, or
+    /// none was possible), as the boxes were when left.
+    left: Vec<(ObstacleBox, ObstacleBox)>,
 }
 
-/// Whether box `i` of `set` overlaps another box of it.
-fn overlaps_another(set: &[ObstacleBox], i: usize) -> bool {
+/// Whether box `i` of `set` overlaps a box of it that box `i` of `before`
+/// did not (the sets differ only in box `i`).
+fn new_overlap(before: &[ObstacleBox], set: &[ObstacleBox], i: usize) -> bool {
     set.iter()
         .enumerate()
-        .any(|(j, b)| j != i && set[i].overlaps(b))
-}
-
-fn first_overlap(set: &[ObstacleBox]) -> Option<(usize, usize)> {
-    (0..set.len())
-        .flat_map(|i| (i + 1..set.len()).map(move |j| (i, j)))
-        .find(|&(i, j)| set[i].overlaps(&set[j]))
+        .any(|(j, b)| j != i && set[i].overlaps(b) && !before[i].overlaps(&before[j]))
 }
 
 impl Adjuster {
@@ -164,7 +199,58 @@ impl Adjuster {
             rounds: 0,
             compound: false,
             pending: None,
+            remove: true,
+            cuts: OverlapCuts::Best,
+            left: Vec::new(),
         }
+    }
+
+    /// The same adjuster with removing a whole box a candidate or not (see
+    /// the module doc).
+    pub fn with_box_removal(mut self, on: bool) -> Adjuster {
+        self.remove = on;
+        self
+    }
+
+    /// The same adjuster cutting overlaps as `cuts` says.
+    pub fn with_overlap_cuts(mut self, cuts: OverlapCuts) -> Adjuster {
+        self.cuts = cuts;
+        self
+    }
+
+    /// Whether removing a whole box is a candidate.
+    pub fn removes_boxes(&self) -> bool {
+        self.remove
+    }
+
+    /// How overlaps are cut apart.
+    pub fn overlap_cuts(&self) -> OverlapCuts {
+        self.cuts
+    }
+
+    /// The first overlapping pair not left as it is.
+    fn next_overlap(&self) -> Option<(usize, usize)> {
+        let set = &self.boxes;
+        (0..set.len())
+            .flat_map(|i| (i + 1..set.len()).map(move |j| (i, j)))
+            .find(|&(i, j)| {
+                set[i].overlaps(&set[j])
+                    && !self
+                        .left
+                        .iter()
+                        .any(|(a, b)| *a == set[i] && *b == set[j])
+            })
+    }
+
+    /// The overlapping pairs among the boxes (after the overlaps are cut,
+    /// those left as they are: none unless 9.2.4's reading or no box
+    /// removal left some).
+    pub fn overlaps_left(&self) -> usize {
+        let set = &self.boxes;
+        (0..set.len())
+            .flat_map(|i| (i + 1..set.len()).map(move |j| (i, j)))
+            .filter(|&(i, j)| set[i].overlaps(&set[j]))
+            .count()
     }
 
     /// The same adjuster trying compound moves (see the module doc).
@@ -186,22 +272,24 @@ impl Adjuster {
     }
 
     /// The least score a candidate of this round needs to be kept: the
-    /// current boxes' while adjusting bounds, 0 (every score counts)
-    /// before and while cutting overlaps. A candidate's count may stop as
-    /// soon as it cannot reach it.
+    /// current boxes' while adjusting bounds (and while cutting overlaps
+    /// with [`OverlapCuts::Unaffected`]), 0 (every score counts) before
+    /// and while cutting overlaps with [`OverlapCuts::Best`]. A
+    /// candidate's count may stop as soon as it cannot reach it.
     pub fn needed(&self) -> u64 {
-        match (self.score, self.phase) {
-            (Some(s), Phase::Bounds { .. }) => s,
+        match (self.score, self.phase, self.cuts) {
+            (Some(s), Phase::Bounds { .. }, _) | (Some(s), Phase::Overlaps, OverlapCuts::Unaffected) => s,
             _ => 0,
         }
     }
 
     /// The box sets to score this round: the current boxes alone first;
-    /// then the ways of cutting apart the first overlapping pair; then
-    /// every move of one box: removing it, dropping one of its bounds, or
-    /// moving one bound a quarter of the box's width on that dimension
-    /// inward (never by less than the dimension's least step). A move that
-    /// makes two boxes overlap is not a candidate.
+    /// then the ways of cutting apart the first overlapping pair (not left
+    /// as it is); then every move of one box: removing it (with box
+    /// removal), dropping one of its bounds, or moving one bound a quarter
+    /// of the box's width on that dimension inward (never by less than the
+    /// dimension's least step). A move that makes two boxes overlap that
+    /// did not is not a candidate.
     pub fn candidates(&self) -> Vec<Vec<ObstacleBox>> {
         if self.score.is_none() {
             return vec![self.boxes.clone()];
@@ -221,7 +309,7 @@ impl Adjuster {
         };
         match self.phase {
             Phase::Overlaps => {
-                let Some((i, j)) = first_overlap(&self.boxes) else {
+                let Some((i, j)) = self.next_overlap() else {
                     return Vec::new();
                 };
                 let mut out: Vec<Vec<ObstacleBox>> = Vec::new();
@@ -237,7 +325,7 @@ impl Adjuster {
                         .into_iter()
                         .map(|c| replace(j, Some(c))),
                 );
-                if out.is_empty() {
+                if out.is_empty() && self.remove {
                     // No bounded dimension to cut along: one box goes.
                     out.push(replace(i, None));
                     out.push(replace(j, None));
@@ -246,7 +334,10 @@ impl Adjuster {
             }
             Phase::Bounds { boxed, .. } => {
                 let b = &self.boxes[boxed];
-                let mut out = vec![replace(boxed, None)];
+                let mut out = Vec::new();
+                if self.remove {
+                    out.push(replace(boxed, None));
+                }
                 for (k, bound) in b.bounds.iter().enumerate() {
                     let mut dropped = b.clone();
                     dropped.bounds.remove(k);
@@ -272,7 +363,14 @@ impl Adjuster {
                 {
                     out.push(replace(boxed, Some(c.clone())));
                 }
-                out.retain(|set| set.len() < self.boxes.len() || !overlaps_another(set, boxed));
+                out.retain(|set| {
+                    set.len() < self.boxes.len() || !new_overlap(&self.boxes, set, boxed)
+                });
+                if out.is_empty() {
+                    // Nothing to try (no bound, no removal): the box as it
+                    // is, so that the round still moves on.
+                    out.push(self.boxes.clone());
+                }
                 out
             }
         }
@@ -299,8 +397,9 @@ impl Adjuster {
         };
         let phase = self.phase;
         self.pending = None;
+        let any_cut = phase == Phase::Overlaps && self.cuts == OverlapCuts::Best;
         let best = (0..candidates.len())
-            .filter(|&i| phase == Phase::Overlaps || scores[i] >= current)
+            .filter(|&i| any_cut || scores[i] >= current)
             .min_by(|&a, &b| {
                 self.key(&candidates[a], scores[a])
                     .partial_cmp(&self.key(&candidates[b], scores[b]))
@@ -308,9 +407,17 @@ impl Adjuster {
             });
         match self.phase {
             Phase::Overlaps => {
-                if let Some(i) = best {
-                    self.boxes = candidates[i].clone();
-                    self.score = Some(scores[i]);
+                match best {
+                    Some(i) => {
+                        self.boxes = candidates[i].clone();
+                        self.score = Some(scores[i]);
+                    }
+                    None => {
+                        // No cut keeps the crossings: the overlap is left.
+                        let (i, j) = self.next_overlap().expect("a pair was cut");
+                        self.left
+                            .push((self.boxes[i].clone(), self.boxes[j].clone()));
+                    }
                 }
                 self.settle_overlaps();
             }
@@ -355,13 +462,31 @@ impl Adjuster {
         }
     }
 
+    /// Moves on to the bounds once no overlap is left to cut: overlaps
+    /// with no candidate at all (no bounded dimension to cut along, no box
+    /// removal) are left at once.
     fn settle_overlaps(&mut self) {
-        if first_overlap(&self.boxes).is_none() {
-            self.phase = Phase::Bounds {
-                boxed: 0,
-                unchanged: 0,
-            };
+        while let Some((i, j)) = self.next_overlap() {
+            if !self.candidates_of_overlap_empty() {
+                return;
+            }
+            self.left
+                .push((self.boxes[i].clone(), self.boxes[j].clone()));
         }
+        self.phase = Phase::Bounds {
+            boxed: 0,
+            unchanged: 0,
+        };
+    }
+
+    /// Whether the first overlap not left has no cut (and no removal) to try.
+    fn candidates_of_overlap_empty(&self) -> bool {
+        let Some((i, j)) = self.next_overlap() else {
+            return true;
+        };
+        !self.remove
+            && self.boxes[i].without(&self.boxes[j]).is_empty()
+            && self.boxes[j].without(&self.boxes[i]).is_empty()
     }
 }
 
@@ -696,5 +821,81 @@ mod tests {
             "{:?}",
             a.boxes
         );
+    }
+
+    /// A box that only does harm: gaitfarm's adjuster removes it; with
+    /// box removal off (9.2.3) it is never a candidate to remove, and the
+    /// adjuster keeps the box, narrowed to where it harms least.
+    #[test]
+    fn without_box_removal_a_box_is_never_removed() {
+        let start = ObstacleBox {
+            vef: vef(),
+            bounds: vec![Bound {
+                dim: 0,
+                lo: 0.0,
+                hi: 8.0,
+            }],
+        };
+        // Each of x = 1, 3, 5, 7 inside the box costs a crossing.
+        let score = |set: &[ObstacleBox]| -> u64 {
+            4 - [1.0, 3.0, 5.0, 7.0]
+                .iter()
+                .filter(|&&x| set.iter().any(|b| b.contains(&[x])))
+                .count() as u64
+        };
+        let mut gaitfarm = Adjuster::new(vec![start.clone()], vec![0.5]);
+        adjust(&mut gaitfarm, score);
+        assert!(gaitfarm.boxes.is_empty(), "{:?}", gaitfarm.boxes);
+        assert_eq!(gaitfarm.score, Some(4));
+        let mut thesis = Adjuster::new(vec![start], vec![0.5]).with_box_removal(false);
+        let mut removals = 0;
+        while !thesis.done() {
+            let candidates = thesis.candidates();
+            removals += candidates.iter().filter(|c| c.is_empty()).count();
+            let scores: Vec<u64> = candidates.iter().map(|c| score(c)).collect();
+            thesis.advance(&scores);
+            assert!(thesis.rounds < 1000);
+        }
+        assert_eq!(removals, 0);
+        assert_eq!(thesis.boxes.len(), 1);
+        assert!(thesis.score.unwrap() >= 3, "{:?}", thesis.boxes);
+    }
+
+    /// Two overlapping boxes whose every cut loses a crossing: gaitfarm's
+    /// adjuster cuts them apart anyway, at a cost; 9.2.4's reading leaves
+    /// the overlap, keeps every crossing, and no move adds an overlap.
+    #[test]
+    fn the_thesiss_overlap_cuts_never_lower_the_score() {
+        let b = |q: Qual, lo: f64, hi: f64| ObstacleBox {
+            vef: Vef(vec![Qual::Zero, q]),
+            bounds: vec![Bound { dim: 0, lo, hi }],
+        };
+        // Crossings need (0+) at 2 and 7 and (0-) at 6 and 11: no cut of
+        // [0, 10] against [5, 12] keeps them all.
+        let score = |set: &[ObstacleBox]| {
+            let at = |q: Qual, x: f64| set.iter().any(|b| b.vef.0[1] == q && b.contains(&[x]));
+            u64::from(at(Qual::Plus, 2.0))
+                + u64::from(at(Qual::Plus, 7.0))
+                + u64::from(at(Qual::Minus, 6.0))
+                + u64::from(at(Qual::Minus, 11.0))
+        };
+        let boxes = vec![b(Qual::Plus, 0.0, 10.0), b(Qual::Minus, 5.0, 12.0)];
+        let mut gaitfarm = Adjuster::new(boxes.clone(), vec![0.5]);
+        adjust(&mut gaitfarm, score);
+        assert!(gaitfarm.score.unwrap() < 4, "{:?}", gaitfarm.boxes);
+        assert_eq!(gaitfarm.overlaps_left(), 0);
+        let mut thesis = Adjuster::new(boxes, vec![0.5]).with_overlap_cuts(OverlapCuts::Unaffected);
+        thesis.advance(&[score(&thesis.candidates()[0])]);
+        assert_eq!(thesis.needed(), 4, "a cut must keep every crossing");
+        let mut scores = Vec::new();
+        while !thesis.done() {
+            let s: Vec<u64> = thesis.candidates().iter().map(|c| score(c)).collect();
+            thesis.advance(&s);
+            scores.push(thesis.score.unwrap());
+            assert!(thesis.rounds < 1000);
+        }
+        assert!(scores.iter().all(|&s| s == 4), "{scores:?}");
+        assert_eq!(thesis.boxes.len(), 2);
+        assert_eq!(thesis.overlaps_left(), 1, "{:?}", thesis.boxes);
     }
 }

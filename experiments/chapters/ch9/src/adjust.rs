@@ -10,6 +10,7 @@ use model::Model;
 use model::base::rng::UnitRng;
 use skills::obstacle_space::{
     BoundEntry, BoxEntry, OBSTACLE_SPACES_FILE, OBSTACLE_SPACES_FORMAT, ObstacleBox, ObstacleSpaces,
+    OverlapCuts,
 };
 use skills::obstacle_walk::{
     Course, DIMS, DISTANCE, FOOT_HEIGHT, OBSTACLE_HEIGHT, OBSTACLE_WIDTH,
@@ -230,22 +231,41 @@ fn rounds_table(v: &VirtualEvaluationArtifacts) -> Table {
 
 /// The note of the adjustment: its rounds, test crossings and score.
 fn adjuster_note(v: &VirtualEvaluationArtifacts) -> String {
+    let a = &v.adjuster;
     format!(
         "The boundary adjuster took {} rounds ({}) with {} test crossings per candidate ({} walked: \
          a candidate stops at the failure that leaves it short of the score it needs); its boxes \
-         score {} of {} and are {} box(es) after adjustment (from {}).",
-        v.adjuster.rounds,
-        if v.adjuster.done() {
+         score {} of {} and are {} box(es) after adjustment (from {}), {} overlapping pair(s) \
+         left. Removing a whole box {} (`remove-boxes = {}`; 9.2.3 only adjusts bounds and \
+         drops dimensions); overlaps were cut with `overlap-cuts = \"{}\"` ({}).",
+        a.rounds,
+        if a.done() {
             "converged"
         } else {
             "stopped at `max-rounds`"
         },
         v.tests.len(),
         v.history.iter().map(|h| h[3]).sum::<u64>(),
-        v.adjuster.score.unwrap_or(0),
+        a.score.unwrap_or(0),
         v.tests.len(),
-        v.adjuster.boxes.len(),
+        a.boxes.len(),
         v.initial.len(),
+        a.overlaps_left(),
+        if a.removes_boxes() {
+            "was a candidate, gaitfarm's departure"
+        } else {
+            "was not a candidate"
+        },
+        a.removes_boxes(),
+        a.overlap_cuts().name(),
+        match a.overlap_cuts() {
+            OverlapCuts::Best => {
+                "gaitfarm's departure: the cut that crosses most, even when fewer than before"
+            }
+            OverlapCuts::Unaffected => {
+                "9.2.4's reading: only a cut with which the crossings stay as many as before"
+            }
+        },
     )
 }
 

@@ -507,7 +507,9 @@ fn evaluation_artifacts(
         gait: c.gait.clone().ok(),
         dims,
         adjuster: Adjuster::new(initial.clone(), p.min_steps())
-            .with_compound_moves(p.compound_moves),
+            .with_compound_moves(p.compound_moves)
+            .with_box_removal(p.remove_boxes)
+            .with_overlap_cuts(p.overlap_cuts),
         initial,
         max_rounds: p.max_rounds,
         threshold: p.threshold,

@@ -8,6 +8,7 @@ use model::ModelParams;
 use skills::obstacle_walk::{
     DIMS, FOOT_HEIGHT, INNER, OBSTACLE_HEIGHT, OBSTACLE_WIDTH, WalkParams,
 };
+use skills::obstacle_space::OverlapCuts;
 use skills::search::SearchParams;
 use skills::step_feedback::GaitfarmControlParams;
 
@@ -43,6 +44,14 @@ model::params! {
         /// Whether the adjuster also tries, each round, every move of the last
         /// round that scored as well as the one kept, at once (gaitfarm's).
         compound_moves: bool = true;
+        /// Whether the adjuster may remove a whole box (gaitfarm's: 9.2.3
+        /// only adjusts a box's bounds and drops its dimensions).
+        remove_boxes: bool = true;
+        /// How overlapping boxes are cut apart (9.2.4): `best` (gaitfarm's:
+        /// the cut that crosses most, even when fewer than before) or
+        /// `unaffected` (9.2.4: only a cut that crosses as many as before;
+        /// an overlap no cut keeps so is left).
+        overlap_cuts: OverlapCuts = OverlapCuts::Best;
         /// 9.4: where steps up, steps down and trenches are placed, m ahead of
         /// the front foot (5 positions over 5-50 mm).
         positions_m: Vec<f64> = vec![0.005, 0.01625, 0.0275, 0.03875, 0.05];

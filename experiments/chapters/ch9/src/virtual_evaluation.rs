@@ -68,10 +68,15 @@ pub const EXPERIMENT: Experiment = Experiment {
              score is the number of test crossings (a fence and steps up and down at each of \
              `test-positions-m`) that succeed, each candidate one unit walking them in order until \
              it has walked them all or can no longer reach the score it needs (while adjusting \
-             bounds, the current boxes'; so a score below it is a lower bound); it first cuts overlapping boxes apart (keeping the cut \
-             that crosses most), then, box by box, tries removing the box, dropping one of its \
-             bounds, or moving one bound a quarter of its width inward, and keeps the candidate with \
-             at least as many successes and fewest bounding planes, then the narrowest; with \
+             bounds, the current boxes'; so a score below it is a lower bound); it first cuts overlapping \
+             boxes apart along one bounded dimension they share (`overlap-cuts = \"best\"`, \
+             gaitfarm's: the cut that crosses most, even when that is fewer than before; \
+             `\"unaffected\"`, 9.2.4's reading: only a cut with which the crossings stay as many as \
+             before, an overlap no cut keeps so being left), then, box by box, tries removing the \
+             box (`remove-boxes`, gaitfarm's: 9.2.3 only adjusts a box's bounds and drops its \
+             dimensions), dropping one of its bounds, or moving one bound a quarter of its width \
+             inward (a move may not make a box overlap another it did not), and keeps the candidate \
+             with at least as many successes and fewest bounding planes, then the narrowest; with \
              `compound-moves` (gaitfarm's) each round also tries every move of the last round's box \
              that scored as well as the one kept, all at once, kept only when preferred. The walker \
              walks normally outside every box and by the box's VEF inside it (9.1.2's \
@@ -93,7 +98,9 @@ pub const EXPERIMENT: Experiment = Experiment {
              normal walk alone (the variant `normal-search`: no boxes; its normal steps are the \
              gait's under the controller where that holds it and the search's otherwise, like every \
              walk's), with the boxes before adjustment and with them after. \
-             Departures: the normal search is gaitfarm's; the thesis learns from 10 step exemplars, \
+             Departures: the normal search is gaitfarm's; with the defaults the adjuster may remove \
+             a whole box and may cut an overlap apart at a cost in crossings (`remove-boxes = \
+             false`, `overlap-cuts = \"unaffected\"` give 9.2.3's and 9.2.4's readings); the thesis learns from 10 step exemplars, \
              gaitfarm from every crossing chapter 8 made (fences, steps down, trenches and slopes) \
              and the teacher's (by default steps up, which chapter 8 never crossed); the teacher is gaitfarm's; the distance is to the nearest \
              unpassed obstacle of any kind (the thesis's distance-to-obstacle of 9.4.2).",

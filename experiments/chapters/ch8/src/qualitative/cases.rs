@@ -146,18 +146,27 @@ pub struct Attempt {
     pub trial: Trial,
     /// Repertoire size when the attempt started.
     pub repertoire: u64,
+    /// Transfer: the walk toward the obstacle, which stood from its start.
+    pub approach: Approach,
 }
 
-/// A unit's output.
+/// A transfer attempt's walk toward its standing obstacle (8.2.3); empty
+/// for the other cases.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Approach {
+    /// The step ends, and what walked each step.
+    pub ends: Vec<Walker>,
+    pub by: Vec<TransferWalk>,
+    /// Why the walk stopped where it did (the controller failed, the next
+    /// step would reach the obstacle, the step limit).
+    pub stop: Option<String>,
+    /// Whether it stopped because the next step would reach the obstacle.
+    pub reached: bool,
+}
+
+/// A unit's output: its attempts, in order.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CrossOutput {
-    /// Transfer: the step ends of the walk toward the obstacle, and what
-    /// walked each step.
-    pub approach: Vec<Walker>,
-    pub approach_by: Vec<TransferWalk>,
-    /// Transfer with the controller: why it stopped before
-    /// `transfer-steps`, when it did.
-    pub controller_stop: Option<String>,
     pub attempts: Vec<Attempt>,
 }
 
@@ -185,8 +194,58 @@ pub(super) fn mods(path: &[Modification]) -> String {
     path.iter().map(|m| m.name()).collect::<Vec<_>>().join(" ")
 }
 
+/// What a case crossed of its fences, mm (0: none).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct FenceReach {
+    /// 8.2's "crosses fences of up to h": the largest h such that every
+    /// fence tried of height ≤ h was crossed with both legs (the thesis's
+    /// metric).
+    pub up_to: f64,
+    /// The highest fence crossed with both legs, lower ones crossed or not
+    /// (a departure row).
+    pub both: f64,
+    /// The highest fence with at least one leg across (a departure row).
+    pub one: f64,
+}
+
+/// The largest h such that every fence of `fences` ((height mm, crossed))
+/// of height ≤ h was crossed; 0 when the lowest was not.
+pub(super) fn crossed_up_to(fences: &[(f64, bool)]) -> f64 {
+    let mut sorted = fences.to_vec();
+    // A failure at a height comes before a crossing at the same height.
+    sorted.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let mut up_to = 0.0;
+    for (h, crossed) in sorted {
+        if !crossed {
+            break;
+        }
+        up_to = h;
+    }
+    up_to
+}
+
+/// What `case`'s attempts crossed of its fences ([`FenceReach`]).
+pub(super) fn fence_reach(case: &Case, attempts: &[&Attempt]) -> FenceReach {
+    let (both, one) = highest(case, attempts);
+    let fences: Vec<(f64, bool)> = attempts
+        .iter()
+        .map(|a| {
+            (
+                case.obstacles[a.obstacle].height_mm,
+                a.trial.end == TrialEnd::Crossed,
+            )
+        })
+        .filter(|(h, _)| h.is_finite())
+        .collect();
+    FenceReach {
+        up_to: crossed_up_to(&fences),
+        both,
+        one,
+    }
+}
+
 /// Highest fence crossed with both legs, and with at least one, mm (0: none).
-pub(super) fn highest(case: &Case, attempts: &[&Attempt]) -> (f64, f64) {
+fn highest(case: &Case, attempts: &[&Attempt]) -> (f64, f64) {
     let mut both: f64 = 0.0;
     let mut one: f64 = 0.0;
     for at in attempts {
@@ -211,5 +270,86 @@ pub(super) fn step_used(s: &TrialStep) -> String {
         format!("gait {}", s.candidate.origin + 1)
     } else {
         mods(&s.candidate.path)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use model::BipedState;
+    use skills::crossing::Trial;
+
+    /// An attempt at obstacle `obstacle` that ended `end`.
+    fn planted(obstacle: usize, end: TrialEnd, feet: u8) -> Attempt {
+        let start = Walker::at_origin(BipedState::at_rest([0.0; 5]));
+        Attempt {
+            obstacle,
+            terrain: Terrain::flat(),
+            beyond_x: 0.0,
+            trial: Trial {
+                start,
+                steps: Vec::new(),
+                failed_search: None,
+                end,
+                most_feet_across: feet,
+            },
+            repertoire: 2,
+            approach: Approach::default(),
+        }
+    }
+
+    /// The weak pair failing at 2 mm and crossing 10 mm: "crosses fences
+    /// of up to" 0 mm (the thesis's metric), 10 mm the highest crossed
+    /// (the departure row), 12 mm with one leg.
+    #[test]
+    fn a_case_that_fails_the_lowest_fence_crosses_fences_of_up_to_0() {
+        let case = cases(&QualitativeParams::default())
+            .into_iter()
+            .find(|c| c.name == "weak-no-training")
+            .unwrap();
+        let h = |k: usize| case.obstacles[k].height_mm;
+        assert_eq!((h(0), h(4), h(5)), (2.0, 10.0, 12.0));
+        let atts = [
+            planted(0, TrialEnd::NoExecutableGait, 1),
+            planted(1, TrialEnd::Crossed, 2),
+            planted(4, TrialEnd::Crossed, 2),
+            planted(5, TrialEnd::StepLimit, 1),
+        ];
+        let refs: Vec<&Attempt> = atts.iter().collect();
+        let r = fence_reach(&case, &refs);
+        assert_eq!(r.up_to, 0.0);
+        assert_eq!(r.both, 10.0);
+        assert_eq!(r.one, 12.0);
+        // Crossing 2 mm as well: up to 10 (6 and 8 mm were not tried).
+        let mut atts = atts;
+        atts[0] = planted(0, TrialEnd::Crossed, 2);
+        let refs: Vec<&Attempt> = atts.iter().collect();
+        assert_eq!(fence_reach(&case, &refs).up_to, 10.0);
+    }
+
+    /// 8.2's "crosses fences of up to h": a case that fails at 2 mm and
+    /// crosses 10 mm crosses fences of up to 0 mm, whatever it crosses
+    /// higher up.
+    #[test]
+    fn every_fence_up_to_h_is_crossed() {
+        let planted = [
+            (2.0, false),
+            (4.0, true),
+            (6.0, true),
+            (8.0, false),
+            (10.0, true),
+        ];
+        assert_eq!(crossed_up_to(&planted), 0.0);
+        let from_2 = [(2.0, true), (4.0, true), (6.0, false), (8.0, true)];
+        assert_eq!(crossed_up_to(&from_2), 4.0);
+        // Order of the attempts does not matter.
+        let shuffled = [(8.0, true), (4.0, true), (6.0, false), (2.0, true)];
+        assert_eq!(crossed_up_to(&shuffled), 4.0);
+        let all = [(2.0, true), (4.0, true)];
+        assert_eq!(crossed_up_to(&all), 4.0);
+        // A height tried twice counts only if both crossed.
+        let twice = [(2.0, true), (4.0, true), (4.0, false), (6.0, true)];
+        assert_eq!(crossed_up_to(&twice), 2.0);
+        assert_eq!(crossed_up_to(&[]), 0.0);
     }
 }

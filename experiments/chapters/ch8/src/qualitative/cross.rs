@@ -18,7 +18,8 @@ use stage::readout::Departure;
 use stage::{Artifacts, Document, StageKey, StageOutput, TypedStage};
 
 use super::cases::{
-    Attempt, Case, CrossOutput, METRIC_CASES, ObstacleSpec, cases, fmt_mm, highest, place,
+    Approach, Attempt, Case, CrossOutput, METRIC_CASES, ObstacleSpec, cases, fence_reach, fmt_mm,
+    place,
 };
 use super::params::{Inputs, QualitativeParams, TransferWalk};
 use super::tables::{self, CaseTables};
@@ -39,10 +40,18 @@ pub struct CrossContext {
     example_table: CodeTable,
 }
 
-/// The walk toward the obstacle (8.2.3): up to `steps` executions of the
-/// pair's first gait under gaitfarm's controller (with `walk` =
-/// controller), then the search for the steps left. Returns the step ends,
-/// what walked each, and why the controller stopped early.
+/// The front foot's position along the walk, m.
+fn front(model: &Model, w: &Walker) -> f64 {
+    w.foot[0].max(w.free_foot(model)[0])
+}
+
+/// The walk toward the obstacle that stands on `terrain` from the start,
+/// its near edge at `near_x` (8.2.3): the pair's first gait under
+/// gaitfarm's controller (with `how` = controller or
+/// controller-then-search) until it fails to execute the gait or the next
+/// step would reach the obstacle (a foot at or beyond `near_x`); then,
+/// with controller-then-search or search, the search on toward the
+/// obstacle until it reaches it; at most `max_steps` steps in all.
 #[allow(clippy::too_many_arguments)]
 pub fn approach(
     model: &Model,
@@ -51,23 +60,24 @@ pub fn approach(
     control: &GaitfarmControlParams,
     search: &SearchParams,
     weights: [f64; 7],
+    terrain: &Terrain,
+    near_x: f64,
     start: Walker,
-    steps: u64,
-) -> (Vec<Walker>, Vec<TransferWalk>, Option<String>) {
-    let flat = Terrain::flat();
-    let mut ends = Vec::new();
-    let mut stop = None;
-    if how == TransferWalk::Controller {
+    max_steps: u64,
+) -> Approach {
+    let short = |w: &Walker| front(model, w) < near_x;
+    let mut a = Approach::default();
+    if how != TransferWalk::Search {
         let gait = pair.first_gait();
         match skills::control::gaitfarm(model, &gait, control) {
             Ok((ctl, _)) => {
                 let track = Track::of(model, &gait);
                 // One run per length, so that each step end is the end of a
                 // run with the controller's memory carried through.
-                for k in 1..=steps {
+                for k in 1..=max_steps {
                     let r = run_controlled(
                         model,
-                        &flat,
+                        terrain,
                         &track,
                         Some(&ctl),
                         &Plant::default(),
@@ -76,28 +86,53 @@ pub fn approach(
                         false,
                     );
                     if r.repeats < k {
-                        stop = Some(format!(
+                        a.stop = Some(format!(
                             "gaitfarm's controller failed in execution {k} of the first gait ({})",
                             r.failure.map_or("none".into(), |f| f.name())
                         ));
                         break;
                     }
-                    ends.push(r.end);
+                    if !short(&r.end) {
+                        a.stop = Some(format!(
+                            "execution {k} of the first gait would reach the obstacle"
+                        ));
+                        a.reached = true;
+                        break;
+                    }
+                    a.ends.push(r.end);
+                    a.by.push(TransferWalk::Controller);
                 }
             }
-            Err(e) => stop = Some(format!("gaitfarm's controller has no design: {e}")),
+            Err(e) => a.stop = Some(format!("gaitfarm's controller has no design: {e}")),
         }
     }
-    let mut by = vec![TransferWalk::Controller; ends.len()];
-    let here = ends.last().copied().unwrap_or(start);
-    let rest = steps - ends.len() as u64;
-    if rest > 0 {
-        let s = Searcher::new(model, &flat, search, weights, &here);
+    let rest = max_steps - a.ends.len() as u64;
+    if how != TransferWalk::Controller && !a.reached && rest > 0 {
+        let here = a.ends.last().copied().unwrap_or(start);
+        let s = Searcher::new(model, terrain, search, weights, &here);
         let w = walk(&s, here, rest);
-        ends.extend(w.steps.iter().map(|s| s.end));
-        by.resize(ends.len(), TransferWalk::Search);
+        let mut reached = false;
+        for st in &w.steps {
+            if !short(&st.end) {
+                reached = true;
+                break;
+            }
+            a.ends.push(st.end);
+            a.by.push(TransferWalk::Search);
+        }
+        a.reached = reached;
+        a.stop = Some(if reached {
+            "the search's next step would reach the obstacle".into()
+        } else if let Some(f) = &w.failure {
+            format!("the search found no step ({})", f.name())
+        } else {
+            "the walk's step limit".into()
+        });
     }
-    (ends, by, stop)
+    if a.stop.is_none() {
+        a.stop = Some("the walk's step limit".into());
+    }
+    a
 }
 
 #[derive(Debug)]
@@ -152,24 +187,16 @@ impl TypedStage for Cross {
             .as_ref()
             .expect("units only for pairs that exist");
         let model = Model::new(c.model);
-        let mut start = Walker::at_origin(pair.start);
-        let (mut approach_ends, mut approach_by, mut controller_stop) =
-            (Vec::new(), Vec::new(), None);
-        if case.transfer {
-            (approach_ends, approach_by, controller_stop) = approach(
-                &model,
-                pair,
-                c.params.transfer_walk,
-                &c.control,
-                &c.transfer_search,
-                c.transfer_weights,
-                start,
-                c.params.transfer_steps,
-            );
-            if let Some(last) = approach_ends.last() {
-                start = *last;
-            }
-        }
+        let origin = Walker::at_origin(pair.start);
+        // Transfer: the obstacle stands `transfer-steps` of the first
+        // gait's strides (its front foot's advance from the pair's start)
+        // further away, and the biped walks toward it first.
+        let gap_m = if case.transfer {
+            let stride = front(&model, &pair.first.end) - front(&model, &origin);
+            case.gap_m + c.params.transfer_steps as f64 * stride.max(0.0)
+        } else {
+            case.gap_m
+        };
         let mut repertoire = vec![pair.first.codes.clone(), pair.second.codes.clone()];
         let train = case.training.then_some(c.params.training_keeps);
         let obstacles: Vec<usize> = match which {
@@ -179,7 +206,24 @@ impl TypedStage for Cross {
         let attempts = obstacles
             .into_iter()
             .map(|k| {
-                let (terrain, beyond_x) = place(&model, &start, &case.obstacles[k], case.gap_m);
+                let (terrain, beyond_x) = place(&model, &origin, &case.obstacles[k], gap_m);
+                let approach = if case.transfer {
+                    approach(
+                        &model,
+                        pair,
+                        c.params.transfer_walk,
+                        &c.control,
+                        &c.transfer_search,
+                        c.transfer_weights,
+                        &terrain,
+                        terrain.obstacles[0].x,
+                        origin,
+                        c.params.transfer_max_steps,
+                    )
+                } else {
+                    Approach::default()
+                };
+                let start = approach.ends.last().copied().unwrap_or(origin);
                 let size = repertoire.len() as u64;
                 let trial = trial(
                     &model,
@@ -197,15 +241,11 @@ impl TypedStage for Cross {
                     beyond_x,
                     trial,
                     repertoire: size,
+                    approach,
                 }
             })
             .collect();
-        CrossOutput {
-            approach: approach_ends,
-            approach_by,
-            controller_stop,
-            attempts,
-        }
+        CrossOutput { attempts }
     }
     fn gather(
         c: &CrossContext,
@@ -214,8 +254,8 @@ impl TypedStage for Cross {
         out: &mut StageOutput,
     ) {
         let model = Model::new(c.model);
-        let (by_case, approach) = group_by_case(c, &outputs);
-        let transfer_t = tables::transfer_table(&model, &c.cases, &approach);
+        let by_case = group_by_case(c, &outputs);
+        let transfer_t = tables::transfer_table(&model, &c.cases, &by_case);
         let mut g = Gathered::new();
         for (ci, case) in c.cases.iter().enumerate() {
             let pair = c.pairs[case.pair].as_ref();
@@ -223,7 +263,7 @@ impl TypedStage for Cross {
             if atts.is_empty() {
                 continue;
             }
-            g.case(&model, &c.params, case, pair, atts, approach[ci], out);
+            g.case(&model, &c.params, case, pair, atts, out);
         }
         let (h, spec, terrain, tr) = example_trial(c, &model);
         out.figures.push(figures::example_crossing_figure(
@@ -253,22 +293,13 @@ impl TypedStage for Cross {
     }
 }
 
-/// Each case's attempts, in obstacle order, and a transfer case's first
-/// output (the walk toward its obstacle).
-fn group_by_case<'a>(
-    c: &CrossContext,
-    outputs: &'a [CrossOutput],
-) -> (Vec<Vec<&'a Attempt>>, Vec<Option<&'a CrossOutput>>) {
-    // Attempts per case, in obstacle order.
+/// Each case's attempts, in obstacle order.
+fn group_by_case<'a>(c: &CrossContext, outputs: &'a [CrossOutput]) -> Vec<Vec<&'a Attempt>> {
     let mut by_case: Vec<Vec<&Attempt>> = vec![Vec::new(); c.cases.len()];
-    let mut approach: Vec<Option<&CrossOutput>> = vec![None; c.cases.len()];
     for (o, &(ci, _)) in outputs.iter().zip(&c.units) {
         by_case[ci].extend(o.attempts.iter());
-        if c.cases[ci].transfer && approach[ci].is_none() {
-            approach[ci] = Some(o);
-        }
     }
-    (by_case, approach)
+    by_case
 }
 
 /// What the crossing gather accumulates over the cases.
@@ -304,7 +335,6 @@ impl Gathered {
         case: &Case,
         pair: Option<&Pair>,
         atts: &[&Attempt],
-        approach: Option<&CrossOutput>,
         out: &mut StageOutput,
     ) {
         let mut case_nodes = 0;
@@ -312,30 +342,36 @@ impl Gathered {
             case_nodes += self.attempt(case, pair, at);
         }
         self.total_nodes += case_nodes;
-        let (both, one) = highest(case, atts);
+        let reach = fence_reach(case, atts);
         let metric = METRIC_CASES
             .iter()
             .find(|(n, _)| *n == case.name)
             .map(|(_, k)| *k);
         let thesis = metric.map(|k| stage::thesis::value("qualitative", k));
-        self.tables
-            .summary(case, atts, (both, one), case_nodes, thesis);
+        self.tables.summary(case, atts, reach, case_nodes, thesis);
         if let Some(k) = metric {
             out.metrics
-                .push(stage::thesis::metric("qualitative", k, both));
+                .push(stage::thesis::metric("qualitative", k, reach.up_to));
         }
-        out.notes.push(notes::case_note(
-            model, case, atts, both, one, thesis, approach, p,
-        ));
+        out.notes
+            .push(notes::case_note(model, case, atts, reach, thesis, p));
         if atts
             .iter()
             .any(|a| case.obstacles[a.obstacle].height_mm.is_finite())
         {
             out.departures.push(Departure::new(
                 "qualitative",
+                format!("{}.highest_both_legs_mm", case.name),
+                "chapter 8's crossing search, the highest fence crossed (lower ones crossed or \
+                 not; 8.2 reports every fence up to h crossed)"
+                    .into(),
+                reach.both,
+            ));
+            out.departures.push(Departure::new(
+                "qualitative",
                 format!("{}.highest_one_leg_mm", case.name),
                 "chapter 8's crossing search, at least one leg across".into(),
-                one,
+                reach.one,
             ));
         }
         if let Some(animation) = figures::case_animation(model, case, atts) {
@@ -346,10 +382,10 @@ impl Gathered {
         }
         if case.transfer
             && case.name.starts_with("strong")
-            && let (Some(ap), Some(first)) = (approach, atts.first())
+            && let Some(first) = atts.first()
         {
             out.figures
-                .push(figures::transfer_figure(model, case, ap, first));
+                .push(figures::transfer_figure(model, case, first));
         }
     }
 

@@ -10,7 +10,7 @@ use skills::modify::Modification;
 use stage::readout::Animation;
 use stage::{Figure, Series, SeriesStyle};
 
-use super::cases::{Attempt, Case, CrossOutput, ObstacleSpec, step_used};
+use super::cases::{Attempt, Case, ObstacleSpec, step_used};
 use super::params::TransferWalk;
 
 /// The free foot from `start` under `codes` without an exchange, checked
@@ -403,14 +403,11 @@ pub(super) fn example_crossing_figure(
     }
 }
 
-/// Figure 8.15: the feet at the transfer walk's step ends and the first
-/// attempt from where it ended.
-pub(super) fn transfer_figure(
-    model: &Model,
-    case: &Case,
-    approach: &CrossOutput,
-    first: &Attempt,
-) -> Figure {
+/// Figure 8.15: the feet at the transfer walk's step ends (toward the
+/// fence, which stood from its start) and the first attempt from where it
+/// ended.
+pub(super) fn transfer_figure(model: &Model, case: &Case, first: &Attempt) -> Figure {
+    let approach = &first.approach;
     let ox = first.terrain.obstacles[0].x;
     let feet = |w: &Walker| {
         [(1000.0 * (w.foot[0] - ox), 0.0), {
@@ -421,9 +418,9 @@ pub(super) fn transfer_figure(
     let mut series = Vec::new();
     for by in [TransferWalk::Controller, TransferWalk::Search] {
         let points: Vec<(f64, f64)> = approach
-            .approach
+            .ends
             .iter()
-            .zip(&approach.approach_by)
+            .zip(&approach.by)
             .filter(|(_, b)| **b == by)
             .flat_map(|(w, _)| feet(w))
             .collect();
@@ -432,8 +429,8 @@ pub(super) fn transfer_figure(
                 label: format!(
                     "feet at the approach's step ends ({})",
                     match by {
-                        TransferWalk::Controller => "controller",
                         TransferWalk::Search => "search",
+                        _ => "controller",
                     }
                 ),
                 style: SeriesStyle::Squares,
@@ -456,10 +453,10 @@ pub(super) fn transfer_figure(
                 .collect(),
         });
     }
-    series.push(Series::ground(&first.terrain, ox, -60..=40));
-    let reached = match approach.approach_by.last() {
-        Some(TransferWalk::Controller) => "with gaitfarm's controller",
+    series.push(Series::ground(&first.terrain, ox, -100..=40));
+    let reached = match approach.by.last() {
         Some(TransferWalk::Search) => "with the search",
+        Some(_) => "with gaitfarm's controller",
         None => "(no step walked)",
     };
     Figure {

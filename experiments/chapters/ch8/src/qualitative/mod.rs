@@ -27,7 +27,7 @@ mod pairs;
 mod params;
 mod tables;
 
-pub use cases::{Attempt, Case, CrossOutput, METRIC_CASES, ObstacleSpec, place};
+pub use cases::{Approach, Attempt, Case, CrossOutput, METRIC_CASES, ObstacleSpec, place};
 pub use cross::{Cross, CrossContext, approach};
 pub use lift::{Lift, LiftContext};
 pub use pairs::{Pairs, PairsContext};
@@ -54,13 +54,23 @@ pub const EXPERIMENT: Experiment = Experiment {
              trial stops when both feet stand beyond the obstacle, when no depth up to `max-depth` has \
              an executable gait, or after `max-steps` steps. Training keeps every executed gait in the \
              repertoire for the rest of the trial, whose fences grow from 2 to 20 mm. Cases without \
-             training are one unit per fence, training cases one unit per trial. Transfer walks \
-             `transfer-steps` steps toward the fence from the pair's start, then crosses from there: \
-             with `transfer-walk = \"controller\"` (the default) it executes the pair's first gait \
-             under gaitfarm's controller (`[gaitfarm-control]`: the thesis uses its chapter 7 gait \
-             controller, which holds a named gait at most a few executions on this model) for as \
-             many steps as the controller holds it, and the `transfer-search` search for the rest; \
-             `qualitative-transfer.csv` says what walked each step. Departures: the thesis's 16 modifications are 14 here (it does not list \
-             them); the pairs are found by this project's climb, not taken from the thesis's gaits; \
-             transfer walks with gaitfarm's controller.",
+             training are one unit per fence, training cases one unit per trial. A case \
+             \"crosses fences of up to h\" (8.2, the `qualitative/*` metrics) when it crossed every \
+             fence it tried of height at most h with both legs (0: not the lowest); the highest \
+             fence crossed, lower ones crossed or not, and the highest with one leg across are \
+             departure rows (`<case>.highest_both_legs_mm`, `.highest_one_leg_mm`). Transfer \
+             (8.2.3) starts the biped \"several steps away from the fence\": the fence stands from \
+             the start `transfer-steps` of the pair's first gait's strides plus `gap-m` ahead of \
+             the front foot, and the biped walks toward it until the controller fails to execute \
+             further steps or the next step would reach the fence (a foot at or beyond its near \
+             edge; at most `transfer-max-steps`), then crosses from there, each fence with its own \
+             walk: with `transfer-walk = \"controller\"` (the default) it executes the pair's first \
+             gait under gaitfarm's controller (`[gaitfarm-control]`: the thesis uses its chapter 7 \
+             gait controller, which holds a named gait at most a few executions on this model); \
+             `\"controller-then-search\"` walks on with the `transfer-search` search where the \
+             controller fails, `\"search\"` walks with the search alone; \
+             `qualitative-transfer.csv` says what walked each step. Departures: the thesis's 16 \
+             modifications are 14 here (it does not list them); the pairs are found by this \
+             project's climb, not taken from the thesis's gaits; transfer walks with gaitfarm's \
+             controller",
 };

@@ -13,7 +13,7 @@ use skills::exemplars::EXEMPLARS_FILE;
 use skills::lift::{Base, Climb, Lifted, Pair};
 use skills::modify::Modification;
 
-use super::cases::{Attempt, Case, CrossOutput, fmt_mm, step_used};
+use super::cases::{Attempt, Case, FenceReach, fmt_mm, step_used};
 use super::params::{QualitativeParams, STRENGTHS, TransferWalk};
 
 /// The climbs for lifting gaits from the `bases` (their `pool` of
@@ -192,13 +192,11 @@ pub(super) fn case_note(
     model: &Model,
     case: &Case,
     atts: &[&Attempt],
-    both: f64,
-    one: f64,
+    reach: FenceReach,
     thesis: Option<stage::thesis::ThesisValue>,
-    approach: Option<&CrossOutput>,
     p: &QualitativeParams,
 ) -> String {
-    let transfer = transfer_clause(case, approach, p);
+    let transfer = transfer_clause(model, case, atts, p);
     let mut s = format!(
         "`{}` ({} pair, {}, start {} mm before the obstacle{transfer}): ",
         case.name,
@@ -231,17 +229,22 @@ pub(super) fn case_note(
     }
     if fences {
         s += &format!(
-            "highest fence crossed with both legs {} mm{}, with at least one leg {} mm. ",
-            both,
+            "crosses fences of up to {} mm (every fence up to it crossed with both legs){}; the \
+             highest crossed with both legs {} mm, with at least one leg {} mm. ",
+            reach.up_to,
             thesis.map_or(String::new(), |t| format!(" (thesis {t})")),
-            one
+            reach.both,
+            reach.one
         );
     }
-    // Why the metric stops where it does: the fence just above it (for the
-    // other obstacle kinds, the first one not crossed), measured.
+    // Why the metric stops where it does: the lowest fence not crossed
+    // (for the other obstacle kinds, the first one not crossed), measured.
     let next = if fences {
         atts.iter()
-            .filter(|a| case.obstacles[a.obstacle].height_mm > both)
+            .filter(|a| {
+                case.obstacles[a.obstacle].height_mm.is_finite()
+                    && a.trial.end != TrialEnd::Crossed
+            })
             .min_by(|a, b| {
                 let h = |x: &Attempt| case.obstacles[x.obstacle].height_mm;
                 h(a).total_cmp(&h(b)).then(a.obstacle.cmp(&b.obstacle))
@@ -255,34 +258,46 @@ pub(super) fn case_note(
     s
 }
 
-/// A transfer case's walk toward the obstacle (empty for the others).
-fn transfer_clause(case: &Case, approach: Option<&CrossOutput>, p: &QualitativeParams) -> String {
-    match (case.transfer, approach) {
-        (true, Some(o)) => {
-            let by = |k: TransferWalk| o.approach_by.iter().filter(|&&b| b == k).count();
-            format!(
-                ", after walking {} of {} steps toward it: {} with gaitfarm's controller on the \
-                 pair's first gait (a departure: the thesis walks with its chapter 7 gait \
-                 controller; on this model those hold a named gait at most 6 executions, see \
-                 `gaitfarm-control-hold.csv`){}, {} with \
-                 the `{}` search; the start was reached {}",
-                o.approach.len(),
-                p.transfer_steps,
-                by(TransferWalk::Controller),
-                o.controller_stop
-                    .as_ref()
-                    .map_or(String::new(), |s| format!(" ({s})")),
-                by(TransferWalk::Search),
-                p.transfer_search,
-                match o.approach_by.last() {
-                    Some(TransferWalk::Controller) => "by the controller",
-                    Some(TransferWalk::Search) => "by the search",
-                    None => "by neither: it is the pair's own start",
-                }
-            )
-        }
-        _ => String::new(),
+/// A transfer case's walks toward the obstacle, which stood from their
+/// start (empty for the other cases).
+fn transfer_clause(model: &Model, case: &Case, atts: &[&Attempt], p: &QualitativeParams) -> String {
+    if !case.transfer {
+        return String::new();
     }
+    let Some(first) = atts.first() else {
+        return String::new();
+    };
+    let steps: Vec<usize> = atts.iter().map(|a| a.approach.ends.len()).collect();
+    let (lo, hi) = (
+        steps.iter().copied().min().unwrap_or(0),
+        steps.iter().copied().max().unwrap_or(0),
+    );
+    let ap = &first.approach;
+    let by = |k: TransferWalk| ap.by.iter().filter(|&&b| b == k).count();
+    let near = first.terrain.obstacles.first().map_or(0.0, |o| o.x);
+    let s = &first.trial.start;
+    let front = s.foot[0].max(s.free_foot(model)[0]);
+    format!(
+        ", after walking toward the fence, standing from the start {} of the first gait's strides \
+         plus {} mm ahead (`transfer-steps`, `gap-m`): {} steps{} (at the first fence: {} with \
+         gaitfarm's controller on the pair's first gait, a departure: the thesis walks with its \
+         chapter 7 gait controller, which on this model holds a named gait at most 6 executions, \
+         see `gaitfarm-control-hold.csv`; {} with the `{}` search; it stopped because {}; the \
+         crossing started with the front foot {:.1} mm before the fence)",
+        p.transfer_steps,
+        fmt_mm(p.gap_m),
+        if lo == hi {
+            lo.to_string()
+        } else {
+            format!("{lo}-{hi}")
+        },
+        if lo == hi { "" } else { " by fence" },
+        by(TransferWalk::Controller),
+        by(TransferWalk::Search),
+        p.transfer_search,
+        ap.stop.as_deref().unwrap_or("it walked no step"),
+        1000.0 * (near - front),
+    )
 }
 
 /// Why `case` stops at attempt `at`: the fence just above its highest
@@ -478,9 +493,14 @@ pub(super) fn readings_note(p: &QualitativeParams, max_sink_m: f64) -> String {
          step limit); crossed is `crossing.crossed = \"{}\"`: a foot is across when it stands \
          beyond a fence's or trench's far edge or a step's or slope's near edge at a step end, and \
          an obstacle is crossed when both feet are; the obstacle's near edge is {} mm ahead of the \
-         front foot (`gap-m`), closer and further by {} mm; training keeps `{}` gaits; transfer \
-         walks {} steps toward the fence with {} (`transfer-walk = \"{}\"`); a modified gait has \
-         at most {} slices; the free foot may sink {} mm (the crossing limit).",
+         front foot (`gap-m`), closer and further by {} mm; training keeps `{}` gaits; \
+         \"several steps away from the fence\" (8.2.3) is {} of the pair's first gait's strides \
+         (its front foot's advance from the pair's start) plus `gap-m`, the fence standing from \
+         the start, and transfer walks toward it with {} (`transfer-walk = \"{}\"`), a step \
+         that would put a foot at or beyond the fence's near edge not taken, at most {} steps \
+         (`transfer-max-steps`); \"crosses fences of up to h\" (8.2) is every fence tried of \
+         height at most h crossed with both legs (the highest crossed is a departure row); a \
+         modified gait has at most {} slices; the free foot may sink {} mm (the crossing limit).",
         p.crossing.evaluation.name(),
         match p.crossing.evaluation {
             Evaluation::SwingFootForward => "the swinging foot's forward displacement",
@@ -504,14 +524,18 @@ pub(super) fn readings_note(p: &QualitativeParams, max_sink_m: f64) -> String {
         },
         p.transfer_steps,
         match p.transfer_walk {
-            TransferWalk::Controller => format!(
-                "gaitfarm's controller on the pair's first gait (a departure), the `{}` search \
-                 where it cannot hold the gait",
+            TransferWalk::Controller => "gaitfarm's controller on the pair's first gait (a \
+                 departure) until it fails to execute the gait, the crossing starting there"
+                .to_string(),
+            TransferWalk::ControllerThenSearch => format!(
+                "gaitfarm's controller on the pair's first gait (a departure), then the `{}` \
+                 search where it cannot hold the gait (gaitfarm's)",
                 p.transfer_search
             ),
             TransferWalk::Search => format!("the `{}` search", p.transfer_search),
         },
         p.transfer_walk.name(),
+        p.transfer_max_steps,
         p.crossing.max_slices,
         fmt_mm(max_sink_m),
     )

@@ -27,11 +27,18 @@ model::params! {
         /// "5 mm closer" and "5 mm further away" (8.2.2), m.
         shift_m: f64 = 0.005, real(0.0, 0.1);
         /// Transfer (8.2.3): how the biped walks toward the obstacle before it
-        /// crosses, for how many steps, and the search it falls back on where
-        /// the controller cannot hold the gait.
+        /// crosses, and the search it walks with (`search`, or where the
+        /// controller cannot hold the gait with `controller-then-search`).
         transfer_walk: TransferWalk = TransferWalk::Controller;
         transfer_search: String = "gaitfarm".into();
+        /// "Several steps away from the fence": the obstacle stands from the
+        /// start this many of the first gait's strides plus `gap-m` ahead of
+        /// the front foot.
         transfer_steps: u64 = 3, count(0, 100);
+        /// The most steps the walk toward the obstacle takes (it stops
+        /// before, where the next step would reach the obstacle or the gait
+        /// is not held).
+        transfer_max_steps: u64 = 10, count(0, 1000);
         /// Every other obstacle kind: steps (m, negative: down), trenches
         /// (width, m) and slopes (gradients).
         step_heights_m: Vec<f64> = vec![0.01, -0.01];
@@ -71,16 +78,20 @@ model::params! {
     }
 }
 
-/// How the transfer walk (8.2.3) steps toward the obstacle.
+/// How the transfer walk (8.2.3) steps toward the obstacle, which stands
+/// from its start.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum TransferWalk {
-    /// gaitfarm's controller (`[gaitfarm-control]`, a departure: the
-    /// thesis's chapter 7 controllers hold a named gait at most a few
-    /// executions on this model) on
-    /// the pair's first gait, for as many steps as it holds it; the
-    /// `transfer-search` search for the rest.
+    /// 8.2.3's protocol: the pair's first gait under gaitfarm's controller
+    /// (`[gaitfarm-control]`, a departure: the thesis's chapter 7
+    /// controllers hold a named gait at most a few executions on this
+    /// model) until it fails to execute the gait or the next step would
+    /// reach the obstacle; the crossing starts there.
     Controller,
+    /// The same, then the `transfer-search` search on toward the obstacle
+    /// where the controller failed (gaitfarm's).
+    ControllerThenSearch,
     /// The `transfer-search` search for every step.
     Search,
 }
@@ -89,6 +100,7 @@ impl TransferWalk {
     pub fn name(self) -> &'static str {
         match self {
             TransferWalk::Controller => "controller",
+            TransferWalk::ControllerThenSearch => "controller-then-search",
             TransferWalk::Search => "search",
         }
     }

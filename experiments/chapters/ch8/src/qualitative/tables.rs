@@ -10,7 +10,7 @@ use skills::lift::{Base, Climb, Lifted, Pair};
 use skills::modify::Modification;
 use stage::Table;
 
-use super::cases::{Attempt, Case, CrossOutput, ObstacleSpec, mods};
+use super::cases::{Attempt, Case, FenceReach, ObstacleSpec, mods};
 use super::params::STRENGTHS;
 
 /// The peak clearance at each depth of each climb.
@@ -109,35 +109,48 @@ pub(super) fn code_table(pairs: &[Option<Pair>]) -> Table {
     t
 }
 
-/// The transfer walk's step ends, per transfer case.
-pub(super) fn transfer_table(
-    model: &Model,
-    cases: &[Case],
-    approach: &[Option<&CrossOutput>],
-) -> Table {
+/// The transfer walks' step ends, per transfer case and obstacle, the
+/// feet measured from the obstacle's near edge (which stood from the walk's
+/// start).
+pub(super) fn transfer_table(model: &Model, cases: &[Case], by_case: &[Vec<&Attempt>]) -> Table {
     let mut transfer_t = Table::new(
         "qualitative-transfer",
         &[
             "case",
+            "obstacle",
             "step",
             "walked_with",
             "support_foot_x_mm",
             "free_foot_x_mm",
             "free_foot_height_mm",
+            "stop",
         ],
     );
-    for (case, o) in cases.iter().zip(approach) {
-        let Some(o) = o else { continue };
-        for (k, (w, by)) in o.approach.iter().zip(&o.approach_by).enumerate() {
-            let f = w.free_foot(model);
-            transfer_t.push(vec![
-                case.name.as_str().into(),
-                (k + 1).into(),
-                by.name().into(),
-                (1000.0 * w.foot[0]).into(),
-                (1000.0 * f[0]).into(),
-                (1000.0 * f[2]).into(),
-            ]);
+    for (case, atts) in cases.iter().zip(by_case) {
+        if !case.transfer {
+            continue;
+        }
+        for at in atts {
+            let ap = &at.approach;
+            let near = at.terrain.obstacles.first().map_or(0.0, |o| o.x);
+            for (k, (w, by)) in ap.ends.iter().zip(&ap.by).enumerate() {
+                let f = w.free_foot(model);
+                transfer_t.push(vec![
+                    case.name.as_str().into(),
+                    case.obstacles[at.obstacle].label.as_str().into(),
+                    (k + 1).into(),
+                    by.name().into(),
+                    (1000.0 * (w.foot[0] - near)).into(),
+                    (1000.0 * (f[0] - near)).into(),
+                    (1000.0 * f[2]).into(),
+                    if k + 1 == ap.ends.len() {
+                        ap.stop.clone().unwrap_or_default()
+                    } else {
+                        String::new()
+                    }
+                    .into(),
+                ]);
+            }
         }
     }
     transfer_t
@@ -214,6 +227,7 @@ impl CaseTables {
             "qualitative-summary",
             &[
                 "case",
+                "crossed_up_to_mm",
                 "highest_both_legs_mm",
                 "highest_one_leg_mm",
                 "crossings",
@@ -287,7 +301,7 @@ impl CaseTables {
         &mut self,
         case: &Case,
         atts: &[&Attempt],
-        (both, one): (f64, f64),
+        reach: FenceReach,
         case_nodes: u64,
         thesis: Option<stage::thesis::ThesisValue>,
     ) {
@@ -297,8 +311,9 @@ impl CaseTables {
             .count();
         self.summary.push(vec![
             case.name.as_str().into(),
-            both.into(),
-            one.into(),
+            reach.up_to.into(),
+            reach.both.into(),
+            reach.one.into(),
             crossings.into(),
             atts.len().into(),
             case_nodes.into(),
