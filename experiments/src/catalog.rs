@@ -39,7 +39,7 @@ inputs! {
     ch7::study::StudyInputs { model, searches, control }
     ch7::robustness::Inputs { model, control, robustness, inertial_control, positional_control, gaitfarm_control }
     ch8::qualitative::Inputs { model, searches, qualitative, gaitfarm_control }
-    ch9::virtual_evaluation::Inputs { model, searches, virtual_evaluation, gaitfarm_control }
+    ch9::virtual_evaluation::Inputs { model, searches, virtual_evaluation, gaitfarm_control, terrain_walker }
     ch10::random_courses::Inputs { model, searches, random_courses, rough_terrain, terrain_walker }
     ch10::course_sweep::Inputs { model, searches, random_courses, course_sweep, terrain_walker }
 }

@@ -175,24 +175,35 @@ fn the_sweep_walks_every_course_at_every_point_the_same_for_any_worker_count() {
         col("wilson_low"),
         col("wilson_high"),
     );
-    // Two points per curve; (90 mm, 10 mm) is on both and walked once.
-    let points: Vec<(&str, &str, &str)> = rows[1..]
+    let walker = col("walker");
+    // Two points per curve and walker; (90 mm, 10 mm) is on both curves
+    // and walked once.
+    let points: Vec<(&str, &str, &str, &str)> = rows[1..]
         .iter()
-        .map(|r| (r[curve].as_str(), r[spacing].as_str(), r[height].as_str()))
+        .map(|r| {
+            let at = (r[curve].as_str(), r[spacing].as_str(), r[height].as_str());
+            (at.0, at.1, at.2, r[walker].as_str())
+        })
         .collect();
     assert_eq!(
         points,
         [
-            ("spacing", "60", "10"),
-            ("spacing", "90", "10"),
-            ("height", "90", "5"),
-            ("height", "90", "10"),
+            ("spacing", "60", "10", "thesis"),
+            ("spacing", "90", "10", "thesis"),
+            ("spacing", "60", "10", "terrain-walker"),
+            ("spacing", "90", "10", "terrain-walker"),
+            ("height", "90", "5", "thesis"),
+            ("height", "90", "10", "thesis"),
+            ("height", "90", "5", "terrain-walker"),
+            ("height", "90", "10", "terrain-walker"),
         ]
     );
-    assert_eq!(
-        rows[2][k], rows[4][k],
-        "the shared point differs between curves"
-    );
+    for (a, b) in [(2, 6), (4, 8)] {
+        assert_eq!(
+            rows[a][k], rows[b][k],
+            "the shared point differs between curves"
+        );
+    }
     for r in &rows[1..] {
         let (nn, kk): (f64, f64) = (r[n].parse().unwrap(), r[k].parse().unwrap());
         assert_eq!(nn, 3.0);

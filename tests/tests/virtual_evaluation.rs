@@ -75,6 +75,27 @@ fn a_run_writes_its_boxes_and_metrics_and_show_lists_them() {
             "{key} missing from summary.csv"
         );
     }
+    // gaitfarm's terrain walker walks 9.4's courses too: its departure
+    // rows (counts, as the thesis's) re-derive from its walks in the
+    // crossings table.
+    let crossings = csv_rows(&farm.join("virtual-evaluation-crossings.csv"));
+    let col = |name: &str| crossings[0].iter().position(|c| c == name).unwrap();
+    let (kind, variant, crossed) = (col("kind"), col("variant"), col("crossed"));
+    for (k, key) in [("fence", "fences_crossed"), ("step-up", "steps_up_crossed")] {
+        let walks: Vec<&Vec<String>> = crossings[1..]
+            .iter()
+            .filter(|r| r[kind] == k && r[variant] == "terrain-walker")
+            .collect();
+        assert!(!walks.is_empty(), "no terrain-walker walk of {k}");
+        let hits = walks.iter().filter(|r| r[crossed] == "1").count();
+        let row = summary
+            .iter()
+            .find(|r| r[0] == "virtual-evaluation" && r[1] == format!("terrain-walker.{key}"))
+            .unwrap_or_else(|| panic!("terrain-walker.{key} missing from summary.csv"));
+        assert_eq!(row[4], "departure", "{row:?}");
+        let measured: f64 = row[3].parse().unwrap();
+        assert_eq!(measured, hits as f64, "{row:?}: {hits} of {}", walks.len());
+    }
     let out = run_ok(&["obstacles", "show", farm.to_str().unwrap()]);
     let stdout = String::from_utf8(out.stdout).unwrap();
     for b in &spaces.boxes {

@@ -235,10 +235,7 @@ impl Adjuster {
             .flat_map(|i| (i + 1..set.len()).map(move |j| (i, j)))
             .find(|&(i, j)| {
                 set[i].overlaps(&set[j])
-                    && !self
-                        .left
-                        .iter()
-                        .any(|(a, b)| *a == set[i] && *b == set[j])
+                    && !self.left.iter().any(|(a, b)| *a == set[i] && *b == set[j])
             })
     }
 
@@ -278,7 +275,8 @@ impl Adjuster {
     /// candidate's count may stop as soon as it cannot reach it.
     pub fn needed(&self) -> u64 {
         match (self.score, self.phase, self.cuts) {
-            (Some(s), Phase::Bounds { .. }, _) | (Some(s), Phase::Overlaps, OverlapCuts::Unaffected) => s,
+            (Some(s), Phase::Bounds { .. }, _)
+            | (Some(s), Phase::Overlaps, OverlapCuts::Unaffected) => s,
             _ => 0,
         }
     }

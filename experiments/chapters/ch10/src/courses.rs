@@ -568,29 +568,43 @@ pub const EXPERIMENT: Experiment = Experiment {
     section: "10.1 (figures 9.1, 10.1-10.11)",
     requires: &["virtual-evaluation"],
     stages: &[erase::<Courses>()],
-    method: "Each course is one unit with its own RNG: up to `obstacles` obstacles drawn uniformly \
-             from a 10 mm fence, a 10 mm step up or down and a slope up or down (`slope-gradient` over \
-             `slope-length-m`), as many as fit `length-m` at the wider spacing, the first \
-             `first-gap-m` ahead of the front foot. The same course is laid with `spacing-m` (90 mm) \
-             and `wide-spacing-m` (120 mm) of flat ground between obstacles and walked from chapter \
-             9's start with chapter 9's walker and adjusted boxes: the normal steps (see the \
-             departures) outside the boxes, their VEFs inside, step-length adjustment with at most \
-             `walk.max-backtracks` (20) backtracks. A course fails when the walker falls, finds no \
-             step or gets stuck with no backtrack left. Departures: the walker is chapter 9's. Its normal \
+    method: "Each course is one unit with its own RNG: its number of obstacles drawn uniformly \
+             from 1 to `obstacles` (10.1's \"up to 4\"; `obstacle-count = \"exactly\"` always \
+             draws `obstacles`), as many as fit `length-m` at the wider spacing, each drawn \
+             uniformly from a 10 mm fence, a 10 mm step up or down and a slope up or down \
+             (`slope-gradient` over `slope-length-m`). The same course is laid with `spacing-m` \
+             and `wide-spacing-m` of flat ground between obstacles, the first obstacle \
+             `first-gap-m` (by default the spacing: 10.1's spacing is what lets the biped resume \
+             its gait) ahead of the front foot, and walked from chapter 9's start with chapter \
+             9's walker and adjusted boxes: the normal steps (see the departures) outside the \
+             boxes, their VEFs inside, step-length adjustment with at most `walk.max-backtracks` \
+             (20) backtracks. A course fails when the walker falls, finds no step, or is stuck \
+             and gives up (`gave_up`) with every backtrack used (`backtracks-spent`) or with no \
+             earlier normal step left to go back to (`nothing-to-backtrack-to`). A failure is charged to the obstacle \
+             where the walk stopped: the one whose extent holds a foot, else the next one ahead \
+             of the feet. Departures: the walker is chapter 9's. Its normal \
              steps (no obstacle in sight, no box) are, with `walk.normal = \"controller\"`, executions \
              of chapter 8's strong pair's first gait under gaitfarm's controller (chapter 7's \
              departure: the thesis's controllers hold no gait on this model) wherever the controller \
              holds it (the execution completes, and the controller then holds `walk.hold-check` more \
              executions on flat ground, predicted with the model as the search predicts), and \
              otherwise gaitfarm's search (the thesis's search walks from no start cell); \
-             `gait_steps` counts the gait's steps. The backtracking histogram counts the crossed courses by their backtracks, and \
-             `not_crossed_under_20` the courses not crossed. A failed walk is described by its \
-             furthest attempt (of the first try and every backtrack): what ended it (`failure`: \
-             the model's failure, the legs spread in roll or the support leg past the fall limit \
-             in roll or pitch, or the walker's own ends: no step found, no command surviving a \
-             VEF, the foot not down, the step limit), whether it stopped before the obstacle, \
-             astride it or past the last one, and its posture there; a step start leans the wrong way (10.1) when the \
-             support hip moves back over its foot just after the exchange (η' < 0). Figures 10.8 \
-             and 10.9 stack the first courses not crossed 90 mm apart, and the same courses 120 mm \
-             apart.",
+             `gait_steps` counts the gait's steps. gaitfarm's terrain walker (`[terrain-walker]`, \
+             a departure) walks the same courses with the same limits and no boxes: it sees the \
+             ground only within `sensing-range-m` ahead of its front foot, and where that ground \
+             is not level it plans `plan-steps` steps ahead on it with its own search (gaitfarm's \
+             capture-point evaluation, either foot first), whose goal holds the free foot's \
+             clearance over the highest ground `profile-lead-m` ahead along its path and lands it \
+             on the ground that is there (the obstacle's profile, which 9.1 gives only the \
+             teacher); on level ground in view it walks the gait under gaitfarm's controller like \
+             the thesis's walker. The backtracking histogram counts the crossed courses by their \
+             backtracks, and `not_crossed_under_20` the courses not crossed. A failed walk is \
+             described by its furthest attempt (of the first try and every backtrack): what \
+             ended it (`failure`: the model's failure, the legs spread in roll or the support leg \
+             past the fall limit in roll or pitch, or the walker's own ends: no step found, no \
+             command surviving a VEF, the foot not down, the step limit), whether it stopped \
+             before the obstacle, astride it or past the last one, and its posture there; a step \
+             start leans the wrong way (10.1) when the support hip moves back over its foot just \
+             after the exchange (η' < 0). Figures 10.8 and 10.9 stack the first courses not \
+             crossed at the narrow spacing, and the same courses at the wide one.",
 };

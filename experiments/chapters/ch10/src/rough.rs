@@ -147,7 +147,10 @@ pub const ROUGH_EXPERIMENT: Experiment = Experiment {
     section: "10.2",
     requires: &["virtual-evaluation"],
     stages: &[erase::<Rough>()],
-    method: "Rough terrain (10.2): `surfaces` surfaces of concatenated slopes (`segment-m` long, \
-             gradients drawn uniformly from ±`max-gradient`), each one unit with its own RNG, walked \
-             like a random course (same walker, boxes and backtracks) for `length-m`.",
+    method: "Rough terrain (10.2): `surfaces` surfaces of concatenated slopes, each segment's \
+             width drawn uniformly from `min-segment-m` to `segment-m` and its gradient from \
+             ±`max-gradient` (10.2: width and steepness vary randomly), each surface one unit with \
+             its own RNG, walked like a random course (same walker, boxes and backtracks) for \
+             `length-m`, and by gaitfarm's terrain walker (`[terrain-walker]`, a departure) on the \
+             same surface.",
 };

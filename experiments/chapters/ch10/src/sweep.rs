@@ -129,8 +129,33 @@ pub struct SweepWalk {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepOutput {
     pub kinds: Vec<Kind>,
-    /// Per point of [`CourseSweepParams::points`].
+    /// Per point of [`CourseSweepParams::points`]: the thesis's walker.
     pub walks: Vec<SweepWalk>,
+    /// The same, gaitfarm's terrain walker.
+    pub ahead: Vec<SweepWalk>,
+}
+
+/// The walkers the sweep walks, as its `walker` column names them.
+const WALKERS: [&str; 2] = ["thesis", "terrain-walker"];
+
+impl SweepOutput {
+    fn of(&self, walker: usize) -> &[SweepWalk] {
+        if walker == 0 {
+            &self.walks
+        } else {
+            &self.ahead
+        }
+    }
+}
+
+impl SweepWalk {
+    fn of(w: &skills::obstacle_walk::CourseWalk, fall_rad: f64) -> Self {
+        SweepWalk {
+            crossed: w.crossed(),
+            backtracks: w.backtracks,
+            failure: failure_class(w, fall_rad).map(str::to_string),
+        }
+    }
 }
 
 #[derive(Debug)]
@@ -169,7 +194,7 @@ impl TypedStage for Points {
         let p = &c.courses.params;
         let kinds = draw(p, rng);
         let fall_rad = walk.model.failure.fall_rad;
-        let walks = c
+        let (walks, ahead) = c
             .sweep
             .points()
             .into_iter()
@@ -183,14 +208,18 @@ impl TypedStage for Points {
                 let (terrain, marks) = lay(&at, &kinds, x0, spacing);
                 let goal = marks.last().map_or(x0, |m| m.1) + p.goal_margin_m;
                 let w = walk.walk(&model, &terrain, &c.courses.boxes, goal);
-                SweepWalk {
-                    crossed: w.crossed(),
-                    backtracks: w.backtracks,
-                    failure: failure_class(&w, fall_rad).map(str::to_string),
-                }
+                let a =
+                    c.courses
+                        .ahead
+                        .walk_ahead(&model, &terrain, &c.courses.terrain_walker, goal);
+                (SweepWalk::of(&w, fall_rad), SweepWalk::of(&a, fall_rad))
             })
-            .collect();
-        SweepOutput { kinds, walks }
+            .unzip();
+        SweepOutput {
+            kinds,
+            walks,
+            ahead,
+        }
     }
 
     fn gather(
@@ -200,8 +229,8 @@ impl TypedStage for Points {
         out: &mut StageOutput,
     ) {
         let points = c.sweep.points();
-        let tally = Tally::of(&outputs, points.len());
-        let n = tally.n;
+        let tallies = [0, 1].map(|w| Tally::of(&outputs, w, points.len()));
+        let n = tallies[0].n;
         let mut table = Table::new(
             "course-sweep",
             &[
@@ -214,13 +243,25 @@ impl TypedStage for Points {
                 "wilson_low",
                 "wilson_high",
                 "failures_by_class",
+                "walker",
             ],
         );
         for (curve, at) in &c.sweep.curves() {
-            let (rates, bars) = tally.curve(&mut table, &points, curve, at);
+            let lines: Vec<Line> = tallies
+                .iter()
+                .zip(WALKERS)
+                .map(|(t, walker)| t.curve(&mut table, &points, curve, at, walker))
+                .collect();
             if n > 0 {
-                out.figures
-                    .push(curve_figure(&c.sweep, curve, n, rates, bars));
+                if *curve == "spacing" {
+                    out.notes.extend(
+                        lines
+                            .iter()
+                            .zip(WALKERS)
+                            .map(|(l, w)| recovery_note(w, at, l)),
+                    );
+                }
+                out.figures.push(curve_figure(&c.sweep, curve, n, lines));
             }
         }
         out.notes.push(if n == 0 {
@@ -242,6 +283,43 @@ impl TypedStage for Points {
 /// A figure series' (x, y) points.
 type SeriesPoints = Vec<(f64, f64)>;
 
+/// One walker's curve: its failure rates and their Wilson intervals' ends,
+/// by the curve's x in mm, and the failures per point.
+struct Line {
+    rates: SeriesPoints,
+    bars: SeriesPoints,
+    failures: Vec<u64>,
+}
+
+/// 10.1's claim checked on one walker's spacing curve: "by moving the
+/// obstacles further away from each other all obstacle combinations could
+/// eventually be crossed". The curve falls within its intervals where no
+/// point's rate is above the previous point's interval, and it reaches 0
+/// where a point has no failure.
+fn recovery_note(walker: &str, at: &[(f64, f64)], l: &Line) -> String {
+    let rise = l
+        .rates
+        .windows(2)
+        .zip(l.bars.chunks(2))
+        .find_map(|(w, bar)| {
+            let hi = bar[1].1;
+            (w[1].1 > hi).then_some(w[1].0)
+        });
+    let falls = match rise {
+        None => "falls with spacing within its 95% intervals".to_string(),
+        Some(x) => format!("rises above the previous point's 95% interval at {x:.0} mm"),
+    };
+    let zero = l.failures.iter().position(|&f| f == 0);
+    let reaches = match zero {
+        Some(i) => format!("reaches 0 at {:.0} mm", 1000.0 * at[i].0),
+        None => match l.rates.last() {
+            Some(&(x, r)) => format!("does not reach 0: {r:.3} at {x:.0} mm, the widest spacing"),
+            None => "has no points".to_string(),
+        },
+    };
+    format!("Recovery (10.1), {walker} walker: the spacing curve {falls} and {reaches}.")
+}
+
 /// The courses, and per point of [`CourseSweepParams::points`] the
 /// failures and the failures by class.
 struct Tally<'a> {
@@ -251,11 +329,12 @@ struct Tally<'a> {
 }
 
 impl<'a> Tally<'a> {
-    fn of(outputs: &'a [SweepOutput], points: usize) -> Self {
+    /// Walker `walker`'s (of [`WALKERS`]) tally.
+    fn of(outputs: &'a [SweepOutput], walker: usize, points: usize) -> Self {
         let mut failures = vec![0u64; points];
         let mut classes: Vec<BTreeMap<&str, u64>> = vec![BTreeMap::new(); points];
         for o in outputs {
-            for (i, w) in o.walks.iter().enumerate() {
+            for (i, w) in o.of(walker).iter().enumerate() {
                 if !w.crossed {
                     failures[i] += 1;
                     *classes[i]
@@ -271,20 +350,21 @@ impl<'a> Tally<'a> {
         }
     }
 
-    /// Pushes one row per point `at` of curve `curve` to `table`; the
-    /// curve's failure rates and their Wilson intervals' ends, by the
-    /// curve's x in mm.
+    /// Pushes one row per point `at` of curve `curve` to `table`, for
+    /// `walker`; the curve's line.
     fn curve(
         &self,
         table: &mut Table,
         points: &[(f64, f64)],
         curve: &str,
         at: &[(f64, f64)],
-    ) -> (SeriesPoints, SeriesPoints) {
+        walker: &str,
+    ) -> Line {
         let (n, failures, classes) = (self.n, &self.failures, &self.classes);
         let index = |p: (f64, f64)| points.iter().position(|&q| q == p).expect("a point");
         let mut rates = Vec::new();
         let mut bars = Vec::new();
+        let mut fails = Vec::new();
         for &(spacing, height) in at {
             let i = index((spacing, height));
             let (lo, hi) = wilson(failures[i], n, Z95).unwrap_or((f64::NAN, f64::NAN));
@@ -309,24 +389,24 @@ impl<'a> Tally<'a> {
                         .collect::<Vec<_>>()
                         .join("; "),
                 ),
+                Value::Text(walker.into()),
             ]);
             let x = 1000.0 * if curve == "spacing" { spacing } else { height };
             rates.push((x, rate));
             bars.extend([(x, lo), (x, hi)]);
+            fails.push(failures[i]);
         }
-        (rates, bars)
+        Line {
+            rates,
+            bars,
+            failures: fails,
+        }
     }
 }
 
-/// One curve's figure: its failure rates over `n` courses per point, with
-/// their 95% Wilson intervals.
-fn curve_figure(
-    sweep: &CourseSweepParams,
-    curve: &str,
-    n: u64,
-    rates: SeriesPoints,
-    bars: SeriesPoints,
-) -> Figure {
+/// One curve's figure: both walkers' failure rates over `n` courses per
+/// point, with their 95% Wilson intervals.
+fn curve_figure(sweep: &CourseSweepParams, curve: &str, n: u64, lines: Vec<Line>) -> Figure {
     let (x_label, fixed) = if curve == "spacing" {
         (
             "flat ground between obstacles, mm",
@@ -343,23 +423,29 @@ fn curve_figure(
         title: format!("Failure rate by {curve} ({fixed}; {n} courses per point, 95% Wilson)"),
         x_label: x_label.into(),
         y_label: "failure rate (fraction of courses)".into(),
-        series: vec![
-            Series {
-                label: "failure rate".into(),
-                style: SeriesStyle::Line,
-                points: rates.clone(),
-            },
-            Series {
-                label: String::new(),
-                style: SeriesStyle::Points,
-                points: rates,
-            },
-            Series {
-                label: "95% Wilson interval".into(),
-                style: SeriesStyle::ErrorBars,
-                points: bars,
-            },
-        ],
+        series: lines
+            .into_iter()
+            .zip(WALKERS)
+            .flat_map(|(l, walker)| {
+                [
+                    Series {
+                        label: format!("{walker} walker"),
+                        style: SeriesStyle::Line,
+                        points: l.rates.clone(),
+                    },
+                    Series {
+                        label: String::new(),
+                        style: SeriesStyle::Points,
+                        points: l.rates,
+                    },
+                    Series {
+                        label: format!("{walker} walker, 95% Wilson interval"),
+                        style: SeriesStyle::ErrorBars,
+                        points: l.bars,
+                    },
+                ]
+            })
+            .collect(),
     }
 }
 
@@ -372,9 +458,13 @@ pub const EXPERIMENT: Experiment = Experiment {
              curves, over the flat ground between obstacles (`spacings-m`, with `height-m` \
              obstacles) and over the height of fences and steps (`heights-m`, `spacing-m` apart; \
              slopes keep `[random-courses]`'s gradient). Each unit draws one course by 10.1's rule \
-             and walks it at every point with chapter 10's walker, boxes and backtracks, so all \
-             points see the same courses; a course keeps its drawn obstacles at every spacing. \
-             Each point's interval is the 95% Wilson score interval for failures out of courses.",
+             and walks it at every point with chapter 10's walker, boxes and backtracks, and with \
+             gaitfarm's terrain walker (`[terrain-walker]`, a departure), so all points see the \
+             same courses; a course keeps its drawn obstacles at every spacing. Each point's \
+             interval is the 95% Wilson score interval for failures out of courses. 10.1's claim \
+             that moving the obstacles apart lets every combination be crossed is checked per \
+             walker: the spacing curve falls within its intervals and reaches 0, or the notes say \
+             where it stops.",
 };
 
 #[cfg(test)]

@@ -9,8 +9,8 @@ use serde::{Deserialize, Serialize};
 use model::Model;
 use model::base::rng::UnitRng;
 use skills::obstacle_space::{
-    BoundEntry, BoxEntry, OBSTACLE_SPACES_FILE, OBSTACLE_SPACES_FORMAT, ObstacleBox, ObstacleSpaces,
-    OverlapCuts,
+    BoundEntry, BoxEntry, OBSTACLE_SPACES_FILE, OBSTACLE_SPACES_FORMAT, ObstacleBox,
+    ObstacleSpaces, OverlapCuts,
 };
 use skills::obstacle_walk::{
     Course, DIMS, DISTANCE, FOOT_HEIGHT, OBSTACLE_HEIGHT, OBSTACLE_WIDTH,

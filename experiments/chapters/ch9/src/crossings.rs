@@ -9,18 +9,22 @@ use serde::{Deserialize, Serialize};
 use model::base::rng::UnitRng;
 use model::{Model, ObstacleKind, Terrain};
 use skills::obstacle_space::ObstacleBox;
-use skills::obstacle_walk::{Course, CourseWalk, WalkSetup};
+use skills::obstacle_walk::{AheadParams, Course, CourseWalk, WalkSetup};
 use stage::thesis::metric;
 use stage::{
-    Artifacts, Figure, Series, SeriesStyle, StageKey, StageOutput, Table, TypedStage, Value,
+    Artifacts, Departure, Figure, Series, SeriesStyle, StageKey, StageOutput, Table, TypedStage,
+    Value,
 };
 
-use crate::common::{front, legend, obstacle, placed, walk_setup};
+use crate::common::{ahead_setup, front, legend, obstacle, placed, walk_setup};
 use crate::params::{EXPERIMENT_NAME, Inputs, VirtualEvaluationParams};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CrossingsContext {
     pub walk: WalkSetup,
+    /// gaitfarm's terrain walker (a departure), on the same start and gait.
+    pub ahead: WalkSetup,
+    pub terrain_walker: AheadParams,
     pub params: VirtualEvaluationParams,
     pub before: Vec<ObstacleBox>,
     pub after: Vec<ObstacleBox>,
@@ -33,8 +37,18 @@ pub struct CrossingsContext {
 const SLOPE_GAP_M: f64 = 0.02;
 const SLOPE_GOAL_M: f64 = 0.03;
 
-/// The three ways each course is walked.
-pub const VARIANTS: [&str; 3] = ["normal-search", "boxes-before", "boxes-after"];
+/// The ways each course is walked: the thesis's three (the normal search
+/// alone, with the boxes before and after adjustment), then gaitfarm's
+/// terrain walker.
+pub const VARIANTS: [&str; 4] = [
+    "normal-search",
+    "boxes-before",
+    "boxes-after",
+    "terrain-walker",
+];
+
+/// The index of gaitfarm's terrain walker in `VARIANTS`.
+const AHEAD: usize = 3;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CrossingsOutput {
@@ -66,8 +80,11 @@ impl TypedStage for Crossings {
             trials.extend(p.slope_gradients.iter().map(|&g| ("slope".to_string(), g)));
             trials.extend(p.positions_m.iter().map(|&g| ("trench".to_string(), g)));
         }
+        let walk = walk_setup(m, a, v);
         CrossingsContext {
-            walk: walk_setup(m, a, v),
+            ahead: ahead_setup(m, a, &walk),
+            terrain_walker: m.terrain_walker.clone(),
+            walk,
             params: p.clone(),
             before: v.map(|v| v.initial.clone()).unwrap_or_default(),
             after: v.map(|v| v.adjuster.boxes.clone()).unwrap_or_default(),
@@ -99,10 +116,14 @@ impl TypedStage for Crossings {
             }
             _ => placed(p, &model, &start, kind, *at),
         };
-        let walks = [&[][..], &c.before[..], &c.after[..]]
+        let mut walks: Vec<CourseWalk> = [&[][..], &c.before[..], &c.after[..]]
             .iter()
             .map(|boxes| c.walk.walk(&model, &course.terrain, boxes, course.goal_x))
             .collect();
+        walks.push(
+            c.ahead
+                .walk_ahead(&model, &course.terrain, &c.terrain_walker, course.goal_x),
+        );
         CrossingsOutput { course, walks }
     }
 
@@ -165,7 +186,14 @@ fn crossings_table(outputs: &[CrossingsOutput]) -> (Table, Crossed) {
 fn summary_table(crossed: &Crossed) -> Table {
     let mut summary = Table::new(
         "virtual-evaluation-summary",
-        &["kind", "normal_search", "boxes_before", "boxes_after", "of"],
+        &[
+            "kind",
+            "normal_search",
+            "boxes_before",
+            "boxes_after",
+            "of",
+            "terrain_walker",
+        ],
     );
     let kinds: BTreeSet<&String> = crossed.keys().map(|(k, _)| k).collect();
     for kind in kinds {
@@ -176,6 +204,7 @@ fn summary_table(crossed: &Crossed) -> Table {
             Value::Int(get(1).0 as i64),
             Value::Int(get(2).0 as i64),
             Value::Int(get(2).1 as i64),
+            Value::Int(get(AHEAD).0 as i64),
         ]);
     }
     summary
@@ -189,6 +218,13 @@ fn push_metrics(
     crossed: &Crossed,
     out: &mut StageOutput,
 ) {
+    let t = &c.terrain_walker;
+    let by = format!(
+        "gaitfarm's terrain walker (search `{}`, sensing range {} mm, {} steps planned)",
+        t.search,
+        (1000.0 * t.sensing_range_m).round(),
+        t.plan_steps
+    );
     for (kind, key) in [
         ("step-up", "steps_up_crossed"),
         ("step-down", "steps_down_crossed"),
@@ -199,26 +235,50 @@ fn push_metrics(
         if let Some(&(hits, _)) = crossed.get(&(kind.to_string(), 2)) {
             out.metrics.push(metric(EXPERIMENT_NAME, key, hits as f64));
         }
+        // Counted as the thesis's row is.
+        if let Some(&(hits, _)) = crossed.get(&(kind.to_string(), AHEAD)) {
+            out.departures.push(Departure::new(
+                EXPERIMENT_NAME,
+                format!("terrain-walker.{key}"),
+                by.clone(),
+                hits as f64,
+            ));
+        }
     }
     // 9.4.3: the steepest slope the normal search crosses, below the
-    // first it does not.
+    // first it does not; and the terrain walker's.
+    if let Some(limit) = slope_limit(c, outputs, 0) {
+        out.metrics
+            .push(metric(EXPERIMENT_NAME, "slope_limit", limit));
+    }
+    if let Some(limit) = slope_limit(c, outputs, AHEAD) {
+        out.departures.push(Departure::new(
+            EXPERIMENT_NAME,
+            "terrain-walker.slope_limit".into(),
+            by,
+            limit,
+        ));
+    }
+}
+
+/// The steepest slope variant `v` crosses below the first it does not
+/// (0 when it crosses none), or `None` without slopes.
+fn slope_limit(c: &CrossingsContext, outputs: &[CrossingsOutput], v: usize) -> Option<f64> {
     let mut slopes: Vec<(f64, bool)> = c
         .trials
         .iter()
         .zip(outputs)
         .filter(|((k, _), _)| k == "slope")
-        .map(|((_, g), o)| (*g, o.walks[0].crossed()))
+        .map(|((_, g), o)| (*g, o.walks[v].crossed()))
         .collect();
     slopes.sort_by(|a, b| a.0.total_cmp(&b.0));
-    if !slopes.is_empty() {
-        let limit = slopes
+    (!slopes.is_empty()).then(|| {
+        slopes
             .iter()
             .take_while(|(_, ok)| *ok)
             .last()
-            .map_or(0.0, |(g, _)| *g);
-        out.metrics
-            .push(metric(EXPERIMENT_NAME, "slope_limit", limit));
-    }
+            .map_or(0.0, |(g, _)| *g)
+    })
 }
 
 /// One figure per kind walked.

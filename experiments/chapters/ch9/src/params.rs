@@ -5,10 +5,10 @@
 use std::collections::BTreeMap;
 
 use model::ModelParams;
-use skills::obstacle_walk::{
-    DIMS, FOOT_HEIGHT, INNER, OBSTACLE_HEIGHT, OBSTACLE_WIDTH, WalkParams,
-};
 use skills::obstacle_space::OverlapCuts;
+use skills::obstacle_walk::{
+    AheadParams, DIMS, FOOT_HEIGHT, INNER, OBSTACLE_HEIGHT, OBSTACLE_WIDTH, WalkParams,
+};
 use skills::search::SearchParams;
 use skills::step_feedback::GaitfarmControlParams;
 
@@ -117,6 +117,9 @@ pub struct Inputs {
     pub virtual_evaluation: VirtualEvaluationParams,
     /// The design of gaitfarm's controller, which holds the walks' gait.
     pub gaitfarm_control: GaitfarmControlParams,
+    /// gaitfarm's terrain walker, walked on 9.4's courses beside the
+    /// thesis's walker.
+    pub terrain_walker: AheadParams,
 }
 
 impl Default for Inputs {
@@ -126,6 +129,7 @@ impl Default for Inputs {
             searches: skills::search::default_searches(),
             virtual_evaluation: VirtualEvaluationParams::default(),
             gaitfarm_control: GaitfarmControlParams::default(),
+            terrain_walker: AheadParams::default(),
         }
     }
 }

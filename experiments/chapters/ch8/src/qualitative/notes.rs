@@ -242,8 +242,7 @@ pub(super) fn case_note(
     let next = if fences {
         atts.iter()
             .filter(|a| {
-                case.obstacles[a.obstacle].height_mm.is_finite()
-                    && a.trial.end != TrialEnd::Crossed
+                case.obstacles[a.obstacle].height_mm.is_finite() && a.trial.end != TrialEnd::Crossed
             })
             .min_by(|a, b| {
                 let h = |x: &Attempt| case.obstacles[x.obstacle].height_mm;
