@@ -23,8 +23,15 @@ pub const THESIS: &str = include_str!("../manifests/thesis.toml");
 /// gaitfarm's sweep of chapter 10's failure rate (10,000 courses).
 pub const COURSES_SWEEP: &str = include_str!("../manifests/courses-sweep.toml");
 
+/// 10.2's rough terrain in a larger sample: 200 surfaces, both walkers.
+pub const ROUGH_TERRAIN_200: &str = include_str!("../manifests/rough-terrain-200.toml");
+
 /// The embedded manifests by name.
-pub const EMBEDDED: &[(&str, &str)] = &[("thesis", THESIS), ("courses-sweep", COURSES_SWEEP)];
+pub const EMBEDDED: &[(&str, &str)] = &[
+    ("thesis", THESIS),
+    ("courses-sweep", COURSES_SWEEP),
+    ("rough-terrain-200", ROUGH_TERRAIN_200),
+];
 
 /// A whole run's parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -243,6 +250,19 @@ mod tests {
         let s = &m.course_sweep;
         assert_eq!(s.courses * s.points().len() as u64, 10_000);
         assert_eq!(m.experiments, ["course-sweep"]);
+    }
+
+    #[test]
+    fn the_rough_terrain_manifest_walks_200_surfaces_and_is_otherwise_the_default() {
+        let m: Manifest = toml::from_str(ROUGH_TERRAIN_200).unwrap();
+        crate::catalog::validate(&m).unwrap();
+        assert_eq!(m.rough_terrain.surfaces, 200);
+        assert_eq!(m.experiments, ["rough-terrain"]);
+        let defaults: Manifest = toml::from_str("seed = 1991").unwrap();
+        assert_eq!(
+            m.rough_terrain.max_gradient,
+            defaults.rough_terrain.max_gradient
+        );
     }
 
     #[test]

@@ -121,9 +121,9 @@ fn each_bad_manifest_names_its_file_line_and_field() {
         ),
         (
             "unknown-terrain-walker-search.toml",
-            "seed = 1\n[random-courses.terrain-walker]\nsearch = \"blind\"\n",
+            "seed = 1\n[terrain-walker]\nsearch = \"blind\"\n",
             ":3:",
-            "random-courses.terrain-walker.search",
+            "terrain-walker.search",
         ),
         (
             "rough-segments-inverted.toml",

@@ -79,7 +79,14 @@ fn each_course_is_one_row_per_spacing_and_the_metrics_are_reported() {
             .count();
         assert_eq!(counted, failed, "{mm} mm");
     }
-    assert_eq!(csv_rows(&out.join("rough-terrain.csv")).len(), 1 + 2);
+    // Rough terrain: each of the 2 surfaces walked by both walkers.
+    let rough = csv_rows(&out.join("rough-terrain.csv"));
+    let walker = rough[0].iter().position(|c| c == "walker").unwrap();
+    let walkers: Vec<&str> = rough[1..].iter().map(|r| r[walker].as_str()).collect();
+    assert_eq!(
+        walkers,
+        ["thesis", "terrain-walker", "thesis", "terrain-walker"]
+    );
     let summary = csv_rows(&out.join("summary.csv"));
     for (e, m) in [
         ("random-courses", "failure_rate_90mm"),

@@ -581,8 +581,8 @@ pub const EXPERIMENT: Experiment = Experiment {
              (20) backtracks. A course fails when the walker falls, finds no step, or is stuck \
              and gives up (`gave_up`) with every backtrack used (`backtracks-spent`) or with no \
              earlier normal step left to go back to (`nothing-to-backtrack-to`). A failure is charged to the obstacle \
-             where the walk stopped: the one whose extent holds a foot, else the next one ahead \
-             of the feet. Departures: the walker is chapter 9's. Its normal \
+             where the walk stopped: the one whose extent is nearest the feet, with where the \
+             feet were against it (`stopped`: before, astride or after it). Departures: the walker is chapter 9's. Its normal \
              steps (no obstacle in sight, no box) are, with `walk.normal = \"controller\"`, executions \
              of chapter 8's strong pair's first gait under gaitfarm's controller (chapter 7's \
              departure: the thesis's controllers hold no gait on this model) wherever the controller \

@@ -29,8 +29,8 @@ const SWEEP: &str = "course-sweep";
 model::params! {
     /// `[course-sweep]`.
     pub struct CourseSweepParams {
-        /// Courses drawn, each walked at every point (0: no sweep; the default
-        /// manifest runs none, `courses-sweep.toml` 500).
+        /// Courses drawn, each walked at every point by both walkers (0: no
+        /// sweep; the default manifest runs none, `courses-sweep.toml` 500).
         courses: u64 = 0, count(0, 1_000_000);
         /// The spacing curve's points, m, each with `height-m` obstacles.
         spacings_m: Vec<f64> = (6..=15).map(|cm| f64::from(cm) / 100.0).collect();
@@ -270,10 +270,10 @@ impl TypedStage for Points {
                 .to_string()
         } else {
             format!(
-                "{n} courses, each walked at {} points ({} walks): the failure rate with 95% \
-                 Wilson intervals in `course-sweep.csv`.",
+                "{n} courses, each walked at {} points by both walkers ({} walks): the failure \
+                 rate with 95% Wilson intervals in `course-sweep.csv`.",
                 points.len(),
-                n * points.len() as u64
+                2 * n * points.len() as u64
             )
         });
         out.tables.push(table);
@@ -317,7 +317,11 @@ fn recovery_note(walker: &str, at: &[(f64, f64)], l: &Line) -> String {
             None => "has no points".to_string(),
         },
     };
-    format!("Recovery (10.1), {walker} walker: the spacing curve {falls} and {reaches}.")
+    let who = match walker {
+        "thesis" => "the thesis's walker",
+        _ => "gaitfarm's terrain walker",
+    };
+    format!("Recovery (10.1), {who}: the spacing curve {falls} and {reaches}.")
 }
 
 /// The courses, and per point of [`CourseSweepParams::points`] the
