@@ -97,7 +97,10 @@ pub const EXPERIMENT: Experiment = Experiment {
              crossed with both feet 30 mm up it. The crossings of 9.4 are walked three ways: by the \
              normal walk alone (the variant `normal-search`: no boxes; its normal steps are the \
              gait's under the controller where that holds it and the search's otherwise, like every \
-             walk's), with the boxes before adjustment and with them after. \
+             walk's), with the boxes before adjustment and with them after; and a fourth time by \
+             gaitfarm's terrain walker (`[terrain-walker]`, a departure: no boxes, the ground seen \
+             within `sensing-range-m` ahead and planned on, the obstacle's profile in its goal, \
+             which 9.1 gives only the teacher), reported as `terrain-walker.*` departure rows. \
              Departures: the normal search is gaitfarm's; with the defaults the adjuster may remove \
              a whole box and may cut an overlap apart at a cost in crossings (`remove-boxes = \
              false`, `overlap-cuts = \"unaffected\"` give 9.2.3's and 9.2.4's readings); the thesis learns from 10 step exemplars, \
