@@ -80,6 +80,73 @@ fn each_course_is_one_row_per_spacing_and_the_metrics_are_reported() {
         assert_eq!(counted, failed, "{mm} mm");
     }
     assert_eq!(csv_rows(&out.join("rough-terrain.csv")).len(), 1 + 2);
+    // report.html animates, for each walker, the first three courses it
+    // crossed at the first spacing and the first it did not cross, each
+    // caption naming its course: the first such rows of its CSV.
+    let report = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let caption = |name: &str| -> Option<String> {
+        let open = format!("data-walk=\"{name}\"><figcaption>");
+        let at = report.find(&open)? + open.len();
+        let len = report[at..].find("</figcaption>")?;
+        Some(report[at..at + len].to_string())
+    };
+    let mut fence_crossed = false;
+    for (csv, slug) in [
+        ("random-courses.csv", "thesis"),
+        ("random-courses-terrain-walker.csv", "terrain-walker"),
+    ] {
+        let rows = csv_rows(&out.join(csv));
+        let course = rows[0].iter().position(|c| c == "course").unwrap();
+        let obstacles = rows[0].iter().position(|c| c == "obstacles").unwrap();
+        let at_90: Vec<&Vec<String>> = rows[1..].iter().filter(|r| r[spacing] == "90").collect();
+        let first_crossed: Vec<&str> = at_90
+            .iter()
+            .filter(|r| r[crossed] == "1")
+            .take(3)
+            .map(|r| r[course].as_str())
+            .collect();
+        let first_failed = at_90
+            .iter()
+            .find(|r| r[crossed] == "0")
+            .map(|r| r[course].as_str());
+        let mut shown: Vec<(String, &str)> = first_crossed
+            .iter()
+            .enumerate()
+            .map(|(k, c)| (format!("random-courses-{slug}-crossed-{}", k + 1), *c))
+            .collect();
+        shown.extend(first_failed.map(|c| (format!("random-courses-{slug}-not-crossed"), c)));
+        let walks = report
+            .matches(&format!("data-walk=\"random-courses-{slug}-"))
+            .count();
+        assert_eq!(walks, shown.len(), "{slug}: {shown:?}");
+        for (name, c) in &shown {
+            let caption = caption(name).unwrap_or_else(|| panic!("no walk `{name}`"));
+            assert!(
+                caption.contains(&format!("course {c} (")),
+                "{name}: {caption}"
+            );
+            assert!(
+                caption.contains(", obstacles 90 mm apart"),
+                "{name}: {caption}"
+            );
+            // Its slices are in the walks' data.
+            assert!(
+                report.contains(&format!("{{\"name\":\"{name}\",")),
+                "{name}"
+            );
+        }
+        if slug == "terrain-walker" {
+            fence_crossed = at_90
+                .iter()
+                .any(|r| r[crossed] == "1" && r[obstacles].split(' ').any(|k| k == "fence"));
+        }
+    }
+    // Figures 10.1-10.3 follow the terrain walker's first crossed course
+    // with a fence, when there is one.
+    for f in 1..=3 {
+        let svg = out.join(format!("figures/random-courses-fence-{f}.svg"));
+        assert_eq!(svg.exists(), fence_crossed, "{}", svg.display());
+    }
     let summary = csv_rows(&out.join("summary.csv"));
     for (e, m) in [
         ("random-courses", "failure_rate_90mm"),

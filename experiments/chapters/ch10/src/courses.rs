@@ -7,8 +7,8 @@ use std::collections::BTreeMap;
 use crate::common::{
     CourseOutput, CoursesContext, Kind, charge, context, course_start, draw, failure_class, lay,
 };
-use crate::figures;
 use crate::params::Inputs;
+use crate::{animate, figures};
 use model::base::rng::UnitRng;
 use model::{BipedState, Joint, Model};
 use skills::obstacle_walk::{CourseWalk, NormalWalk};
@@ -109,6 +109,15 @@ impl TypedStage for Courses {
         out.figures
             .push(figures::backtracks(&outputs, tally.fails[0], mm[0]));
         out.figures.extend(figures::course_figures(&outputs, mm));
+        if let Some(start) = c.walk.start {
+            let model = Model::new(c.walk.model);
+            let (animations, notes) = animate::animations(&model, start, &outputs, mm[0]);
+            out.animations.extend(animations);
+            out.notes.extend(notes);
+            let (fence, note) = animate::fence_figures(&model, start, &outputs, mm[0]);
+            out.figures.extend(fence);
+            out.notes.extend(note);
+        }
         out.tables
             .extend([tally.by_kind(), tally.causes(), tally.table, ahead.table]);
     }

@@ -10,9 +10,12 @@
 //! `[rough-terrain]` and what the two experiments read), `common` (a
 //! course drawn and laid, chapter 9's walker in a context, a failed walk's
 //! class: what every stage shares), `courses` (10.1's stage), `figures`
-//! (its figures 9.1 and 10.1-10.11), `rough` (10.2's stage) and `sweep`
+//! (its figures 9.1 and 10.1-10.11), `animate` (its walks replayed: the
+//! animations of whole courses, and figures 10.1-10.3 following one fence
+//! crossing), `rough` (10.2's stage) and `sweep`
 //! (the course sweep). The two public modules below name their items.
 
+mod animate;
 mod common;
 mod courses;
 mod figures;
