@@ -172,14 +172,17 @@ pub(crate) fn fence_figures(
         }
         steps.push(step);
     }
-    // The first step whose support foot is beyond the fence: the first leg
-    // is over, and this step swings the second.
-    let Some(over) = frames
+    // Each step's first frame (its exchange; the start for step 0).
+    let firsts: Vec<usize> = (0..frames.len())
+        .filter(|&k| k == 0 || steps[k] != steps[k - 1])
+        .collect();
+    // The first step standing on the fence or beyond it (the first leg is
+    // over or on it), and the first that starts with both feet beyond it.
+    let onto = firsts.iter().position(|&k| frames[k].foot[0] >= near);
+    let beyond = firsts
         .iter()
-        .zip(&steps)
-        .find(|(f, _)| f.foot[0] > far)
-        .map(|(_, &s)| s)
-    else {
+        .position(|&k| frames[k].foot[0] > far && frames[k].free_foot(model)[0] > far);
+    let (Some(onto), Some(beyond)) = (onto, beyond) else {
         return (
             Vec::new(),
             Some(format!(
@@ -193,12 +196,15 @@ pub(crate) fn fence_figures(
     let parts: [(&str, std::ops::RangeInclusive<usize>); 3] = [
         (
             "the approach and the first leg over the fence",
-            over.saturating_sub(2)..=over.saturating_sub(1),
+            onto.saturating_sub(2)..=onto.saturating_sub(1),
         ),
-        ("the second leg over the fence", over..=over),
+        (
+            "the second leg over the fence",
+            onto..=beyond.saturating_sub(1).max(onto),
+        ),
         (
             "the recovery: the gait resumed",
-            (over + 1).min(last)..=(over + 2).min(last),
+            beyond.min(last)..=(beyond + 1).min(last),
         ),
     ];
     let title = format!(
@@ -406,8 +412,8 @@ mod tests {
                 c
             })
             .collect();
-        let (animations, notes) = animations(&model, start, &outputs, 90);
-        let shown: Vec<(&str, &str)> = animations
+        let (chosen, notes) = animations(&model, start, &outputs, 90);
+        let shown: Vec<(&str, &str)> = chosen
             .iter()
             .map(|a| {
                 let course = a.title.split(" (").next().unwrap();
@@ -434,7 +440,7 @@ mod tests {
         // Every animation is its whole walk: one frame per slice and
         // exchange, from the start.
         let slices: usize = o.ahead[0].commands.iter().map(|c| 1 + c.len()).sum();
-        assert_eq!(animations[4].frames.len(), 1 + slices);
+        assert_eq!(chosen[4].frames.len(), 1 + slices);
         // A walker that crossed every course has no failed walk to show,
         // and a note says so.
         let (all, notes) = animations(&model, start, &vec![o.clone(); 4], 90);
@@ -470,12 +476,15 @@ mod tests {
         }
         let (near, far) = (1000.0 * near, 1000.0 * far);
         // 10.1 opens with both feet before the fence; 10.2 stands on the
-        // first leg beyond it and swings the second from behind it; in
-        // 10.3 both feet are beyond it.
+        // first leg, on the fence or beyond it, and swings the second from
+        // behind it; in 10.3 both feet are beyond it.
         let first = &sticks(&figures[0])[0];
-        assert!(first[0].0 < near && first[2].0 < near, "{first:?}");
+        assert!(
+            first[0].0 < near && first[2].0 < near,
+            "{first:?} {near} {far}"
+        );
         let second = &sticks(&figures[1])[0];
-        assert!(second[0].0 > far && second[2].0 < near, "{second:?}");
+        assert!(second[0].0 >= near && second[2].0 < near, "{second:?}");
         for s in sticks(&figures[2]) {
             assert!(s[0].0 > far && s[2].0 > far, "{s:?}");
         }
