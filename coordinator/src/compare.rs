@@ -10,7 +10,8 @@ use crate::output::numbers::sig3;
 
 #[derive(Debug, clap::Args)]
 pub struct CompareArgs {
-    /// Run directories (each holding a summary.csv).
+    /// Run directories (each holding a summary.csv), or sweep directories
+    /// (`gaitfarm sweep --out`), which stand for all their points' runs.
     #[arg(required = true)]
     pub dirs: Vec<PathBuf>,
     /// Also write the comparison, at full precision, as this CSV file.
@@ -333,7 +334,20 @@ pub fn csv(compared: &[Compared]) -> anyhow::Result<Vec<u8>> {
 
 /// `gaitfarm compare`: the readable table (and the CSV with `--out`).
 pub fn run(args: &CompareArgs) -> Result<String, CompareError> {
-    let compared = gather(&args.dirs)?;
+    // A sweep's directory stands for its points' run directories.
+    let mut dirs = Vec::new();
+    for dir in &args.dirs {
+        if dir.join(crate::sweep::SWEEP_TOML).is_file() && !dir.join("summary.csv").is_file() {
+            dirs.extend(crate::sweep::run_dirs(dir).map_err(|e| CompareError::Bad {
+                path: dir.join(crate::sweep::SWEEP_TOML).display().to_string(),
+                line: 1,
+                message: e.to_string(),
+            })?);
+        } else {
+            dirs.push(dir.clone());
+        }
+    }
+    let compared = gather(&dirs)?;
     if let Some(out) = &args.out {
         let bytes = csv(&compared).map_err(|e| CompareError::Io {
             path: out.display().to_string(),
@@ -344,7 +358,7 @@ pub fn run(args: &CompareArgs) -> Result<String, CompareError> {
             source,
         })?;
     }
-    Ok(text(&compared, args.dirs.len()))
+    Ok(text(&compared, dirs.len()))
 }
 
 #[cfg(test)]

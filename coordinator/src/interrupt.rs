@@ -9,6 +9,7 @@
 //! append-only and checksummed, so whatever it holds stays usable, and the
 //! workers exit when their coordinator does (parent-death signal).
 
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
@@ -21,6 +22,8 @@ pub const GRACE: Duration = Duration::from_secs(3);
 
 static REQUESTED: AtomicBool = AtomicBool::new(false);
 static ACKNOWLEDGED: AtomicBool = AtomicBool::new(false);
+/// The line printed on a forced exit; `None` until [`install`]ed.
+static HINT: Mutex<Option<String>> = Mutex::new(None);
 
 /// Whether a stop was requested.
 pub fn requested() -> bool {
@@ -47,14 +50,28 @@ pub fn check() -> Result<(), Interrupted> {
 }
 
 /// Handles SIGINT and SIGTERM from now on; `resume_hint` is the line
-/// printed when the process has to exit without the run loop's help.
+/// printed when the process has to exit without the run loop's help. A
+/// second call (the next run of a sweep) only replaces the line.
 pub fn install(resume_hint: String) -> std::io::Result<()> {
+    {
+        let mut hint = HINT
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let first = hint.is_none();
+        *hint = Some(resume_hint);
+        if !first {
+            return Ok(());
+        }
+    }
     let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
     std::thread::Builder::new()
         .name("signals".into())
         .spawn(move || {
             let exit = || -> ! {
-                eprintln!("{resume_hint}");
+                let hint = HINT
+                    .lock()
+                    .unwrap_or_else(std::sync::PoisonError::into_inner);
+                eprintln!("{}", hint.as_deref().unwrap_or("interrupted"));
                 std::process::exit(i32::from(EXIT_CODE))
             };
             if signals.forever().next().is_none() {

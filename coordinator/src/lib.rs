@@ -2,6 +2,7 @@
 //! the journal and run state, and the run directory. The `gaitfarm` binary
 //! is a thin layer over it.
 
+pub mod cache;
 pub mod compare;
 pub mod diagnostics;
 pub mod exec;
@@ -17,4 +18,5 @@ pub mod shard;
 pub mod shell;
 pub mod slurm;
 pub mod state;
+pub mod sweep;
 pub mod walk;

@@ -34,6 +34,15 @@ enum Command {
     /// Check that every unit of a stage was computed (by its shards), and
     /// gather it; after the last stage, write the run's results.
     Gather(GatherArgs),
+    /// Run a manifest over a grid of overrides and seeds (`KEY=V1,V2`,
+    /// `KEY=range(a,b,step)`, `--seeds 1..10`): one run directory per
+    /// point, then DIR/sweep.csv (and --plot figures).
+    Sweep(coordinator::sweep::SweepArgs),
+    /// Work with the stage cache shared between runs.
+    Cache {
+        #[command(subcommand)]
+        command: CacheCommand,
+    },
     /// Write (and with --submit, submit) a run as a chain of Slurm jobs:
     /// per stage an array of shard tasks, then a gather job.
     Slurm(SlurmArgs),
@@ -96,6 +105,23 @@ enum ManifestCommand {
 }
 
 #[derive(Debug, Subcommand)]
+enum CacheCommand {
+    /// Print the cache's directory, entries and size.
+    Show {
+        #[command(flatten)]
+        cache: coordinator::cache::CacheArgs,
+    },
+    /// Remove the oldest entries until the cache holds at most --max-size.
+    Prune {
+        /// The size to shrink to (`500M`, `2G`, `0` empties it).
+        #[arg(long, value_name = "SIZE", default_value = "0", value_parser = coordinator::cache::parse_size)]
+        max_size: u64,
+        #[command(flatten)]
+        cache: coordinator::cache::CacheArgs,
+    },
+}
+
+#[derive(Debug, Subcommand)]
 enum GaitsCommand {
     /// List a run's gaits: name, direction, step length, duration, how
     /// often they repeat and how they were selected.
@@ -128,8 +154,11 @@ enum ObstaclesCommand {
 
 #[derive(Debug, clap::Args)]
 struct RunArgs {
-    /// A manifest file (TOML); the embedded `thesis` manifest when omitted.
-    manifest: Option<PathBuf>,
+    /// A manifest file (TOML; the embedded `thesis` manifest when omitted),
+    /// then overrides `KEY=VALUE` of its parameters by dotted path (e.g.
+    /// `random-courses.spacing-m=0.12`), checked as the file is.
+    #[arg(value_name = "MANIFEST] [KEY=VALUE")]
+    args: Vec<String>,
     /// Worker processes; 0 computes every unit in this process (rayon).
     /// Default: the number of cores.
     #[arg(long, short = 'w')]
@@ -147,7 +176,7 @@ struct RunArgs {
     force: bool,
     /// Resume the partial run in DIR, with its manifest and selection
     /// (with --stage and --shard: compute that shard of DIR's run).
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["manifest", "out", "only", "force"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["args", "out", "only", "force"])]
     resume: Option<PathBuf>,
     /// Compute only one shard (--shard) of this stage (`experiment/stage`,
     /// see `gaitfarm stages`); earlier stages must have been gathered.
@@ -160,11 +189,13 @@ struct RunArgs {
     /// Shard K of N (0-based): the units u with u % N == K.
     #[arg(long, value_name = "K/N", requires = "stage")]
     shard: Option<Shard>,
-    /// Seed every unit's RNG with this instead of the manifest's `seed`
-    /// (the resolved manifest.toml records it). One run per seed makes a
-    /// seed study; `gaitfarm compare` reads them side by side.
+    /// Seed every unit's RNG with this instead of the manifest's `seed`:
+    /// the override `seed=N` (the resolved manifest.toml records it). One
+    /// run per seed makes a seed study (see `gaitfarm sweep --seeds`).
     #[arg(long, conflicts_with = "resume")]
     seed: Option<u64>,
+    #[command(flatten)]
+    cache: coordinator::cache::CacheArgs,
     /// No progress output and no headline: print only the report's path.
     #[arg(long, short = 'q')]
     quiet: bool,
@@ -188,8 +219,10 @@ struct GatherArgs {
 
 #[derive(Debug, clap::Args)]
 struct SlurmArgs {
-    /// A manifest file (TOML); the embedded `thesis` manifest when omitted.
-    manifest: Option<PathBuf>,
+    /// A manifest file (TOML; the embedded `thesis` manifest when omitted),
+    /// then overrides `KEY=VALUE`, as for `gaitfarm run`.
+    #[arg(value_name = "MANIFEST] [KEY=VALUE")]
+    args: Vec<String>,
     /// Shards per stage: the array size of each stage's job.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=coordinator::shard::MAX_SHARDS))]
     shards: u64,
@@ -221,6 +254,18 @@ fn load(path: Option<&Path>) -> Result<LoadedManifest, BadInput> {
     Ok(manifest_file::load(path)?)
 }
 
+/// The manifest named by the positional arguments (`[MANIFEST]
+/// [KEY=VALUE...]`), its overrides and then `seed=N` applied.
+fn load_with(args: &[String], seed: Option<u64>) -> Result<LoadedManifest, BadInput> {
+    let (path, overrides) = manifest_file::split_args(args);
+    let mut overrides = overrides.to_vec();
+    overrides.extend(seed.map(|s| format!("seed={s}")));
+    Ok(manifest_file::with_overrides(
+        load(path.as_deref())?,
+        &overrides,
+    )?)
+}
+
 fn run(args: RunArgs) -> Result<(), RunError> {
     let (manifest, only, out) = match args.resume {
         Some(dir) => {
@@ -231,11 +276,7 @@ fn run(args: RunArgs) -> Result<(), RunError> {
             }
             (manifest, only, dir)
         }
-        None => (
-            with_seed(load(args.manifest.as_deref())?, args.seed),
-            args.only,
-            args.out,
-        ),
+        None => (load_with(&args.args, args.seed)?, args.only, args.out),
     };
     let workers = args
         .workers
@@ -243,6 +284,10 @@ fn run(args: RunArgs) -> Result<(), RunError> {
     let mut plan = RunPlan::new(manifest, &only, out, workers)?;
     plan.force = args.force;
     plan.quiet = args.quiet;
+    // A shard task computes its units afresh: only whole runs use the cache.
+    if args.stage.is_none() {
+        plan.cache = args.cache.open().map_err(BadInput::from)?;
+    }
     if let (Some(stage), Some(shard)) = (args.stage, args.shard) {
         let stage = plan.stage_index(&stage)?;
         plan.target = Target::Shard {
@@ -254,16 +299,8 @@ fn run(args: RunArgs) -> Result<(), RunError> {
     run::run(plan)
 }
 
-/// The manifest with its seed replaced by `--seed`, when given.
-fn with_seed(mut manifest: LoadedManifest, seed: Option<u64>) -> LoadedManifest {
-    if let Some(seed) = seed {
-        manifest.manifest.seed = seed;
-    }
-    manifest
-}
-
 fn slurm(args: SlurmArgs) -> Result<(), RunError> {
-    let manifest = with_seed(load(args.manifest.as_deref())?, args.seed);
+    let manifest = load_with(&args.args, args.seed)?;
     let plan = RunPlan::new(
         manifest,
         &args.only,
@@ -306,6 +343,30 @@ fn slurm(args: SlurmArgs) -> Result<(), RunError> {
         jobs.len(),
         spec.dir.join(output::COMPLETE_MARKER).display(),
         spec.dir.join("slurm/failed.log").display()
+    );
+    Ok(())
+}
+
+fn cache(command: CacheCommand) -> Result<(), RunError> {
+    let (args, max) = match &command {
+        CacheCommand::Show { cache } => (cache, None),
+        CacheCommand::Prune { max_size, cache } => (cache, Some(*max_size)),
+    };
+    let Some(cache) = args.open().map_err(BadInput::from)? else {
+        eprintln!("no cache (--no-cache or GAITFARM_CACHE=off)");
+        return Ok(());
+    };
+    if let Some(max) = max {
+        let (n, bytes) = cache
+            .prune(max)
+            .with_context(|| format!("pruning {}", cache.dir().display()))?;
+        println!("removed {n} entries ({})", coordinator::cache::human(bytes));
+    }
+    let (entries, bytes) = cache.size();
+    println!(
+        "{}: {entries} entries, {}",
+        cache.dir().display(),
+        coordinator::cache::human(bytes)
     );
     Ok(())
 }
@@ -362,6 +423,8 @@ fn main() -> ExitCode {
         Command::Run(args) => run(args),
         Command::Gather(args) => gather(args),
         Command::Slurm(args) => slurm(args),
+        Command::Sweep(args) => coordinator::sweep::sweep(&args),
+        Command::Cache { command } => cache(command),
         Command::Manifest {
             command: ManifestCommand::Show { name },
         } => manifest_file::embedded(&name)

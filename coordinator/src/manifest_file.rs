@@ -22,6 +22,9 @@ pub struct LoadedManifest {
     /// The text it was parsed from.
     pub text: String,
     pub manifest: Manifest,
+    /// The command line's `KEY=VALUE` overrides, in the order applied
+    /// (the resolved `manifest.toml` lists them).
+    pub overrides: Vec<String>,
 }
 
 /// A position in a manifest's text, 1-based.
@@ -43,6 +46,14 @@ pub enum ManifestError {
     /// Bad TOML, an unknown key, a wrong type or an out-of-range value.
     #[error("{0}")]
     Invalid(Located),
+    /// A command-line `KEY=VALUE` that names no field, has the wrong type
+    /// or is out of range (or is not `KEY=VALUE` at all).
+    #[error("override `{text}`: {}{message}", field.as_ref().map_or_else(String::new, |f| format!("field `{f}`: ")))]
+    Override {
+        text: String,
+        field: Option<String>,
+        message: String,
+    },
 }
 
 /// An error at a place in a manifest's text.
@@ -85,6 +96,7 @@ pub fn load(path: Option<&Path>) -> Result<LoadedManifest, ManifestError> {
         origin: file,
         text,
         manifest,
+        overrides: Vec::new(),
     })
 }
 
@@ -112,6 +124,7 @@ pub fn embedded(name: &str) -> Result<LoadedManifest, ManifestError> {
         origin,
         text: (*text).to_owned(),
         manifest,
+        overrides: Vec::new(),
     })
 }
 
@@ -151,6 +164,172 @@ pub fn parse(file: &str, text: &str) -> Result<Manifest, ManifestError> {
         invalid(span, Some(e.path), &e.message)
     })?;
     Ok(manifest)
+}
+
+/// One command-line override, `KEY=VALUE`: `KEY` a dotted path (`a.b-c`,
+/// `a.b[2]` for an array's element), `VALUE` a TOML value; a bare word
+/// that is not one is a string (`walk=search`).
+#[derive(Debug, Clone)]
+pub struct Override {
+    /// As typed.
+    pub text: String,
+    pub key: String,
+    pub value: toml_edit::Value,
+}
+
+impl Override {
+    /// Parses `KEY=VALUE`.
+    pub fn parse(text: &str) -> Result<Override, ManifestError> {
+        let bad = |message: &str| ManifestError::Override {
+            text: text.to_owned(),
+            field: None,
+            message: message.to_owned(),
+        };
+        let Some((key, value)) = text.split_once('=') else {
+            return Err(bad(
+                "expected KEY=VALUE (e.g. random-courses.spacing-m=0.12)",
+            ));
+        };
+        let key = key.trim();
+        let valid_key = !key.is_empty()
+            && key.split('.').all(|part| {
+                let name = part.split('[').next().unwrap_or("");
+                !name.is_empty()
+                    && name
+                        .chars()
+                        .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+            });
+        if !valid_key {
+            return Err(bad(&format!(
+                "`{key}` is not a dotted key (e.g. random-courses.spacing-m)"
+            )));
+        }
+        let value = value_of(value.trim());
+        Ok(Override {
+            text: text.to_owned(),
+            key: key.to_owned(),
+            value,
+        })
+    }
+}
+
+/// `text` as a TOML value, or as a string when it is not one.
+fn value_of(text: &str) -> toml_edit::Value {
+    text.parse::<toml_edit::Value>()
+        .map(|mut v| {
+            v.decor_mut().clear();
+            v
+        })
+        .unwrap_or_else(|_| toml_edit::Value::from(text))
+}
+
+/// The positional arguments `[MANIFEST] [KEY=VALUE...]`: the first is the
+/// manifest unless it holds a `=` and is not a file.
+pub fn split_args(args: &[String]) -> (Option<std::path::PathBuf>, &[String]) {
+    match args.first() {
+        Some(first) if !first.contains('=') || Path::new(first).is_file() => {
+            (Some(first.into()), &args[1..])
+        }
+        _ => (None, args),
+    }
+}
+
+/// `manifest` with `overrides` applied, in order, each checked exactly as
+/// the file is (unknown key, type, range), the first bad one named.
+pub fn with_overrides(
+    mut manifest: LoadedManifest,
+    overrides: &[String],
+) -> Result<LoadedManifest, ManifestError> {
+    if overrides.is_empty() {
+        return Ok(manifest);
+    }
+    let mut doc: toml_edit::DocumentMut =
+        manifest.text.parse().map_err(|e: toml_edit::TomlError| {
+            ManifestError::Invalid(Located {
+                file: manifest.origin.clone(),
+                at: Position { line: 1, col: 1 },
+                field: None,
+                message: one_line(e.message()),
+            })
+        })?;
+    for text in overrides {
+        let o = Override::parse(text)?;
+        let fail = |field: Option<String>, message: String| ManifestError::Override {
+            text: o.text.clone(),
+            field,
+            message: one_line(&message),
+        };
+        set(doc.as_table_mut(), &o.key, o.value.clone())
+            .map_err(|m| fail(Some(o.key.clone()), m))?;
+        match parse(&manifest.origin, &doc.to_string()) {
+            Ok(m) => manifest.manifest = m,
+            Err(ManifestError::Invalid(located)) => {
+                return Err(fail(located.field.or(Some(o.key.clone())), located.message));
+            }
+            Err(e) => return Err(e),
+        }
+        manifest.overrides.push(format!("{}={}", o.key, o.value));
+    }
+    manifest.text = doc.to_string();
+    Ok(manifest)
+}
+
+/// Sets `key` (a dotted path) in `table` to `value`, creating the tables
+/// on the way; refuses a path through a value that is not a table.
+fn set(table: &mut toml_edit::Table, key: &str, value: toml_edit::Value) -> Result<(), String> {
+    let steps = steps(key);
+    let mut item: &mut toml_edit::Item = table
+        .entry(match steps.first() {
+            Some(Step::Key(k)) => k,
+            _ => return Err("the key must start with a name".into()),
+        })
+        .or_insert(toml_edit::Item::None);
+    let mut path = match steps.first() {
+        Some(Step::Key(k)) => (*k).to_owned(),
+        _ => String::new(),
+    };
+    for step in &steps[1..] {
+        item = match step {
+            Step::Key(k) => {
+                if item.is_none() {
+                    *item = toml_edit::Item::Table(toml_edit::Table::new());
+                }
+                let Some(t) = item.as_table_like_mut() else {
+                    return Err(format!("`{path}` is not a table, so it has no key `{k}`"));
+                };
+                path = format!("{path}.{k}");
+                if t.get(k).is_none() {
+                    t.insert(k, toml_edit::Item::None);
+                }
+                t.get_mut(k).expect("just inserted")
+            }
+            Step::Index(i) => {
+                let Some(array) = item.as_array_mut() else {
+                    return Err(format!(
+                        "`{path}` is not an array, so it has no element [{i}]"
+                    ));
+                };
+                let len = array.len();
+                let Some(v) = array.get_mut(*i) else {
+                    return Err(format!("`{path}` has {len} elements, so no [{i}]"));
+                };
+                *v = value;
+                return Ok(());
+            }
+        };
+    }
+    *item = toml_edit::Item::Value(value);
+    Ok(())
+}
+
+/// The run's `manifest.toml`: the overrides the command line applied, as
+/// comments, then [`resolved_toml`].
+pub fn resolved_file(m: &LoadedManifest) -> String {
+    let mut out = String::new();
+    for o in &m.overrides {
+        out.push_str(&format!("# override: {o}\n"));
+    }
+    out + &resolved_toml(&m.manifest)
 }
 
 /// The full manifest, every default filled in, as TOML that parses back to
@@ -347,6 +526,114 @@ mod tests {
             assert_eq!(parse("resolved.toml", &text).unwrap(), m, "{text}");
             assert_eq!(resolved_toml(&m), text);
         }
+    }
+
+    fn overridden(overrides: &[&str]) -> Result<LoadedManifest, ManifestError> {
+        let o: Vec<String> = overrides.iter().map(|s| (*s).to_owned()).collect();
+        with_overrides(load(None).unwrap(), &o)
+    }
+
+    fn override_error(o: &str) -> String {
+        let e = overridden(&[o]).unwrap_err().to_string();
+        assert!(!e.contains('\n'), "not one line: {e:?}");
+        e
+    }
+
+    #[test]
+    fn overrides_set_fields_by_dotted_path_and_are_recorded() {
+        let m = overridden(&[
+            "random-courses.spacing-m=0.12",
+            "seed=5",
+            "model.torques.neutral-nm[1]=0.5",
+            "experiments=[\"survival-time\"]",
+        ])
+        .unwrap();
+        assert_eq!(m.manifest.random_courses.spacing_m, 0.12);
+        assert_eq!(m.manifest.seed, 5);
+        assert_eq!(m.manifest.model.torques.neutral_nm[1], 0.5);
+        assert_eq!(m.manifest.experiments, ["survival-time"]);
+        let file = resolved_file(&m);
+        assert!(
+            file.starts_with("# override: random-courses.spacing-m=0.12\n# override: seed=5\n"),
+            "{file}"
+        );
+        assert_eq!(parse("manifest.toml", &file).unwrap(), m.manifest);
+        // A section the file does not write is created.
+        let bare = LoadedManifest {
+            text: "seed = 1\n".into(),
+            ..load(None).unwrap()
+        };
+        let m = with_overrides(bare, &["random-courses.spacing-m=0.2".into()]).unwrap();
+        assert_eq!(m.manifest.random_courses.spacing_m, 0.2);
+    }
+
+    #[test]
+    fn every_kind_of_bad_override_names_the_override_and_the_field() {
+        // An unknown key, at the top and nested.
+        let e = override_error("nope=1");
+        assert!(
+            e.starts_with("override `nope=1`: field `nope`")
+                || e.starts_with("override `nope=1`: "),
+            "{e}"
+        );
+        assert!(e.contains("unknown field `nope`"), "{e}");
+        let e = override_error("random-courses.spacing=0.1");
+        assert!(
+            e.starts_with("override `random-courses.spacing=0.1`: field `random-courses"),
+            "{e}"
+        );
+        assert!(e.contains("unknown field `spacing`"), "{e}");
+        // A wrong type: a word, a float for an integer, a negative seed.
+        let e = override_error("random-courses.spacing-m=abc");
+        assert!(e.starts_with("override `random-courses.spacing-m=abc`: field `random-courses.spacing-m`: invalid type"), "{e}");
+        let e = override_error("random-courses.courses=2.5");
+        assert!(e.starts_with("override `random-courses.courses=2.5`: field `random-courses.courses`: invalid type"), "{e}");
+        let e = override_error("seed=-1");
+        assert!(e.starts_with("override `seed=-1`: field `seed`: "), "{e}");
+        // Out of range.
+        let e = override_error("random-courses.courses=0");
+        assert!(
+            e.starts_with(
+                "override `random-courses.courses=0`: field `random-courses.courses`: must be"
+            ),
+            "{e}"
+        );
+        let e = override_error("model.dt-s=nan");
+        assert!(
+            e.starts_with("override `model.dt-s=nan`: field `model.dt-s`: must be"),
+            "{e}"
+        );
+        // Through a value that is not a table, past an array's end.
+        let e = override_error("seed.x=1");
+        assert!(
+            e.starts_with("override `seed.x=1`: field `seed.x`: `seed` is not a table"),
+            "{e}"
+        );
+        let e = override_error("model.torques.neutral-nm[9]=0");
+        assert!(e.contains("has 3 elements"), "{e}");
+        // Not KEY=VALUE at all.
+        let e = override_error("spacing");
+        assert!(
+            e.starts_with("override `spacing`: expected KEY=VALUE"),
+            "{e}"
+        );
+        let e = override_error("=3");
+        assert!(e.starts_with("override `=3`: "), "{e}");
+        // The first bad override of several is the one named.
+        let e = overridden(&["seed=3", "random-courses.courses=0"])
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("override `random-courses.courses=0`"), "{e}");
+    }
+
+    #[test]
+    fn the_first_argument_is_the_manifest_unless_it_is_an_override() {
+        let a = |v: &[&str]| v.iter().map(|s| (*s).to_owned()).collect::<Vec<_>>();
+        let args = a(&["m.toml", "seed=1"]);
+        let (p, o) = split_args(&args);
+        assert_eq!((p.as_deref(), o), (Some(Path::new("m.toml")), &args[1..]));
+        let args = a(&["seed=1"]);
+        assert_eq!(split_args(&args), (None, &args[..]));
     }
 
     #[test]

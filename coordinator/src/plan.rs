@@ -39,6 +39,10 @@ pub enum BadInput {
     Walk(#[from] crate::walk::WalkError),
     #[error(transparent)]
     Compare(#[from] crate::compare::CompareError),
+    #[error(transparent)]
+    Cache(#[from] crate::cache::CacheError),
+    #[error(transparent)]
+    Sweep(#[from] crate::sweep::SweepError),
     #[error("{origin}: unknown experiment `{name}` (known: {known})")]
     UnknownExperiment {
         origin: String,
@@ -94,6 +98,9 @@ pub struct RunPlan {
     pub force: bool,
     pub quiet: bool,
     pub target: Target,
+    /// The stage cache shared between runs (`--cache`), checked; `None`
+    /// computes every stage.
+    pub cache: Option<crate::cache::Cache>,
 }
 
 impl RunPlan {
@@ -147,6 +154,7 @@ impl RunPlan {
             force: false,
             quiet: false,
             target: Target::Whole,
+            cache: None,
         })
     }
 

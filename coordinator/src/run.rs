@@ -102,8 +102,10 @@ pub fn run(plan: RunPlan) -> Result<(), RunError> {
     if opened == Opened::Resumed && !plan.quiet {
         eprintln!("resuming the partial run in {}", plan.out.display());
     }
-    let result = drive(&plan, &state, Some(exec.as_mut()));
+    let mut cached = CacheUse::default();
+    let result = drive(&plan, &state, Some(exec.as_mut()), &mut cached);
     let stopped = exec.shutdown();
+    cached.print(&plan);
     let results = match result {
         Err(e) if e.downcast_ref::<Interrupted>().is_some() || interrupt::requested() => {
             return Err(RunError::Interrupted { hint });
@@ -173,7 +175,7 @@ pub fn gather(plan: RunPlan) -> Result<(), RunError> {
     };
     let state = RunState::existing(&plan.out, &plan.manifest);
     require_gathered_before(&plan, &state, stage, round)?;
-    let results = drive(&plan, &state, None)?;
+    let results = drive(&plan, &state, None, &mut CacheUse::default())?;
     let stages = plan.stages();
     let s = stages[stage].1;
     let label = round_of(s, round).label();
@@ -236,6 +238,42 @@ fn round_of(stage: &dyn Stage, round: u32) -> Round {
     }
 }
 
+/// What the stage cache gave a run: the stages reused, the entries that
+/// could not be trusted (recomputed), the stages stored.
+#[derive(Debug, Default)]
+struct CacheUse {
+    reused: Vec<String>,
+    bad: Vec<String>,
+    stored: usize,
+    computed: usize,
+}
+
+impl CacheUse {
+    /// Says on stderr what was reused and how large the cache is.
+    fn print(&self, plan: &RunPlan) {
+        let Some(cache) = &plan.cache else {
+            return;
+        };
+        if plan.quiet {
+            return;
+        }
+        if !self.reused.is_empty() {
+            eprintln!(
+                "reused from the cache: {} of {} stage(s): {}",
+                self.reused.len(),
+                self.reused.len() + self.computed,
+                self.reused.join(", ")
+            );
+        }
+        let (entries, bytes) = cache.size();
+        eprintln!(
+            "cache: {} ({entries} entries, {}; `gaitfarm cache prune` shrinks it)",
+            cache.dir().display(),
+            crate::cache::human(bytes)
+        );
+    }
+}
+
 /// What a run does with one stage.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Role {
@@ -251,6 +289,7 @@ fn drive(
     plan: &RunPlan,
     state: &RunState,
     mut exec: Option<&mut dyn Executor>,
+    cached: &mut CacheUse,
 ) -> anyhow::Result<Vec<ExperimentResult>> {
     let progress = Progress::new(plan.quiet);
     let stages = plan.stages();
@@ -299,6 +338,41 @@ fn drive(
                 }
             }
             check_doubled(&this, &records)?;
+            // Only a whole run uses the cache (and never for the farm's
+            // own diagnostics, whose point is to compute).
+            let cache = plan
+                .cache
+                .as_ref()
+                .filter(|_| role == Role::Compute(None))
+                .filter(|_| experiment.name != experiments::stage::diagnostics::EXPERIMENT.name);
+            let cache_key = cache.map(|_| {
+                crate::cache::key(
+                    &this.label(),
+                    prepared.units,
+                    &header.context,
+                    round_seed(plan.manifest.manifest.seed, this.number.unwrap_or(1)),
+                )
+            });
+            let mut reused = false;
+            if let (Some(cache), Some(key)) = (cache, &cache_key) {
+                if (records.outputs.len() as u64) < prepared.units {
+                    match cache.get(key, &this.label(), prepared.units) {
+                        crate::cache::Lookup::Hit(outputs) => {
+                            reuse(state, &this, &header, outputs, &mut records.outputs)?;
+                            cached.reused.push(this.label());
+                            reused = true;
+                        }
+                        crate::cache::Lookup::Miss => {}
+                        crate::cache::Lookup::Bad(why) => {
+                            eprintln!("{why}; computing stage {} again", this.label());
+                            cached.bad.push(why);
+                        }
+                    }
+                }
+            }
+            if cache.is_some() && !reused {
+                cached.computed += 1;
+            }
             if let Role::Compute(shard) = role {
                 let exec = exec
                     .as_deref_mut()
@@ -321,6 +395,19 @@ fn drive(
                 }
             }
             let outputs = complete(plan, &this, prepared.units, records)?;
+            if let (Some(cache), Some(key), false) = (cache, &cache_key, reused) {
+                if !cache.contains(key) {
+                    match cache.put(key, &this.label(), outputs.iter()) {
+                        Ok(()) => cached.stored += 1,
+                        // A cache that cannot be written costs only time.
+                        Err(e) => eprintln!(
+                            "cache {}: cannot store stage {}: {e}",
+                            cache.dir().display(),
+                            this.label()
+                        ),
+                    }
+                }
+            }
             stage
                 .gather(&prepared.context, &outputs, &mut artifacts, &mut output)
                 .with_context(|| format!("gathering stage {}", this.label()))?;
@@ -361,6 +448,28 @@ fn drive(
     }
     progress.finish();
     Ok(results)
+}
+
+/// Journals the cached `cached` outputs the journal lacks and adds them
+/// to `outputs`, so the run directory holds what a computed run holds.
+fn reuse(
+    state: &RunState,
+    this: &Round,
+    header: &Header,
+    cached: Vec<Vec<u8>>,
+    outputs: &mut BTreeMap<u64, Vec<u8>>,
+) -> anyhow::Result<()> {
+    let path = state.journal_dir().join(journal::file_name(this, None));
+    let mut writer = journal::Writer::open(&path, header)?;
+    for (unit, output) in (0u64..).zip(cached) {
+        if outputs.contains_key(&unit) {
+            continue;
+        }
+        writer.append(unit, &output)?;
+        outputs.insert(unit, output);
+    }
+    writer.sync()?;
+    Ok(())
 }
 
 /// Computes the units of `header.shard` (all units for `None`) that are

@@ -40,6 +40,9 @@ struct RunInfo {
     manifest: String,
     /// `--only` of the latest run (what `--resume` selects).
     only: Vec<String>,
+    /// The command line's overrides (what `--resume` records again).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    overrides: Vec<String>,
 }
 
 /// Why a run directory's state does not fit the run.
@@ -180,6 +183,7 @@ impl RunState {
             origin: manifest.origin.clone(),
             manifest: digest.clone(),
             only: only.to_vec(),
+            overrides: manifest.overrides.clone(),
         };
         if opened == Opened::Fresh {
             write_atomic(&state.join("manifest.toml"), text.as_bytes())?;
@@ -243,6 +247,7 @@ impl RunState {
             origin: info.origin,
             text,
             manifest,
+            overrides: info.overrides,
         };
         Ok((loaded, info.only))
     }

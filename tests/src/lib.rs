@@ -28,12 +28,16 @@ pub fn bin_dir() -> PathBuf {
     dir
 }
 
+/// The environment that turns the stage cache off (unless `--cache`).
+pub const NO_CACHE: (&str, &str) = ("GAITFARM_CACHE", "off");
+
 /// A `gaitfarm` command with the given arguments.
 pub fn gaitfarm(args: &[&str]) -> Command {
     let mut c = Command::new(bin_dir().join("gaitfarm"));
     // Under `cargo run` gaitfarm builds its worker first; under `cargo test`
-    // the worker is already built beside it.
-    c.args(args).env_remove("CARGO");
+    // the worker is already built beside it. The tests never touch the
+    // user's stage cache: those of the cache pass `--cache DIR`.
+    c.args(args).env_remove("CARGO").env(NO_CACHE.0, NO_CACHE.1);
     c
 }
 

@@ -291,7 +291,8 @@ fn a_full_dev_shm_is_named_with_the_remedy() {
     cmd.args(["--mount", "--propagation", "private", "sh", "-c", script])
         .arg(bin_dir().join("gaitfarm"))
         .args(run_args(&manifest, &out, "2"))
-        .env_remove("CARGO");
+        .env_remove("CARGO")
+        .env(tests::NO_CACHE.0, tests::NO_CACHE.1);
     let done = cmd.output().unwrap();
     let line = error_line(&done);
     assert!(
@@ -309,7 +310,8 @@ fn too_few_file_descriptors_are_named_with_the_remedy() {
     cmd.args(["-c", "ulimit -n 32 && exec \"$0\" \"$@\""])
         .arg(bin_dir().join("gaitfarm"))
         .args(run_args(&manifest, &out, "2"))
-        .env_remove("CARGO");
+        .env_remove("CARGO")
+        .env(tests::NO_CACHE.0, tests::NO_CACHE.1);
     let done = cmd.output().unwrap();
     let line = error_line(&done);
     assert!(

@@ -23,7 +23,7 @@ use std::path::Path;
 use experiments::stage::StageOutput;
 
 use crate::exec::WorkerRecord;
-use crate::manifest_file::{LoadedManifest, resolved_toml};
+use crate::manifest_file::{LoadedManifest, resolved_file};
 
 pub mod figures;
 pub mod headline;
@@ -86,7 +86,7 @@ pub fn render(run: &RunRecord) -> anyhow::Result<Vec<RenderedFile>> {
     };
     add(
         "manifest.toml".into(),
-        resolved_toml(&run.manifest.manifest).into_bytes(),
+        resolved_file(&run.manifest).into_bytes(),
     )?;
     add("summary.csv".into(), tables::summary_csv(&run.results)?)?;
     let palette = figures::Palette::of(&run.manifest.manifest);
