@@ -11,7 +11,8 @@
 #
 # GAITFARM names the binary (default target/release/gaitfarm); the runs use
 # GF_WORKERS workers (default 2) and a fresh cache under $OUT (default
-# bench/out/sweep), never the user's. Prints `key value` lines.
+# bench/out/sweep), never the user's. GF_PARTS picks the measurements
+# ("sweep rerun" by default: both). Prints `key value` lines.
 set -euo pipefail
 manifest=${1:-}
 seeds=${2:-10}
@@ -24,9 +25,11 @@ mkdir -p "$out"
 chmod 700 "$out"
 only_args=()
 if [ -n "$only" ]; then only_args=(--only "$only"); fi
+parts=${GF_PARTS:-sweep rerun}
 now() { date +%s.%N; }
 secs() { echo "$2 - $1" | bc -l; }
 
+if [[ " $parts " == *" sweep "* ]]; then
 # 1a. The N seed runs alone, one after another, computing everything.
 t0=$(now)
 for s in $(seq 1 "$seeds"); do
@@ -45,6 +48,8 @@ t1=$(now)
 sweep=$(secs "$t0" "$t1")
 echo "sweep_3x${seeds}_s $sweep"
 echo "sweep_over_alone $(echo "$sweep / $alone" | bc -l)"
+fi
+[[ " $parts " == *" rerun "* ]] || exit 0
 
 # 2. A run, then the same run to a new --out, sharing a fresh cache.
 t0=$(now)

@@ -240,8 +240,15 @@ struct SlurmArgs {
     #[arg(long)]
     force: bool,
     /// Seed every unit's RNG with this instead of the manifest's `seed`.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "seeds")]
     seed: Option<u64>,
+    /// Seeds, as for `gaitfarm sweep`: with these or with axes
+    /// (`KEY=V1,V2`, `KEY=range(a,b,step)`) each point of the sweep is its
+    /// own chain in `OUT/<override_dirname>`, all in one submission; run
+    /// `gaitfarm sweep` with the same arguments once they are complete to
+    /// write OUT/sweep.csv.
+    #[arg(long, value_name = "A..B")]
+    seeds: Option<String>,
     /// Submit the chain with sbatch (else only write the scripts).
     #[arg(long)]
     submit: bool,
@@ -300,18 +307,39 @@ fn run(args: RunArgs) -> Result<(), RunError> {
 }
 
 fn slurm(args: SlurmArgs) -> Result<(), RunError> {
-    let manifest = load_with(&args.args, args.seed)?;
-    let plan = RunPlan::new(
-        manifest,
-        &args.only,
-        args.out.clone(),
-        args.workers.unwrap_or(0),
-    )?;
-    if args.workers.unwrap_or(0) > 0 {
-        coordinator::exec::find_worker().map_err(BadInput::from)?;
-    }
     if args.submit && !slurm::have_sbatch() {
         return Err(RunError::Bad(BadInput::NoSbatch));
+    }
+    let (_, rest) = manifest_file::split_args(&args.args);
+    let (_, axes) = coordinator::sweep::parse_axes(rest, args.seeds.as_deref())?;
+    if axes.is_empty() {
+        let manifest = load_with(&args.args, args.seed)?;
+        let submit = chain(&args, manifest, args.out.clone())?;
+        return submit_chains(&args, &[(args.out.clone(), submit)]);
+    }
+    // A sweep: one chain per point, checked all before anything is written.
+    let prepared =
+        coordinator::sweep::prepare_parts(&args.args, args.seeds.as_deref(), &args.only)?;
+    coordinator::sweep::begin(&args.out, &prepared.file, args.force)?;
+    let mut chains = Vec::new();
+    for (point, manifest) in prepared.file.points.iter().zip(prepared.manifests) {
+        let out = args.out.join(&point.dir);
+        if !args.force && holds_complete_run(&out) {
+            eprintln!("{}: complete, no chain", out.display());
+            continue;
+        }
+        let submit = chain(&args, manifest, out.clone())?;
+        chains.push((out, submit));
+    }
+    submit_chains(&args, &chains)
+}
+
+/// Writes the chain of Slurm jobs of one run (in `out`); returns its
+/// submit script.
+fn chain(args: &SlurmArgs, manifest: LoadedManifest, out: PathBuf) -> Result<PathBuf, RunError> {
+    let plan = RunPlan::new(manifest, &args.only, out, args.workers.unwrap_or(0))?;
+    if args.workers.unwrap_or(0) > 0 {
+        coordinator::exec::find_worker().map_err(BadInput::from)?;
     }
     output::check_out_dir(&plan.out, args.force).map_err(BadInput::from)?;
     RunState::open(&plan.out, &plan.manifest, &plan.only, true, args.force)
@@ -323,27 +351,46 @@ fn slurm(args: SlurmArgs) -> Result<(), RunError> {
         dir: absolute(&plan.out)?,
         shards: args.shards,
         workers: args.workers,
-        sbatch_options: args.sbatch_options,
+        sbatch_options: args.sbatch_options.clone(),
     };
-    let submit = slurm::write(&plan, &spec)?;
+    Ok(slurm::write(&plan, &spec)?)
+}
+
+/// Submits the chains (or says how to), one per run directory.
+fn submit_chains(args: &SlurmArgs, chains: &[(PathBuf, PathBuf)]) -> Result<(), RunError> {
     if !args.submit {
-        eprintln!(
-            "wrote the chain's scripts; submit them with `bash {}`",
-            shell::quote(&submit.to_string_lossy())
-        );
+        for (_, submit) in chains {
+            eprintln!(
+                "wrote the chain's scripts; submit them with `bash {}`",
+                shell::quote(&submit.to_string_lossy())
+            );
+        }
         return Ok(());
     }
-    let jobs = slurm::submit(&submit)?;
-    for job in &jobs {
-        println!("{} {}", job.id, job.script);
+    let mut total = 0;
+    for (out, submit) in chains {
+        let jobs = slurm::submit(submit)?;
+        for job in &jobs {
+            println!("{} {}", job.id, job.script);
+        }
+        total += jobs.len();
+        let dir = std::path::absolute(out).unwrap_or_else(|_| out.clone());
+        eprintln!(
+            "submitted {} jobs; the run is complete when {} exists; failed tasks are listed, with the command \
+             that reruns them, in {}",
+            jobs.len(),
+            dir.join(output::COMPLETE_MARKER).display(),
+            dir.join("slurm/failed.log").display()
+        );
     }
-    eprintln!(
-        "submitted {} jobs; the run is complete when {} exists; failed tasks are listed, with the command \
-         that reruns them, in {}",
-        jobs.len(),
-        spec.dir.join(output::COMPLETE_MARKER).display(),
-        spec.dir.join("slurm/failed.log").display()
-    );
+    if chains.len() > 1 {
+        eprintln!(
+            "submitted {} chains ({total} jobs); once every point is complete, `gaitfarm sweep` with the \
+             same arguments writes {}",
+            chains.len(),
+            args.out.join(coordinator::sweep::SWEEP_CSV).display()
+        );
+    }
     Ok(())
 }
 

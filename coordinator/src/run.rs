@@ -254,9 +254,7 @@ impl CacheUse {
         let Some(cache) = &plan.cache else {
             return;
         };
-        if plan.quiet {
-            return;
-        }
+        // Said even with --quiet (a sweep's points run quietly).
         if !self.reused.is_empty() {
             eprintln!(
                 "reused from the cache: {} of {} stage(s): {}",
@@ -264,6 +262,9 @@ impl CacheUse {
                 self.reused.len() + self.computed,
                 self.reused.join(", ")
             );
+        }
+        if plan.quiet {
+            return;
         }
         let (entries, bytes) = cache.size();
         eprintln!(
@@ -343,7 +344,7 @@ fn drive(
             let cache = plan
                 .cache
                 .as_ref()
-                .filter(|_| role == Role::Compute(None))
+                .filter(|_| role == Role::Compute(None) && prepared.units > 0)
                 .filter(|_| experiment.name != experiments::stage::diagnostics::EXPERIMENT.name);
             let cache_key = cache.map(|_| {
                 crate::cache::key(

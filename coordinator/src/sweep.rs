@@ -66,7 +66,8 @@ pub struct SweepArgs {
     pub force: bool,
     #[command(flatten)]
     pub cache: crate::cache::CacheArgs,
-    /// No progress output: print only the path of sweep.csv.
+    /// Print no line per point (only the reuse of cached stages, each
+    /// point's report path and at the end sweep.csv's path).
     #[arg(long, short = 'q')]
     pub quiet: bool,
 }
@@ -330,14 +331,23 @@ pub struct Prepared {
 /// Parses and checks every point (nothing is written): a bad value in any
 /// point is one line naming the override and the field.
 pub fn prepare(args: &SweepArgs) -> Result<Prepared, BadInput> {
-    let (path, rest) = manifest_file::split_args(&args.args);
+    prepare_parts(&args.args, args.seeds.as_deref(), &args.only)
+}
+
+/// [`prepare`] from the positional arguments, `--seeds` and `--only`.
+pub fn prepare_parts(
+    args: &[String],
+    seeds: Option<&str>,
+    only: &[String],
+) -> Result<Prepared, BadInput> {
+    let (path, rest) = manifest_file::split_args(args);
     let base = manifest_file::load(path.as_deref())?;
-    let (fixed, axes) = parse_axes(rest, args.seeds.as_deref())?;
+    let (fixed, axes) = parse_axes(rest, seeds)?;
     let points = points(&fixed, &axes)?;
     let mut manifests = Vec::with_capacity(points.len());
     for p in &points {
         let m = manifest_file::with_overrides(base.clone(), &p.overrides)?;
-        RunPlan::new(m.clone(), &args.only, PathBuf::new(), 0)?;
+        RunPlan::new(m.clone(), only, PathBuf::new(), 0)?;
         manifests.push(m);
     }
     let file = SweepFile {
@@ -345,7 +355,7 @@ pub fn prepare(args: &SweepArgs) -> Result<Prepared, BadInput> {
         manifest_digest: crate::journal::digest(
             manifest_file::resolved_toml(&base.manifest).as_bytes(),
         ),
-        only: args.only.clone(),
+        only: only.to_vec(),
         fixed,
         axes,
         points,
@@ -373,6 +383,35 @@ fn sweep_text(file: &SweepFile) -> String {
     )
 }
 
+/// Writes `dir/sweep.toml` for `file`, unless `dir` holds another sweep
+/// (refused unless `force`) or is a non-empty directory of something else.
+pub fn begin(dir: &Path, file: &SweepFile, force: bool) -> Result<(), RunError> {
+    let sweep_path = dir.join(SWEEP_TOML);
+    let text = sweep_text(file);
+    if sweep_path.is_file() && !force {
+        if std::fs::read_to_string(&sweep_path).ok().as_deref() != Some(text.as_str()) {
+            return Err(BadInput::from(SweepError::OtherSweep {
+                dir: dir.to_owned(),
+                file: sweep_path,
+            })
+            .into());
+        }
+    } else if !sweep_path.is_file() && std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_some())
+    {
+        return Err(BadInput::from(SweepError::NotASweep {
+            dir: dir.to_owned(),
+        })
+        .into());
+    }
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    if force {
+        let _ = std::fs::remove_file(dir.join(SWEEP_CSV));
+    }
+    std::fs::write(&sweep_path, &text)
+        .with_context(|| format!("writing {}", sweep_path.display()))?;
+    Ok(())
+}
+
 /// `gaitfarm sweep`.
 pub fn sweep(args: &SweepArgs) -> Result<(), RunError> {
     let prepared = prepare(args)?;
@@ -381,26 +420,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), RunError> {
         .workers
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, std::num::NonZero::get));
     let dir = &args.out;
-    let sweep_path = dir.join(SWEEP_TOML);
-    let text = sweep_text(&prepared.file);
-    if sweep_path.is_file() && !args.force {
-        if std::fs::read_to_string(&sweep_path).ok().as_deref() != Some(text.as_str()) {
-            return Err(BadInput::from(SweepError::OtherSweep {
-                dir: dir.clone(),
-                file: sweep_path,
-            })
-            .into());
-        }
-    } else if !sweep_path.is_file() && std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_some())
-    {
-        return Err(BadInput::from(SweepError::NotASweep { dir: dir.clone() }).into());
-    }
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    if args.force {
-        let _ = std::fs::remove_file(dir.join(SWEEP_CSV));
-    }
-    std::fs::write(&sweep_path, &text)
-        .with_context(|| format!("writing {}", sweep_path.display()))?;
+    begin(dir, &prepared.file, args.force)?;
     let n = prepared.file.points.len();
     for (i, (point, manifest)) in prepared
         .file
@@ -436,6 +456,14 @@ pub fn sweep(args: &SweepArgs) -> Result<(), RunError> {
                 .and_then(|()| std::fs::write(&path, svg))
                 .with_context(|| format!("writing {}", path.display()))?;
         }
+    }
+    if let (Some(cache), false) = (&cache, args.quiet) {
+        let (entries, bytes) = cache.size();
+        eprintln!(
+            "cache: {} ({entries} entries, {}; `gaitfarm cache prune` shrinks it)",
+            cache.dir().display(),
+            crate::cache::human(bytes)
+        );
     }
     println!("{}", csv_path.display());
     Ok(())

@@ -317,3 +317,61 @@ fn a_seeded_sweep_through_slurm_gives_the_single_machine_bytes_of_that_seed() {
         "the chain's manifest has the seed given: {resolved}"
     );
 }
+
+/// `gaitfarm slurm` takes a sweep's arguments: each point its own chain,
+/// all in one submission; `gaitfarm sweep` with the same arguments then
+/// finds every point complete and writes sweep.csv, and each point is the
+/// bytes of its run made on one machine.
+#[test]
+fn a_sweep_through_slurm_is_one_chain_per_point() {
+    if !enabled() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let manifest = write_file(tmp.path(), "small.toml", SMALL_MANIFEST);
+    let out = tmp.path().join("sweep");
+    let axes = [
+        "survival-time.series=2,3",
+        "--seeds",
+        "1..2",
+        "--only",
+        "survival-time",
+    ];
+    let submitted = slurm(&manifest, &out, &[&axes[..], &["--submit"]].concat());
+    assert!(!submitted.stdout.is_empty());
+    let points = [
+        "seed=1,survival-time.series=2",
+        "seed=2,survival-time.series=2",
+        "seed=1,survival-time.series=3",
+        "seed=2,survival-time.series=3",
+    ];
+    for p in points {
+        wait_complete(&out.join(p));
+    }
+    let mut args = vec!["sweep", &manifest];
+    args.extend_from_slice(&axes);
+    args.extend(["--out", out.to_str().unwrap(), "--no-cache"]);
+    let swept = run_ok(&args);
+    assert_eq!(
+        String::from_utf8_lossy(&swept.stderr)
+            .matches("complete, skipped")
+            .count(),
+        4
+    );
+    assert!(out.join("sweep.csv").is_file());
+    let one = tmp.path().join("one");
+    run_ok(&[
+        "run",
+        &manifest,
+        "survival-time.series=3",
+        "seed=2",
+        "--only",
+        "survival-time",
+        "--workers",
+        "0",
+        "--out",
+        one.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_same_results(&one, &out.join(points[3]));
+}

@@ -196,7 +196,7 @@ fn a_sweep_of_two_by_two_points_and_two_seeds_is_the_eight_runs_made_one_by_one(
         "-w",
         "2",
         "--plot",
-        "survival-time/median-survival-s",
+        "survival-time/params_at_0",
     ];
     let done = run(&args);
     assert!(done.status.success(), "{}", stderr(&done));
@@ -248,9 +248,7 @@ fn a_sweep_of_two_by_two_points_and_two_seeds_is_the_eight_runs_made_one_by_one(
     assert_eq!(rows.len() - 1, 4 * metrics, "{rows:?}");
     assert!(rows[1..].iter().all(|r| r[seeds] == "2"), "{rows:?}");
     for key in ["survival-time_series", "survival-time_tests-per-series"] {
-        let svg = sweep.join(format!(
-            "figures/survival-time_median-survival-s-by-{key}.svg"
-        ));
+        let svg = sweep.join(format!("figures/survival-time_params_at_0-by-{key}.svg"));
         assert!(svg.is_file(), "{} missing", svg.display());
     }
     // `gaitfarm compare` reads the sweep's directory: its eight runs.
