@@ -298,10 +298,8 @@ fn set(table: &mut toml_edit::Table, key: &str, value: toml_edit::Value) -> Resu
                     return Err(format!("`{path}` is not a table, so it has no key `{k}`"));
                 };
                 path = format!("{path}.{k}");
-                if t.get(k).is_none() {
-                    t.insert(k, toml_edit::Item::None);
-                }
-                t.get_mut(k).expect("just inserted")
+                // (`get_mut` hides an `Item::None`: take the entry.)
+                t.entry(k).or_insert(toml_edit::Item::None)
             }
             Step::Index(i) => {
                 let Some(array) = item.as_array_mut() else {
@@ -565,6 +563,14 @@ mod tests {
         };
         let m = with_overrides(bare, &["random-courses.spacing-m=0.2".into()]).unwrap();
         assert_eq!(m.manifest.random_courses.spacing_m, 0.2);
+        // So is a key the file's section leaves to its default.
+        let partial = LoadedManifest {
+            text: "seed = 1\n\n[random-courses]\ncourses = 3\n".into(),
+            ..load(None).unwrap()
+        };
+        let m = with_overrides(partial, &["random-courses.spacing-m=0.2".into()]).unwrap();
+        assert_eq!(m.manifest.random_courses.spacing_m, 0.2);
+        assert_eq!(m.manifest.random_courses.courses, 3);
     }
 
     #[test]
