@@ -317,9 +317,11 @@ fn slurm(args: SlurmArgs) -> Result<(), RunError> {
         let submit = chain(&args, manifest, args.out.clone())?;
         return submit_chains(&args, &[(args.out.clone(), submit)]);
     }
-    // A sweep: one chain per point, checked all before anything is written.
-    let prepared =
-        coordinator::sweep::prepare_parts(&args.args, args.seeds.as_deref(), &args.only)?;
+    // A sweep: one chain per point, checked all before anything is written;
+    // `--seed S` is the override `seed=S` of every point.
+    let mut all = args.args.clone();
+    all.extend(args.seed.map(|s| format!("seed={s}")));
+    let prepared = coordinator::sweep::prepare_parts(&all, args.seeds.as_deref(), &args.only)?;
     coordinator::sweep::begin(&args.out, &prepared.file, args.force)?;
     let mut chains = Vec::new();
     for (point, manifest) in prepared.file.points.iter().zip(prepared.manifests) {
