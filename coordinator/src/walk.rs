@@ -88,21 +88,49 @@ pub fn run(args: &WalkArgs) -> Result<String, WalkError> {
     }
     let manifest = manifest_file::load(Some(&dir.join("manifest.toml")))?.manifest;
     let gaits = run_files::GAITS.read(dir)?;
-    let mut session =
-        WalkSession::new(&manifest, &gaits.text, args.gait.as_deref()).map_err(|e| match e {
+    let controller = match args.controller.name() {
+        Some(name) => {
+            let writer = format!(
+                "the controller is written by the {} experiment",
+                controller_experiment(name)
+            );
+            Some(run_files::read_text(
+                &dir.join(files::controller(name)),
+                writer,
+            )?)
+        }
+        None => None,
+    };
+    let setup = match (&controller, args.controller) {
+        (Some(file), ControllerChoice::Gaitfarm) => {
+            WalkSession::gaitfarm(&manifest, &gaits.text, args.gait.as_deref(), &file.text)
+        }
+        _ => WalkSession::new(&manifest, &gaits.text, args.gait.as_deref()),
+    };
+    let mut session = setup.map_err(|e| {
+        let controller_file = || {
+            controller
+                .as_ref()
+                .map_or(String::new(), |f| f.file.clone())
+        };
+        match e {
             WalkSetupError::UnknownGait { name, known } => WalkError::UnknownGait {
                 file: gaits.file.clone(),
                 name,
                 known,
             },
             WalkSetupError::Gaits(e) => gaits.locate(e).into(),
-        })?;
-    if let Some(name) = args.controller.name() {
-        let writer = format!(
-            "the controller is written by the {} experiment",
-            controller_experiment(name)
-        );
-        let file = run_files::read_text(&dir.join(files::controller(name)), writer)?;
+            WalkSetupError::Controllers(message) => WalkError::BadController {
+                file: controller_file(),
+                message: manifest_file::one_line(&message),
+            },
+            WalkSetupError::NoController { name, known } => WalkError::BadController {
+                file: controller_file(),
+                message: format!("no controller for gait `{name}` (its gaits: {known})"),
+            },
+        }
+    })?;
+    if let (Some(file), false) = (&controller, args.controller == ControllerChoice::Gaitfarm) {
         session = session
             .with_controller(&file.text)
             .map_err(|e| WalkError::BadController {
@@ -139,6 +167,7 @@ pub fn run(args: &WalkArgs) -> Result<String, WalkError> {
         1000.0 * first.distance_m,
         first.corrected_slices
     );
+    let _ = writeln!(out, "{}", session.compare_with_stored(&first));
     let _ = writeln!(
         out,
         "search off: {:.0} steps per second of wall time ({runs} walk{} in {off:.2} s)",

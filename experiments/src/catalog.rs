@@ -37,7 +37,7 @@ inputs! {
     ch6::turning::Inputs { model, searches, turning }
     ch6::gait_switching::Inputs { model, searches, gait_switching }
     ch7::study::StudyInputs { model, searches, control }
-    ch7::robustness::Inputs { model, control, robustness, inertial_control, positional_control, gaitfarm_control }
+    ch7::robustness::Inputs { model, searches, control, robustness, inertial_control, positional_control, gaitfarm_control }
     ch8::qualitative::Inputs { model, searches, qualitative, gaitfarm_control }
     ch9::virtual_evaluation::Inputs { model, searches, virtual_evaluation, gaitfarm_control }
     ch10::random_courses::Inputs { model, searches, random_courses, rough_terrain }
@@ -109,9 +109,11 @@ const ENTRIES: &[Entry] = &[
     entry::<ch6::gait_switching::Inputs>(ch6::gait_switching::EXPERIMENT),
     entry::<ch7::inertial_control::Inputs>(ch7::inertial_control::EXPERIMENT),
     entry::<ch7::positional_control::Inputs>(ch7::positional_control::EXPERIMENT),
+    // Chapter 8 before gaitfarm's controller, which designs one for the gait
+    // chapters 8-10 walk too when the run has chapter 8.
+    entry::<ch8::qualitative::Inputs>(ch8::qualitative::EXPERIMENT),
     entry::<ch7::gaitfarm_control::Inputs>(ch7::gaitfarm_control::EXPERIMENT),
     entry::<ch7::robustness::Inputs>(ch7::robustness::EXPERIMENT),
-    entry::<ch8::qualitative::Inputs>(ch8::qualitative::EXPERIMENT),
     entry::<ch9::virtual_evaluation::Inputs>(ch9::virtual_evaluation::EXPERIMENT),
     entry::<ch10::random_courses::Inputs>(ch10::random_courses::EXPERIMENT),
     entry::<ch10::random_courses::Inputs>(ch10::random_courses::ROUGH_EXPERIMENT),

@@ -7,7 +7,7 @@
 use std::fmt::Write as _;
 
 use model::{Model, Terrain};
-use skills::control::Controller;
+use skills::control::{Controller, GaitController, GaitControllers};
 use skills::exemplars::ExemplarLibrary;
 use skills::gaits::{Gait, GaitLibrary};
 use skills::obstacle_space::ObstacleSpaces;
@@ -188,6 +188,11 @@ pub enum WalkSetupError {
     /// No gait of that name (`known`: the library's, comma-separated, or
     /// `none`).
     UnknownGait { name: String, known: String },
+    /// `gaitfarm-controller.toml` does not parse (the parser's message).
+    Controllers(String),
+    /// `gaitfarm-controller.toml` has no controller for the gait (`known`:
+    /// its gaits).
+    NoController { name: String, known: String },
 }
 
 /// Which experiment writes the controller named `name` (for errors).
@@ -207,6 +212,9 @@ pub struct WalkSession {
     model: Model,
     gait: Gait,
     controller: Option<Controller>,
+    /// gaitfarm's controller of the gait, with its design, when the walk
+    /// is under it.
+    held: Option<GaitController>,
     search: Option<(String, skills::search::SearchParams)>,
 }
 
@@ -222,6 +230,9 @@ pub struct GaitWalk {
     /// Slices in which the controller changed a torque.
     pub corrected_slices: u64,
 }
+
+/// How far a held step may be from the stored one before the walk says so.
+pub const STEP_TOLERANCE: f64 = 0.10;
 
 impl WalkSession {
     /// Sets up the walk, open loop, from the run's resolved manifest and
@@ -259,8 +270,52 @@ impl WalkSession {
             model: Model::new(manifest.model),
             gait: found.clone(),
             controller: None,
+            held: None,
             search,
         })
+    }
+
+    /// Sets up the walk under gaitfarm's controller of the gait, from
+    /// `gaitfarm-controller.toml`'s text (`controllers_toml`): the gait by
+    /// name, from `gaits.toml` or else that file (the gait chapters 8-10
+    /// walk is only there); none, the manifest's `[control] gait`. A gait
+    /// designed on the crossing model is walked on it.
+    pub fn gaitfarm(
+        manifest: &Manifest,
+        gaits_toml: &str,
+        gait: Option<&str>,
+        controllers_toml: &str,
+    ) -> Result<WalkSession, WalkSetupError> {
+        let all =
+            GaitControllers::from_toml(controllers_toml).map_err(WalkSetupError::Controllers)?;
+        let stored = gait.and_then(|name| all.get(name));
+        let mut session = match (WalkSession::new(manifest, gaits_toml, gait), stored) {
+            (Ok(s), _) => s,
+            // Not a library gait: the file's stored one.
+            (Err(WalkSetupError::UnknownGait { .. }), Some(held)) => WalkSession {
+                model: Model::new(manifest.model),
+                gait: held.stored.clone(),
+                controller: None,
+                held: None,
+                search: manifest
+                    .searches
+                    .get(&manifest.control.search)
+                    .map(|p| (manifest.control.search.clone(), p.clone())),
+            },
+            (Err(e), _) => return Err(e),
+        };
+        let Some(held) = all.get(&session.gait.name) else {
+            return Err(WalkSetupError::NoController {
+                name: session.gait.name.clone(),
+                known: all.names(),
+            });
+        };
+        if held.crossing {
+            session.model = Model::new(manifest.model.crossing());
+        }
+        session.controller = Some(held.controller());
+        session.held = Some(held.clone());
+        Ok(session)
     }
 
     /// Corrects the walk by the controller in `controller_toml`, a
@@ -273,15 +328,77 @@ impl WalkSession {
     /// The report's first line: the gait, its slices and the controller.
     pub fn describe(&self) -> String {
         format!(
-            "gait `{}` ({}, {} slices of {} s), controller: {}",
+            "gait `{}` ({}, {} slices of {} s), controller: {}{}",
             self.gait.name,
             self.gait.direction.name(),
             self.gait.commands.len(),
             self.model.params().dt_s,
             self.controller
                 .as_ref()
-                .map_or("none (open loop)", |c| c.name.as_str())
+                .map_or("none (open loop)", |c| c.name.as_str()),
+            match &self.held {
+                Some(h) if h.crossing => {
+                    " (its own, designed and walked on the crossing model of chapters 8-10)"
+                }
+                Some(_) => " (its own)",
+                None => "",
+            }
         )
+    }
+
+    /// The walk's mean step and speed beside the stored gait's; under
+    /// gaitfarm's controller, whether the held step is within
+    /// [`STEP_TOLERANCE`] of the stored one and, where it is not, why.
+    pub fn compare_with_stored(&self, w: &GaitWalk) -> String {
+        let duration = self.gait.duration_s(&self.model);
+        let stored = self.gait.step_length_m;
+        let mut out = String::new();
+        let walked = if w.steps == 0 {
+            "no step".to_owned()
+        } else {
+            let step = w.distance_m / w.steps as f64;
+            format!(
+                "mean step {:+.1} mm, {:+.1} mm/s",
+                1000.0 * step,
+                1000.0 * step / duration
+            )
+        };
+        let _ = write!(
+            out,
+            "walked: {walked}; stored gait: step {:+.1} mm, {:+.1} mm/s",
+            1000.0 * stored,
+            1000.0 * stored / duration
+        );
+        let Some(h) = &self.held else {
+            return out;
+        };
+        let held = h.held_step_m;
+        let off = (held - stored).abs() / stored.abs().max(1e-12);
+        if off <= STEP_TOLERANCE {
+            let _ = write!(
+                out,
+                "\nheld step {:+.1} mm: within {:.0}% of the stored step ({:.1}% off)",
+                1000.0 * held,
+                100.0 * STEP_TOLERANCE,
+                100.0 * off
+            );
+        } else {
+            let _ = write!(
+                out,
+                "\nheld step {:+.1} mm: NOT within {:.0}% of the stored step ({:.1}% off), because \
+                 the controller holds the gait's fixed point (the start and torques nearest the \
+                 stored gait for which one execution ends where it began), and the stored gait \
+                 does not close: to close, its start moves by {:.4} (angles and rates) and its \
+                 torques by up to {:.3} N m, and that fixed point steps {:+.1} mm",
+                1000.0 * held,
+                100.0 * STEP_TOLERANCE,
+                100.0 * off,
+                h.start_shift,
+                h.torque_shift_nm,
+                1000.0 * held
+            );
+        }
+        out
     }
 
     /// Walks the gait up to `steps` executions from its own start on the

@@ -71,6 +71,12 @@ impl CodeTable {
         }
     }
 
+    /// Each motor's torques of codes 0 and 9 (8.1.2): the motors' range,
+    /// N m (low, high).
+    pub fn range(&self) -> [[f64; 2]; 3] {
+        std::array::from_fn(|m| [self.torque(m, 0), self.torque(m, MAX_CODE)])
+    }
+
     pub fn commands(&self, codes: &[Codes]) -> Vec<Command> {
         codes.iter().map(|&c| self.command(c)).collect()
     }

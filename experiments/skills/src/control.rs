@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 
 pub mod positional;
 
+use crate::estimator::Estimator;
 use crate::gaits::{Gait, GaitFailure, check_end, start_step};
 use crate::lookup::LookupTable;
 use crate::step_feedback::{self, Design, GaitfarmControlParams};
@@ -133,6 +134,85 @@ pub fn controller_file(name: &str) -> String {
     format!("{name}-controller.toml")
 }
 
+/// gaitfarm's controllers, one per gait (`gaitfarm-controller.toml`): every
+/// named gait's and the gait chapters 8-10 walk, each designed for its own
+/// gait.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct GaitControllers {
+    #[serde(rename = "gait", default)]
+    pub gaits: Vec<GaitController>,
+}
+
+/// gaitfarm's controller of one gait.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct GaitController {
+    /// The gait's name: `gaits.toml`'s, or chapter 8's strong pair's first
+    /// gait (`strong-first`, the gait chapters 8-10 walk).
+    pub name: String,
+    /// Designed on the crossing model (chapters 8-10: the free foot may sink
+    /// at most `model.contact.crossing-max-sink-m`), and walked on it.
+    pub crossing: bool,
+    /// One execution of the fixed point the controller holds: its step, m.
+    pub held_step_m: f64,
+    /// The fixed point's distance from the stored gait: start (angles and
+    /// rates) and the largest torque change, N m.
+    pub start_shift: f64,
+    pub torque_shift_nm: f64,
+    /// The gait as stored (its start, torques and step length).
+    pub stored: Gait,
+    pub feedback: step_feedback::StepFeedback,
+}
+
+impl GaitController {
+    /// The controller `run_controlled` takes.
+    pub fn controller(&self) -> Controller {
+        Controller {
+            name: step_feedback::NAME.into(),
+            correction_nm: 0.0,
+            rules: Vec::new(),
+            step: Some(self.feedback.clone()),
+        }
+    }
+}
+
+impl GaitControllers {
+    pub fn get(&self, gait: &str) -> Option<&GaitController> {
+        self.gaits.iter().find(|g| g.name == gait)
+    }
+
+    /// The names of its gaits, comma-separated (`none` without any).
+    pub fn names(&self) -> String {
+        if self.gaits.is_empty() {
+            return "none".into();
+        }
+        self.gaits
+            .iter()
+            .map(|g| g.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    pub fn to_toml(&self) -> String {
+        let body = toml::to_string(self).expect("controllers are plain data");
+        format!(
+            "# gaitfarm's step-to-step controllers (a departure from thesis 7.1-7.2), one per gait\n\
+             # (`[[gait]]`, by `name`). Each holds its gait's fixed point (`feedback.start`, the\n\
+             # state before the exchange, and `feedback.commands`): before each exchange the next\n\
+             # execution's torques are `commands` - K (x - start), each offset clamped to\n\
+             # ± max-offset-nm; x: the 10 angles and rates (rad, rad/s) and the support foot's height\n\
+             # (m); K (`gain`): one row per torque (slice i, motor m: row 3i + m). `held-step-m` is\n\
+             # the fixed point's step, `stored` the gait as stored.\n\
+             # `gaitfarm walk DIR --gait NAME --controller gaitfarm` walks NAME under its own.\n{body}"
+        )
+    }
+
+    pub fn from_toml(text: &str) -> Result<Self, String> {
+        toml::from_str(text).map_err(|e| e.to_string())
+    }
+}
+
 impl Controller {
     /// 7.1's inertial controller: the five angles with `tolerances` (θ ψ φ
     /// η ζ, rad), directions from the 5.3.2 look-up table.
@@ -223,6 +303,55 @@ pub struct Plant {
     /// rates are put back on the reference's, so that only the controlled
     /// quantities can deviate.
     pub reset_falls: bool,
+    /// The motors' range, N m per motor (low, high): every torque is
+    /// clamped to it (none: a controller's own range, if it has one).
+    pub torque_range_nm: Option<step_feedback::TorqueRange>,
+    /// Noisy senses: at every slice every perceived angle is offset by an
+    /// independent uniform draw in ± this, rad (0: none) ...
+    pub angle_noise_rad: f64,
+    /// ... and every perceived rate in ± this, rad/s.
+    pub rate_noise_rad_s: f64,
+    /// Random responsiveness: at every slice the rates are scaled by 1 +
+    /// `responsiveness` + a uniform draw in ± this.
+    pub responsiveness_noise: f64,
+    /// The seed of the noise (one per trial).
+    pub noise_seed: u64,
+}
+
+/// What the controller perceives, slice by slice: the plant's constant
+/// offsets and its per-slice noise.
+struct Senses {
+    perception: Perception,
+    angle: f64,
+    rate: f64,
+    rng: model::base::rng::UnitRng,
+}
+
+impl Senses {
+    fn of(plant: &Plant) -> Senses {
+        Senses {
+            perception: plant.perception(),
+            angle: plant.angle_noise_rad,
+            rate: plant.rate_noise_rad_s,
+            rng: model::base::rng::unit_rng(plant.noise_seed, "control", "senses", 0),
+        }
+    }
+    /// One reading of `s` (a fresh draw of the noise).
+    fn read(&mut self, s: &BipedState) -> BipedState {
+        use rand::Rng as _;
+        let mut p = self.perception.perceive(s);
+        if self.angle > 0.0 {
+            for q in &mut p.q {
+                *q += self.rng.random_range(-self.angle..=self.angle);
+            }
+        }
+        if self.rate > 0.0 {
+            for v in &mut p.v {
+                *v += self.rng.random_range(-self.rate..=self.rate);
+            }
+        }
+        p
+    }
 }
 
 impl Plant {
@@ -286,6 +415,8 @@ pub struct ControlledRun {
     pub failure: Option<GaitFailure>,
     /// Slices in which the controller changed a torque.
     pub corrected_slices: u64,
+    /// Slices whose torques the motors' range clamped.
+    pub clamped_slices: u64,
     /// Per completed or failed execution, the deviations before each slice
     /// reached (true state minus reference); empty unless recorded.
     pub deviations: Vec<Vec<Deviation>>,
@@ -299,12 +430,16 @@ pub struct ControlledRun {
 fn planned_commands(
     f: &step_feedback::StepFeedback,
     memory: &mut step_feedback::Memory,
-    perception: &Perception,
+    senses: &mut Senses,
+    estimator: Option<&mut Estimator>,
     terrain: &Terrain,
     w: &Walker,
 ) -> Vec<Command> {
     let mut seen = *w;
-    seen.state = perception.perceive(&w.state);
+    seen.state = senses.read(&w.state);
+    if let Some(e) = estimator {
+        seen.state = e.read_before_exchange(&seen.state);
+    }
     let mut x = crate::return_map::point_of(&seen);
     x[crate::return_map::HEIGHT] -= terrain.surface(w.foot[0]).height;
     f.commands_with(memory, &x)
@@ -347,7 +482,7 @@ pub fn run_controlled(
 ) -> ControlledRun {
     let p = model.params();
     let disturbance = plant.disturbance();
-    let perception = plant.perception();
+    let mut senses = Senses::of(plant);
     // gaitfarm's feedback holds its own fixed point: its orbit is the
     // reference.
     let feedback = controller.and_then(|c| c.step.as_ref());
@@ -367,19 +502,29 @@ pub fn run_controlled(
     });
     // The disturbance draws no noise; the RNG is only there for the type.
     let mut rng = model::base::rng::unit_rng(0, "control", "noiseless", 0);
+    let mut responsiveness_rng =
+        model::base::rng::unit_rng(plant.noise_seed, "control", "responsiveness", 0);
     let mut run = ControlledRun {
         repeats: 0,
         failure: None,
         corrected_slices: 0,
+        clamped_slices: 0,
         deviations: Vec::new(),
         end: start,
     };
+    let range = plant
+        .torque_range_nm
+        .or_else(|| feedback.and_then(|f| f.torque_range_nm));
     let mut memory = step_feedback::Memory::default();
+    let mut estimator = feedback
+        .and_then(|f| f.estimator.as_ref())
+        .map(|e| Estimator::design(model, track.commands.len(), e));
     let mut w = start;
     'executions: while run.repeats < max {
         let mut trace = Vec::with_capacity(track.commands.len());
-        let planned: Option<Vec<Command>> =
-            feedback.map(|f| planned_commands(f, &mut memory, &perception, terrain, &w));
+        let planned: Option<Vec<Command>> = feedback.map(|f| {
+            planned_commands(f, &mut memory, &mut senses, estimator.as_mut(), terrain, &w)
+        });
         let commands = planned.as_deref().unwrap_or(&track.commands);
         let mut cur = match start_execution(model, terrain, track, plant, &w) {
             Ok(n) => n,
@@ -391,32 +536,69 @@ pub fn run_controlled(
         // gaitfarm's within-step feedback: the execution's own prediction
         // from the perceived state after the exchange, under the planned
         // torques.
-        let mut predicted = feedback
-            .filter(|f| !f.within.is_empty())
-            .map(|_| perception.perceive(&cur.state));
+        if let Some(e) = estimator.as_mut() {
+            e.exchange(model);
+        }
+        let within = feedback.is_some_and(|f| !f.within.is_empty());
+        let mut predicted: Option<BipedState> = None;
         for (i, u) in commands.iter().enumerate() {
+            // One reading per slice, for every use of it (through the
+            // estimator where the controller has one).
+            let seen =
+                (within || estimator.is_some() || controller.is_some_and(|c| !c.rules.is_empty()))
+                    .then(|| {
+                        let y = senses.read(&cur.state);
+                        match estimator.as_mut() {
+                            Some(e) => e.read_slice(i, &y),
+                            None => y,
+                        }
+                    });
+            if within && i == 0 {
+                predicted = seen;
+            }
             if record {
                 trace.push(deviation(p, &cur.state, &track.states[i]));
             }
             let mut u = *u;
+            let mut clamped = feedback.is_some() && memory.clamped.get(i) == Some(&true);
             if let (Some(f), Some(z)) = (feedback, predicted.as_mut()) {
-                let (seen, at) = (perception.perceive(&cur.state).to_array(), z.to_array());
+                let (seen, at) = (seen.expect("read").to_array(), z.to_array());
                 let d: [f64; 10] = std::array::from_fn(|j| seen[j] - at[j]);
                 *z = model.step(z, u);
-                u = f.within_command(i, u, &d);
+                let (v, c) = f.within_command_limited(i, u, &d);
+                u = v;
+                clamped |= c;
             }
-            if let Some(c) = controller {
-                let seen = perception.perceive(&cur.state);
+            if let (Some(c), Some(seen)) = (controller.filter(|c| !c.rules.is_empty()), seen) {
                 let du = c.correction(&c.observe(p, &seen), &references[i]);
                 for (m, d) in u.u.iter_mut().zip(du) {
                     *m += d;
                 }
             }
+            let (v, c) = step_feedback::limit(range.as_ref(), u.u);
+            u.u = v;
+            if let Some(e) = estimator.as_mut() {
+                e.predict(model, u);
+            }
+            if c || clamped {
+                run.clamped_slices += 1;
+            }
             if u != track.commands[i] {
                 run.corrected_slices += 1;
             }
+            let slice_disturbance = if plant.responsiveness_noise > 0.0 {
+                use rand::Rng as _;
+                let r = plant.responsiveness_noise;
+                Disturbance {
+                    responsiveness: disturbance.responsiveness
+                        + responsiveness_rng.random_range(-r..=r),
+                    ..disturbance
+                }
+            } else {
+                disturbance
+            };
             let next = Walker {
-                state: model.step_disturbed(&cur.state, u, &disturbance, &mut rng),
+                state: model.step_disturbed(&cur.state, u, &slice_disturbance, &mut rng),
                 ..cur
             };
             match cur.checked(model, terrain, next) {
@@ -451,8 +633,9 @@ pub fn gaitfarm(
     model: &Model,
     gait: &Gait,
     p: &GaitfarmControlParams,
+    range: Option<step_feedback::TorqueRange>,
 ) -> Result<(Controller, Design), String> {
-    let d = step_feedback::design(model, gait, p)?;
+    let d = step_feedback::design(model, gait, p, range)?;
     Ok((
         Controller {
             name: step_feedback::NAME.into(),

@@ -511,7 +511,7 @@ pub mod testing {
             commands: commands.clone(),
             recorded: commands,
             linearised: false,
-            step_length_m: 0.0,
+            step_length_m: w.steps[k].end.foot[0] - before.foot[0],
             recorded_repeats: 0,
             repeats: 0,
         }

@@ -23,11 +23,13 @@
 //! * [`return_map`]: a gait's one-execution map, its spectrum, the
 //!   torque-free support leg and the gait's fixed point (gaitfarm's
 //!   analysis of 6.3.1); [`step_feedback`]: gaitfarm's step-to-step
-//!   controller built on it (a departure from chapter 7).
+//!   controller built on it (a departure from chapter 7), and
+//!   [`estimator`]: its Kalman filter on the slices, for noisy senses.
 
 pub mod codes;
 pub mod control;
 pub mod crossing;
+pub mod estimator;
 pub mod exemplars;
 pub mod gaits;
 pub mod lift;

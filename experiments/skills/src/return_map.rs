@@ -82,6 +82,16 @@ pub fn execute_free(model: &Model, x: &Point, commands: &[[f64; 3]]) -> Point {
     point_of(&w)
 }
 
+/// The forward displacement of one execution from `x` (exchange, then the
+/// slices) on the flat, m: where its support foot stands at its end.
+pub fn step_of(model: &Model, x: &Point, commands: &[[f64; 3]]) -> f64 {
+    let mut w = walker_at(x).exchange(model);
+    for &u in commands {
+        w.state = model.step(&w.state, Command { u });
+    }
+    w.foot[0]
+}
+
 /// The map linearised at a point and a torque sequence.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Linear {
@@ -260,42 +270,99 @@ pub fn fixed_point(
     iterations: u64,
     tolerance: f64,
 ) -> Closed {
+    fixed_point_within(
+        model,
+        start,
+        commands,
+        iterations,
+        tolerance,
+        &Bounds::default(),
+    )
+}
+
+/// What a fixed point must also keep.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Bounds {
+    /// Each motor's (low, high) torque, N m: a torque that leaves it is
+    /// held at the bound and no longer solved for.
+    pub torque_range_nm: Option<[[f64; 2]; 3]>,
+    /// One execution's step ([`step_of`]), m: an extra equation.
+    pub step_m: Option<f64>,
+}
+
+/// [`fixed_point`] under `bounds`: torques kept within the motors' range
+/// (an active set: a torque that leaves it is fixed at the bound), and the
+/// step held at a length as an extra equation of the least-norm steps.
+pub fn fixed_point_within(
+    model: &Model,
+    start: &Point,
+    commands: &[[f64; 3]],
+    iterations: u64,
+    tolerance: f64,
+    bounds: &Bounds,
+) -> Closed {
     let n = commands.len();
     let mut x = *start;
     x[HEIGHT] = 0.0;
     let mut u = commands.to_vec();
-    let mut done = 0;
-    let residual = |x: &Point, end: &Point| {
-        let mut g = DVector::zeros(DIM);
-        for i in 0..DIM {
-            g[i] = end[i] - x[i];
+    let mut fixed = vec![false; 3 * n];
+    let clamp = |u: &mut Vec<[f64; 3]>, fixed: &mut Vec<bool>| {
+        if let Some(r) = &bounds.torque_range_nm {
+            for (c, f) in fixed.iter_mut().enumerate() {
+                let v = &mut u[c / 3][c % 3];
+                let lim = v.clamp(r[c % 3][0], r[c % 3][1]);
+                if lim != *v {
+                    *v = lim;
+                    *f = true;
+                }
+            }
         }
-        g
     };
+    clamp(&mut u, &mut fixed);
+    let rows = DIM + usize::from(bounds.step_m.is_some());
+    let mut done = 0;
     for _ in 0..iterations {
         let l = linearise(model, &x, &u);
-        let g = residual(&x, &l.end);
+        let mut g = DVector::zeros(rows);
+        for i in 0..DIM {
+            g[i] = l.end[i] - x[i];
+        }
+        if let Some(target) = bounds.step_m {
+            g[DIM] = step_of(model, &x, &u) - target;
+        }
         if g.norm() < tolerance {
             break;
         }
-        // Unknowns: the ten angles and rates, then the torques; the
-        // height is held at the ground.
-        let mut j = DMatrix::zeros(DIM, 10 + 3 * n);
+        // Unknowns: the ten angles and rates, then the torques not held at
+        // a bound; the height is held at the ground.
+        let free: Vec<usize> = (0..3 * n).filter(|&c| !fixed[c]).collect();
+        let mut j = DMatrix::zeros(rows, 10 + free.len());
         for r in 0..DIM {
             for c in 0..10 {
                 j[(r, c)] = l.a[(r, c)] - if r == c { 1.0 } else { 0.0 };
             }
-            for c in 0..3 * n {
-                j[(r, 10 + c)] = l.b[(r, c)];
+            for (k, &c) in free.iter().enumerate() {
+                j[(r, 10 + k)] = l.b[(r, c)];
+            }
+        }
+        if bounds.step_m.is_some() {
+            // The step depends on the start's posture only (where the free
+            // foot stands at the exchange).
+            for c in 0..10 {
+                let (mut p, mut m) = (x, x);
+                p[c] += EPSILON;
+                m[c] -= EPSILON;
+                j[(DIM, c)] = (step_of(model, &p, &u) - step_of(model, &m, &u)) / (2.0 * EPSILON);
             }
         }
         let dz = pseudo_solve(&j, &g);
         for c in 0..10 {
             x[c] -= dz[c];
         }
-        for c in 0..3 * n {
-            u[c / 3][c % 3] -= dz[10 + c];
+        for (k, &c) in free.iter().enumerate() {
+            u[c / 3][c % 3] -= dz[10 + k];
         }
+        clamp(&mut u, &mut fixed);
         done += 1;
     }
     let end = execute_free(model, &x, &u);

@@ -19,9 +19,10 @@
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
+use crate::estimator::EstimatorParams;
 use crate::gaits::Gait;
 use crate::return_map::{
-    self, DIM, HEIGHT, Point, fixed_point, inner_block, point_of, spectral_radius,
+    self, Bounds, DIM, HEIGHT, Point, fixed_point_within, inner_block, point_of, spectral_radius,
 };
 use model::{BipedState, Command, Model};
 
@@ -56,6 +57,26 @@ pub struct StepFeedback {
     /// slice's extra torque offsets.
     #[serde(default)]
     pub within: Vec<Vec<Vec<f64>>>,
+    /// The motors' range, N m per motor (low, high): the torques of codes
+    /// 0 and 9 (8.1.2) of the gait's code table. Every torque it plans is
+    /// clamped to it (none: unlimited).
+    #[serde(default)]
+    pub torque_range_nm: Option<TorqueRange>,
+    /// The state estimator it acts through (none: the raw readings).
+    #[serde(default)]
+    pub estimator: Option<EstimatorParams>,
+}
+
+/// Each motor's (low, high) torque, N m.
+pub type TorqueRange = [[f64; 2]; 3];
+
+/// `u` clamped to `range` (unchanged without one), and whether it changed.
+pub fn limit(range: Option<&TorqueRange>, u: [f64; 3]) -> ([f64; 3], bool) {
+    let Some(r) = range else {
+        return (u, false);
+    };
+    let c: [f64; 3] = std::array::from_fn(|m| u[m].clamp(r[m][0], r[m][1]));
+    (c, c != u)
 }
 
 /// What gaitfarm's controller remembers from one execution to the next:
@@ -64,6 +85,8 @@ pub struct StepFeedback {
 pub struct Memory {
     last: Option<(Point, Vec<f64>)>,
     disturbance: [f64; DIM],
+    /// Per slice of the last plan: whether the motors' range clamped it.
+    pub clamped: Vec<bool>,
 }
 
 impl StepFeedback {
@@ -125,14 +148,26 @@ impl StepFeedback {
                 (shift[10 + r] - k).clamp(-self.max_offset_nm, self.max_offset_nm)
             })
             .collect();
-        memory.last = Some((*x, du.clone()));
-        self.commands
+        memory.clamped.clear();
+        let planned: Vec<Command> = self
+            .commands
             .iter()
             .enumerate()
-            .map(|(i, u)| Command {
-                u: [u[0] + du[3 * i], u[1] + du[3 * i + 1], u[2] + du[3 * i + 2]],
+            .map(|(i, u)| {
+                let wanted = [u[0] + du[3 * i], u[1] + du[3 * i + 1], u[2] + du[3 * i + 2]];
+                let (u, clamped) = limit(self.torque_range_nm.as_ref(), wanted);
+                memory.clamped.push(clamped);
+                Command { u }
             })
-            .collect()
+            .collect();
+        // The prediction of the next execution uses the offsets applied.
+        let applied: Vec<f64> = planned
+            .iter()
+            .zip(&self.commands)
+            .flat_map(|(p, h)| (0..3).map(move |m| p.u[m] - h[m]))
+            .collect();
+        memory.last = Some((*x, applied));
+        planned
     }
 
     /// Slice `k`'s torques from the `planned` ones and the perceived
@@ -141,19 +176,30 @@ impl StepFeedback {
     /// from the fixed point's torques clamped to ± `max-offset-nm` (the
     /// planned torques unchanged without within-step gains).
     pub fn within_command(&self, k: usize, planned: Command, d: &[f64; 10]) -> Command {
+        self.within_command_limited(k, planned, d).0
+    }
+
+    /// [`Self::within_command`], and whether the motors' range clamped it.
+    pub fn within_command_limited(
+        &self,
+        k: usize,
+        planned: Command,
+        d: &[f64; 10],
+    ) -> (Command, bool) {
         let Some(g) = self.within.get(k) else {
-            return planned;
+            return (planned, false);
         };
         let (held, max) = (self.commands[k], self.max_offset_nm);
-        Command {
-            u: std::array::from_fn(|m| {
-                let extra: f64 = g[m].iter().zip(d).map(|(g, d)| g * d).sum();
-                // The planned torque is the held one plus an offset within
-                // ± max, and rounded addition is monotone, so without a
-                // deviation this is the planned torque bit for bit.
-                (planned.u[m] - extra).clamp(held[m] - max, held[m] + max)
-            }),
-        }
+        let wanted = std::array::from_fn(|m| {
+            let extra: f64 = g[m].iter().zip(d).map(|(g, d)| g * d).sum();
+            // The planned torque is the held one plus an offset within
+            // ± max, and rounded addition is monotone, so without a
+            // deviation this is the planned torque bit for bit (and, being
+            // within the range already, stays so).
+            (planned.u[m] - extra).clamp(held[m] - max, held[m] + max)
+        });
+        let (u, clamped) = limit(self.torque_range_nm.as_ref(), wanted);
+        (Command { u }, clamped)
     }
 
     /// The fixed point's orbit: after the exchange, then after each slice
@@ -186,6 +232,21 @@ model::params! {
         estimate_gain: f64 = 0.5, real(0.0, 1.0);
         /// Gauss-Newton iterations for the fixed point at most.
         fixed_point_iterations: u64 = 30, count(1, 1000);
+        /// The fixed point keeps the stored gait's step (an extra equation of
+        /// the Gauss-Newton steps): the held gait is the named gait. Where
+        /// no such fixed point executes, the nearest one without it.
+        hold_step: bool = true;
+        /// Act on a Kalman filter's estimates of the angles and rates
+        /// ([`crate::estimator`]), not on the raw readings; the filter
+        /// assumes readings off by up to ± `estimator-angle-noise-rad` and
+        /// ± `estimator-rate-noise-rad-s`, and a model off per slice by
+        /// `estimator-process-angle-rad` and `-rate-rad-s` (one standard
+        /// deviation).
+        estimate_state: bool = false;
+        estimator_angle_noise_rad: f64 = 0.01, real(1e-9, 1.0);
+        estimator_rate_noise_rad_s: f64 = 0.1, real(1e-9, 100.0);
+        estimator_process_angle_rad: f64 = 0.001, real(1e-12, 1.0);
+        estimator_process_rate_rad_s: f64 = 0.01, real(1e-12, 100.0);
         /// Feedback within the execution as well, on the rates: at every slice
         /// the rest of the execution's offsets are re-planned against the same
         /// end cost from the rates' deviation from the execution's prediction,
@@ -213,6 +274,23 @@ pub struct Design {
     /// rates) and the largest torque change, N m.
     pub start_shift: f64,
     pub torque_shift_nm: f64,
+    /// One execution of the fixed point: its step, m.
+    pub held_step_m: f64,
+    /// Whether the fixed point was solved at the stored step (`hold-step`);
+    /// otherwise it is the nearest fixed point without that equation.
+    pub step_held: bool,
+}
+
+impl GaitfarmControlParams {
+    /// The state estimator these parameters describe.
+    pub fn estimator(&self) -> EstimatorParams {
+        EstimatorParams {
+            angle_noise_rad: self.estimator_angle_noise_rad,
+            rate_noise_rad_s: self.estimator_rate_noise_rad_s,
+            process_angle_rad: self.estimator_process_angle_rad,
+            process_rate_rad_s: self.estimator_process_rate_rad_s,
+        }
+    }
 }
 
 /// The name of gaitfarm's controller (and its file's stem).
@@ -316,13 +394,59 @@ fn within_gains(
     Some(out)
 }
 
-/// gaitfarm's controller for `gait`.
-pub fn design(model: &Model, gait: &Gait, p: &GaitfarmControlParams) -> Result<Design, String> {
+/// Whether a solved fixed point closes, meets its step and executes once
+/// on the flat without failure (the posture it starts from is a real one).
+fn holds(model: &Model, f: &return_map::Closed, step: Option<f64>) -> bool {
+    let closes = f.residual.is_finite() && f.residual <= 1e-9 && f.height_change_m.abs() <= 1e-9;
+    let steps =
+        step.is_none_or(|s| (return_map::step_of(model, &f.start, &f.commands) - s).abs() <= 1e-9);
+    let commands: Vec<Command> = f.commands.iter().map(|&u| Command { u }).collect();
+    closes
+        && steps
+        && crate::gaits::repeat(
+            model,
+            &model::Terrain::flat(),
+            return_map::walker_at(&f.start),
+            &commands,
+            2,
+        )
+        .repeats
+            == 2
+}
+
+/// gaitfarm's controller for `gait`, every torque within `range` (the
+/// motors' range of the gait's code table; none: unlimited). With
+/// `hold-step` the fixed point keeps the stored step as well; where no
+/// such fixed point holds, the nearest one without that equation.
+pub fn design(
+    model: &Model,
+    gait: &Gait,
+    p: &GaitfarmControlParams,
+    range: Option<TorqueRange>,
+) -> Result<Design, String> {
     let x0 = point_of(&gait.walker());
-    let f = fixed_point(model, &x0, &gait.commands, p.fixed_point_iterations, 1e-13);
+    let solve = |step_m: Option<f64>| {
+        let bounds = Bounds {
+            torque_range_nm: range,
+            step_m,
+        };
+        fixed_point_within(
+            model,
+            &x0,
+            &gait.commands,
+            p.fixed_point_iterations,
+            1e-13,
+            &bounds,
+        )
+    };
+    let at_step = p.hold_step.then(|| solve(Some(gait.step_length_m)));
+    let (f, step_held) = match at_step {
+        Some(f) if holds(model, &f, Some(gait.step_length_m)) => (f, true),
+        _ => (solve(None), false),
+    };
     if !f.residual.is_finite() || f.residual > 1e-9 {
         return Err(format!(
-            "gait `{}` has no fixed point near its start (closure {:.1e})",
+            "gait `{}` has no fixed point near its start within the motors' range (closure {:.1e})",
             gait.name, f.residual
         ));
     }
@@ -377,6 +501,8 @@ pub fn design(model: &Model, gait: &Gait, p: &GaitfarmControlParams) -> Result<D
         b: rows(&l.b),
         target: rows(&target),
         estimate_gain: p.estimate_gain,
+        torque_range_nm: range,
+        estimator: p.estimate_state.then(|| p.estimator()),
     };
     Ok(Design {
         closure: f.residual,
@@ -390,6 +516,8 @@ pub fn design(model: &Model, gait: &Gait, p: &GaitfarmControlParams) -> Result<D
             .zip(&gait.commands)
             .flat_map(|(a, b)| (0..3).map(move |m| (a[m] - b[m]).abs()))
             .fold(0.0, f64::max),
+        held_step_m: return_map::step_of(model, &f.start, &f.commands),
+        step_held,
         feedback,
     })
 }
@@ -419,7 +547,7 @@ mod tests {
         let model = Model::new(model::ModelParams::default());
         let g = gait_from_walk(189, 3);
         let (c, _) =
-            crate::control::gaitfarm(&model, &g, &GaitfarmControlParams::default()).unwrap();
+            crate::control::gaitfarm(&model, &g, &GaitfarmControlParams::default(), None).unwrap();
         let track = Track::of(&model, &g);
         let run = |c: Option<&Controller>| {
             run_controlled(
@@ -455,7 +583,7 @@ mod tests {
                 within_step_gain: share,
                 ..Default::default()
             };
-            let (c, _) = crate::control::gaitfarm(&model, &g, &p).unwrap();
+            let (c, _) = crate::control::gaitfarm(&model, &g, &p, None).unwrap();
             let plant = Plant {
                 responsiveness,
                 ..Plant::default()
@@ -484,12 +612,114 @@ mod tests {
     fn the_designed_feedback_is_stable_and_does_nothing_at_its_fixed_point() {
         let model = Model::new(model::ModelParams::default());
         let g = gait_from_walk(189, 3);
-        let d = design(&model, &g, &GaitfarmControlParams::default()).unwrap();
+        let d = design(&model, &g, &GaitfarmControlParams::default(), None).unwrap();
         assert!(d.open_loop_radius > 1.0, "{d:?}");
         assert!(d.closed_loop_radius < 1.0, "{d:?}");
         let at = d.feedback.commands_for(&d.feedback.point());
         for (c, u) in at.iter().zip(&d.feedback.commands) {
             assert_eq!(c.u, *u);
         }
+    }
+
+    /// With `hold-step` the fixed point steps the stored gait's step; without
+    /// it, the nearest fixed point steps what it steps.
+    #[test]
+    fn the_held_fixed_point_keeps_the_stored_step_when_asked_to() {
+        let model = Model::new(model::ModelParams::default());
+        let g = gait_from_walk(189, 3);
+        assert!(g.step_length_m > 0.005, "{}", g.step_length_m);
+        let held = design(&model, &g, &GaitfarmControlParams::default(), None).unwrap();
+        assert!(held.step_held, "{held:?}");
+        assert!(
+            (held.held_step_m - g.step_length_m).abs() < 1e-9,
+            "{held:?}"
+        );
+        assert!(
+            held.closure < 1e-9 && held.closed_loop_radius < 1.0,
+            "{held:?}"
+        );
+        let free = GaitfarmControlParams {
+            hold_step: false,
+            ..Default::default()
+        };
+        let nearest = design(&model, &g, &free, None).unwrap();
+        assert!(!nearest.step_held);
+        assert!(
+            (nearest.held_step_m
+                - return_map::step_of(
+                    &model,
+                    &nearest.feedback.point(),
+                    &nearest.feedback.commands
+                ))
+            .abs()
+                < 1e-15
+        );
+    }
+
+    /// Every torque the controller applies is within the motors' range: a
+    /// range narrower than the fixed point's torques is clamped, and the
+    /// slices it clamps are counted; a range wide enough clamps none.
+    #[test]
+    fn the_motors_range_clamps_and_counts_the_slices_outside_it() {
+        use crate::control::{Plant, Track, run_controlled};
+        use model::Terrain;
+        let model = Model::new(model::ModelParams::default());
+        let g = gait_from_walk(189, 3);
+        let run = |range: TorqueRange| {
+            let d = design(&model, &g, &GaitfarmControlParams::default(), Some(range)).unwrap();
+            for u in &d.feedback.commands {
+                for m in 0..3 {
+                    assert!(
+                        u[m] >= range[m][0] && u[m] <= range[m][1],
+                        "{u:?} {range:?}"
+                    );
+                }
+            }
+            let (c, _) = crate::control::gaitfarm(
+                &model,
+                &g,
+                &GaitfarmControlParams::default(),
+                Some(range),
+            )
+            .unwrap();
+            let plant = Plant {
+                responsiveness: 0.1,
+                ..Plant::default()
+            };
+            run_controlled(
+                &model,
+                &Terrain::flat(),
+                &Track::of(&model, &g),
+                Some(&c),
+                &plant,
+                g.walker(),
+                50,
+                false,
+            )
+        };
+        let wide = run([[-10.0, 10.0]; 3]);
+        assert_eq!(wide.clamped_slices, 0);
+        assert!(wide.corrected_slices > 0);
+        // u2 (the hip) limited to 0.005 N m above the unlimited fixed point's
+        // lowest torque: the fixed point holds that torque at the bound, so
+        // every offset below it is clamped.
+        let d = design(&model, &g, &GaitfarmControlParams::default(), None).unwrap();
+        let low = d
+            .feedback
+            .commands
+            .iter()
+            .map(|u| u[1])
+            .fold(f64::INFINITY, f64::min);
+        let narrow = run([[-10.0, 10.0], [low + 0.005, 10.0], [-10.0, 10.0]]);
+        assert!(narrow.clamped_slices > 0, "{narrow:?}");
+        assert!(
+            narrow.clamped_slices
+                <= narrow.repeats * g.commands.len() as u64 + g.commands.len() as u64
+        );
+        assert_eq!(
+            limit(Some(&[[0.0, 1.0]; 3]), [-1.0, 0.5, 2.0]),
+            ([0.0, 0.5, 1.0], true)
+        );
+        assert_eq!(limit(None, [-1.0, 0.5, 2.0]), ([-1.0, 0.5, 2.0], false));
     }
 }

@@ -41,11 +41,28 @@ model::params! {
         responsiveness: Sweep = Sweep { from: -0.2, to: 0.2, points: 21, };
         /// Offsets added to every perceived angle, rad.
         perception_offset_rad: Sweep = Sweep { from: -0.05, to: 0.05, points: 21, };
+        /// gaitfarm's controllers, per gait: noisy senses, at every slice
+        /// every perceived angle offset by an independent uniform draw in
+        /// ± x rad, and every rate in ± `rate-noise-per-angle` × x rad/s.
+        sense_noise_rad: Sweep = Sweep { from: 0.0025, to: 0.02, points: 8, };
+        rate_noise_per_angle: f64 = 10.0, real(0.0, 1000.0);
+        /// gaitfarm's controllers, per gait: the responsiveness error drawn
+        /// anew at every slice, uniform in ± x.
+        random_responsiveness: Sweep = Sweep { from: 0.02, to: 0.2, points: 10, };
+        /// Trials (seeds) per point of the two random sweeps.
+        noise_seeds: u64 = 20, count(1, 1000);
+        /// The noisy senses every gait is held under for
+        /// `[gaitfarm-control] hold-repetitions` executions, each of those
+        /// seeds (angles ± this, rad; rates ± `rate-noise-per-angle` × this).
+        held_noise_rad: f64 = 0.01, real(0.0, 0.5);
     }
     check(p, c) {
         p.responsiveness.check(c, "responsiveness", 0.9);
         p.perception_offset_rad
             .check(c, "perception-offset-rad", 0.5);
+        p.sense_noise_rad.check(c, "sense-noise-rad", 0.5);
+        p.random_responsiveness
+            .check(c, "random-responsiveness", 0.9);
     }
 }
 

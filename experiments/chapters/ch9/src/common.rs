@@ -94,6 +94,7 @@ pub(crate) fn walks_start(
             &Model::new(m.model.crossing()),
             &p.first_gait(),
             &m.gaitfarm_control,
+            Some(p.table.range()),
         )
         .map(|d| d.feedback),
         None => Err("chapter 8 made no strong pair".into()),

@@ -197,7 +197,7 @@ fn on_flat_ground_the_controller_walks_every_step_and_search_mode_none() {
     use crate::step_feedback::{GaitfarmControlParams, design};
     let model = model();
     let g = gait_from_walk(189, 3);
-    let f = design(&model, &g, &GaitfarmControlParams::default())
+    let f = design(&model, &g, &GaitfarmControlParams::default(), None)
         .unwrap()
         .feedback;
     let search = SearchParams::gaitfarm();

@@ -13,15 +13,14 @@ mod tables;
 
 use serde::{Deserialize, Serialize};
 
-use super::study::{
-    ControlParams, Kind, Procedure, Starts, StudyInputs, Trajectories, choose_gait,
-};
+use super::study::{Kind, Procedure, Starts, StudyInputs, Trajectories, choose_gait, torque_range};
 use model::base::rng::UnitRng;
 use model::{Model, ModelParams, Terrain};
-use skills::control::{Controller, Plant, Track, run_controlled};
+use skills::control::{Controller, GaitController, GaitControllers, Plant, Track, run_controlled};
 use skills::gaits::Gait;
 use skills::return_map::{self, inner_block, point_of, spectral_radius};
-use skills::step_feedback::{Design, GaitfarmControlParams, NAME};
+use skills::step_feedback::{Design, GaitfarmControlParams, NAME, TorqueRange};
+use stage::readout::Departure;
 use stage::{Artifacts, Experiment, StageKey, StageOutput, TypedStage, erase};
 
 /// What `gaitfarm-control` reads of the manifest (the catalogue builds it).
@@ -39,19 +38,21 @@ pub fn for_gait(
     model: &Model,
     gait: &Gait,
     p: &GaitfarmControlParams,
+    range: TorqueRange,
 ) -> Result<(Controller, Design), String> {
-    skills::control::gaitfarm(model, gait, p)
+    skills::control::gaitfarm(model, gait, p, Some(range))
 }
 
-/// gaitfarm's controller for `[control] gait`.
+/// gaitfarm's controller for `[control] gait`, within the motors' range of
+/// its search's code table.
 pub fn controller(
-    model: &ModelParams,
-    control: &ControlParams,
+    study: &StudyInputs,
     p: &GaitfarmControlParams,
     a: &Artifacts,
 ) -> Result<Controller, String> {
-    let gait = choose_gait(control, a)?;
-    for_gait(&Model::new(*model), &gait, p).map(|(c, _)| c)
+    let gait = choose_gait(&study.control, a)?;
+    let range = torque_range(&study.model, &study.searches, &gait);
+    for_gait(&Model::new(study.model), &gait, p, range).map(|(c, _)| c)
 }
 
 #[derive(Debug)]
@@ -68,12 +69,7 @@ impl Kind for Gaitfarm {
         &inputs.study
     }
     fn controller(inputs: &Inputs, a: &Artifacts) -> Result<Controller, String> {
-        controller(
-            &inputs.study.model,
-            &inputs.study.control,
-            &inputs.gaitfarm_control,
-            a,
-        )
+        controller(&inputs.study, &inputs.gaitfarm_control, a)
     }
 }
 
@@ -81,12 +77,25 @@ impl Kind for Gaitfarm {
 pub struct HoldContext {
     model: ModelParams,
     params: GaitfarmControlParams,
+    /// The named gaits, then the gait chapters 8-10 walk (chapter 8's
+    /// strong pair's first gait) where the run made it.
     gaits: Vec<Gait>,
+    /// Which of `gaits` run on the crossing model (chapters 8-10's).
+    crossing: Vec<bool>,
+    /// Each gait's motors' range: codes 0-9 of its code table.
+    ranges: Vec<TorqueRange>,
     /// The thesis's controllers the run has (inertial, positional).
     thesis: Vec<Controller>,
     /// 7.3's sweeps, run on gaitfarm's controller for every named gait.
     responsiveness: Vec<f64>,
     perception_offset_rad: Vec<f64>,
+    /// The random sweeps (per-slice noise of the senses, per-slice
+    /// responsiveness error) and their trials per point.
+    sense_noise_rad: Vec<f64>,
+    rate_noise_per_angle: f64,
+    random_responsiveness: Vec<f64>,
+    noise_seeds: u64,
+    held_noise_rad: f64,
     /// Executions that count as holding the gait under a fault (7.3's).
     repetitions: u64,
 }
@@ -108,6 +117,20 @@ pub struct HoldOutcome {
     /// error and each perception offset of 7.3's sweeps.
     pub responsiveness: Vec<(f64, u64)>,
     pub perception: Vec<(f64, u64)>,
+    /// The random sweeps: per size, the fewest executions of its trials
+    /// (noisy senses: on the raw readings, and through the estimator).
+    pub sense_noise: Vec<(f64, u64)>,
+    pub sense_noise_estimated: Vec<(f64, u64)>,
+    /// Under `held-noise-rad`, the fewest executions (of
+    /// `hold-repetitions`) of its seeds: raw readings, then estimates.
+    pub noisy_held: [u64; 2],
+    pub random_responsiveness: Vec<(f64, u64)>,
+    /// The walk's forward displacement over its executions, m.
+    pub distance_m: f64,
+    /// Slices the motors' range clamped: undisturbed, and over all of
+    /// 7.3's fault runs together.
+    pub clamped_slices: u64,
+    pub fault_clamped_slices: u64,
 }
 
 #[derive(Debug)]
@@ -133,30 +156,58 @@ impl TypedStage for Hold {
         let mut thesis = Vec::new();
         thesis.extend(super::inertial_control::controller(&m.inertial_control, a).ok());
         thesis.extend(super::positional_control::controller(&m.positional_control, a).ok());
+        let mut gaits = a.gaits.as_ref().map_or(Vec::new(), |l| l.gaits.clone());
+        let mut crossing = vec![false; gaits.len()];
+        let mut ranges: Vec<TorqueRange> = gaits
+            .iter()
+            .map(|g| torque_range(&m.study.model, &m.study.searches, g))
+            .collect();
+        // Chapter 8 runs before this experiment when the run has it.
+        if let Some(p) = crossing_pair(a) {
+            gaits.push(p.first_gait());
+            crossing.push(true);
+            ranges.push(p.table.range());
+        }
         HoldContext {
             model: m.study.model,
             params: m.gaitfarm_control.clone(),
-            gaits: a.gaits.as_ref().map_or(Vec::new(), |l| l.gaits.clone()),
+            gaits,
+            crossing,
+            ranges,
             thesis,
             responsiveness: m.robustness.responsiveness.values(),
             perception_offset_rad: m.robustness.perception_offset_rad.values(),
+            sense_noise_rad: m.robustness.sense_noise_rad.values(),
+            rate_noise_per_angle: m.robustness.rate_noise_per_angle,
+            random_responsiveness: m.robustness.random_responsiveness.values(),
+            noise_seeds: m.robustness.noise_seeds,
+            held_noise_rad: m.robustness.held_noise_rad,
             repetitions: m.study.control.repetitions,
         }
     }
     fn units(c: &HoldContext) -> u64 {
         (c.gaits.len() * (c.thesis.len() + 2)) as u64
     }
-    fn run_unit(c: &HoldContext, unit: u64, _: &mut UnitRng) -> HoldOutcome {
+    fn run_unit(c: &HoldContext, unit: u64, rng: &mut UnitRng) -> HoldOutcome {
         let per = c.thesis.len() + 2;
         let (g, k) = (&c.gaits[unit as usize / per], unit as usize % per);
-        let model = Model::new(c.model);
+        let range = c.ranges[unit as usize / per];
+        let limited = Plant {
+            torque_range_nm: Some(range),
+            ..Plant::default()
+        };
+        let model = Model::new(if c.crossing[unit as usize / per] {
+            c.model.crossing()
+        } else {
+            c.model
+        });
         let terrain = Terrain::flat();
         let x = point_of(&g.walker());
         let l = return_map::linearise(&model, &x, &g.commands);
         let open_rho = spectral_radius(&inner_block(&l.a));
         let residual = return_map::closure(&x, &l.end);
         let (controller, design, rho) = if k + 1 == per {
-            match for_gait(&model, g, &c.params) {
+            match for_gait(&model, g, &c.params, range) {
                 Ok((ctl, d)) => {
                     let rho = d.closed_loop_radius;
                     (Some(ctl), Some(Ok(d)), rho)
@@ -171,6 +222,13 @@ impl TypedStage for Hold {
                         design: Some(Err(e)),
                         responsiveness: Vec::new(),
                         perception: Vec::new(),
+                        sense_noise: Vec::new(),
+                        sense_noise_estimated: Vec::new(),
+                        noisy_held: [0; 2],
+                        random_responsiveness: Vec::new(),
+                        distance_m: 0.0,
+                        clamped_slices: 0,
+                        fault_clamped_slices: 0,
                     };
                 }
             }
@@ -184,24 +242,27 @@ impl TypedStage for Hold {
             &terrain,
             &Track::of(&model, g),
             controller.as_ref(),
-            &Plant::default(),
+            &limited,
             g.walker(),
             c.params.hold_repetitions,
             false,
         );
-        let faulty = |plant: Plant| {
-            run_controlled(
+        let fault_clamped = std::cell::Cell::new(0u64);
+        let run_faulty = |ctl: Option<&Controller>, plant: Plant| {
+            let r = run_controlled(
                 &model,
                 &terrain,
                 &Track::of(&model, g),
-                controller.as_ref(),
+                ctl,
                 &plant,
                 g.walker(),
                 c.repetitions,
                 false,
-            )
-            .repeats
+            );
+            fault_clamped.set(fault_clamped.get() + r.clamped_slices);
+            r.repeats
         };
+        let faulty = |plant: Plant| run_faulty(controller.as_ref(), plant);
         let (responsiveness, perception) = if design.is_some() {
             (
                 c.responsiveness
@@ -209,7 +270,7 @@ impl TypedStage for Hold {
                     .map(|&x| {
                         let p = Plant {
                             responsiveness: x,
-                            ..Plant::default()
+                            ..limited
                         };
                         (x, faulty(p))
                     })
@@ -219,7 +280,7 @@ impl TypedStage for Hold {
                     .map(|&o| {
                         let p = Plant {
                             perception_offset_rad: o,
-                            ..Plant::default()
+                            ..limited
                         };
                         (o, faulty(p))
                     })
@@ -228,7 +289,98 @@ impl TypedStage for Hold {
         } else {
             (Vec::new(), Vec::new())
         };
+        // The random sweeps: each trial its own seed, drawn from the unit's
+        // (the same seeds at every size and with or without the estimator).
+        let seeds: Vec<u64> = (0..c.noise_seeds).map(|_| rand::Rng::random(rng)).collect();
+        let random = |ctl: Option<&Controller>,
+                      plant: &dyn Fn(f64) -> Plant,
+                      sizes: &[f64]|
+         -> Vec<(f64, u64)> {
+            sizes
+                .iter()
+                .map(|&x| {
+                    let fewest = seeds
+                        .iter()
+                        .map(|&noise_seed| {
+                            run_faulty(
+                                ctl,
+                                Plant {
+                                    noise_seed,
+                                    ..plant(x)
+                                },
+                            )
+                        })
+                        .min()
+                        .unwrap_or(0);
+                    (x, fewest)
+                })
+                .collect()
+        };
+        // The controller with and without its state estimator.
+        let with_estimator = |on: bool| {
+            controller.clone().map(|mut ctl| {
+                if let Some(f) = ctl.step.as_mut() {
+                    f.estimator = on.then(|| c.params.estimator());
+                }
+                ctl
+            })
+        };
+        let (raw, estimated) = (with_estimator(false), with_estimator(true));
+        let (sense_noise, sense_noise_estimated, random_responsiveness) = if design.is_some() {
+            let senses = |x: f64| Plant {
+                angle_noise_rad: x,
+                rate_noise_rad_s: c.rate_noise_per_angle * x,
+                ..limited
+            };
+            let responsiveness = |x: f64| Plant {
+                responsiveness_noise: x,
+                ..limited
+            };
+            (
+                random(raw.as_ref(), &senses, &c.sense_noise_rad),
+                random(estimated.as_ref(), &senses, &c.sense_noise_rad),
+                random(
+                    controller.as_ref(),
+                    &responsiveness,
+                    &c.random_responsiveness,
+                ),
+            )
+        } else {
+            (Vec::new(), Vec::new(), Vec::new())
+        };
+        let noisy_held = [raw.as_ref(), estimated.as_ref()].map(|ctl| {
+            let plant = |noise_seed| Plant {
+                angle_noise_rad: c.held_noise_rad,
+                rate_noise_rad_s: c.rate_noise_per_angle * c.held_noise_rad,
+                noise_seed,
+                ..limited
+            };
+            match ctl {
+                Some(ctl) => seeds
+                    .iter()
+                    .map(|&s| {
+                        run_controlled(
+                            &model,
+                            &terrain,
+                            &Track::of(&model, g),
+                            Some(ctl),
+                            &plant(s),
+                            g.walker(),
+                            c.params.hold_repetitions,
+                            false,
+                        )
+                        .repeats
+                    })
+                    .min()
+                    .unwrap_or(0),
+                None => 0,
+            }
+        });
         HoldOutcome {
+            sense_noise,
+            sense_noise_estimated,
+            noisy_held,
+            random_responsiveness,
             repeats: r.repeats,
             failure: r.failure.map(|f| f.name()),
             corrected_slices: r.corrected_slices,
@@ -237,6 +389,9 @@ impl TypedStage for Hold {
             design,
             responsiveness,
             perception,
+            distance_m: r.end.foot[0] - g.walker().foot[0],
+            clamped_slices: r.clamped_slices,
+            fault_clamped_slices: fault_clamped.get(),
         }
     }
     fn gather(
@@ -258,6 +413,10 @@ impl TypedStage for Hold {
             hold_repetitions,
         ));
         out.tables.push(tables::designs(&c.gaits, per, &outputs));
+        out.documents.push(stage::Document {
+            name: skills::control::controller_file(NAME),
+            text: controllers(c, per, &outputs).to_toml(),
+        });
         out.tables.push(tables::faults(&faults, c.repetitions));
         if c.gaits.is_empty() {
             out.notes.push("Not run: the run has no gaits.".into());
@@ -265,8 +424,128 @@ impl TypedStage for Hold {
         }
         out.notes
             .push(notes::hold(&c.gaits, &names, &outputs, hold_repetitions));
+        out.notes.extend(notes::steps(&c.gaits, per, &outputs));
         out.notes.extend(notes::faults(&faults, c.repetitions));
+        out.notes.extend(notes::random_faults(
+            &faults,
+            c.repetitions,
+            c.held_noise_rad,
+            c.rate_noise_per_angle,
+            hold_repetitions,
+        ));
+        out.departures.extend(departures(c, per, &outputs, &faults));
     }
+}
+
+/// `summary.csv`'s rows of gaitfarm's controller, per gait: executions
+/// held of `hold-repetitions`, its held step, and the largest 7.3 faults
+/// under which it holds all `[control] repetitions`.
+fn departures(
+    c: &HoldContext,
+    per: usize,
+    outputs: &[HoldOutcome],
+    faults: &[GaitFaults],
+) -> Vec<Departure> {
+    let by = |g: &str| format!("gaitfarm's step-to-step controller of `{g}`");
+    let mut d = Vec::new();
+    for (u, o) in outputs.iter().enumerate().skip(per - 1).step_by(per) {
+        let g = &c.gaits[u / per];
+        d.push(Departure::new(
+            EXPERIMENT.name,
+            format!("{}.executions_held", g.name),
+            by(&g.name),
+            o.repeats as f64,
+        ));
+        if let Some(Ok(design)) = &o.design {
+            d.push(Departure::new(
+                EXPERIMENT.name,
+                format!("{}.held_step_mm", g.name),
+                by(&g.name),
+                1000.0 * design.held_step_m,
+            ));
+        }
+        if let Some(f) = faults.iter().find(|f| f.gait == g.name) {
+            d.push(Departure::new(
+                EXPERIMENT.name,
+                format!("{}.tolerated_velocity_error", g.name),
+                by(&g.name),
+                f.velocity,
+            ));
+            d.push(Departure::new(
+                EXPERIMENT.name,
+                format!("{}.tolerated_perception_offset_rad", g.name),
+                by(&g.name),
+                f.perception,
+            ));
+            d.push(Departure::new(
+                EXPERIMENT.name,
+                format!("{}.tolerated_random_velocity_error", g.name),
+                by(&g.name),
+                f.random_velocity,
+            ));
+            d.push(Departure::new(
+                EXPERIMENT.name,
+                format!("{}.tolerated_sense_noise_rad", g.name),
+                by(&g.name),
+                f.sense_noise,
+            ));
+            d.push(Departure::new(
+                EXPERIMENT.name,
+                format!("{}.tolerated_sense_noise_rad_estimated", g.name),
+                by(&g.name),
+                f.sense_noise_estimated,
+            ));
+        }
+        if o.design.as_ref().is_some_and(|d| d.is_ok()) {
+            for (key, held) in ["noisy_executions_held", "noisy_executions_held_estimated"]
+                .iter()
+                .zip(o.noisy_held)
+            {
+                d.push(Departure::new(
+                    EXPERIMENT.name,
+                    format!("{}.{key}", g.name),
+                    by(&g.name),
+                    held as f64,
+                ));
+            }
+        }
+    }
+    d
+}
+
+/// Chapter 8's strong pair (the first pair it made), whose first gait
+/// chapters 8-10 walk under gaitfarm's controller.
+fn crossing_pair(a: &Artifacts) -> Option<&skills::lift::Pair> {
+    a.qualitative
+        .as_ref()
+        .and_then(|q| q.pairs.iter().flatten().next())
+}
+
+/// gaitfarm's controllers of every gait it has a design for
+/// (`gaitfarm-controller.toml`).
+fn controllers(c: &HoldContext, per: usize, outputs: &[HoldOutcome]) -> GaitControllers {
+    let gaits = outputs
+        .iter()
+        .enumerate()
+        .skip(per - 1)
+        .step_by(per)
+        .filter_map(|(u, o)| {
+            let Some(Ok(d)) = &o.design else {
+                return None;
+            };
+            let (g, crossing) = (&c.gaits[u / per], c.crossing[u / per]);
+            Some(GaitController {
+                name: g.name.clone(),
+                crossing,
+                held_step_m: d.held_step_m,
+                start_shift: d.start_shift,
+                torque_shift_nm: d.torque_shift_nm,
+                stored: g.clone(),
+                feedback: d.feedback.clone(),
+            })
+        })
+        .collect();
+    GaitControllers { gaits }
 }
 
 /// How far gaitfarm's controller holds one gait under 7.3's faults.
@@ -275,10 +554,21 @@ struct GaitFaults<'a> {
     gait: &'a str,
     /// Executions undisturbed (up to `hold-repetitions`).
     repeats: u64,
+    /// Slices the motors' range clamped over the fault runs.
+    clamped_slices: u64,
     /// The largest responsiveness error and perception offset under which
     /// it holds the gait for every repetition.
     velocity: f64,
     perception: f64,
+    /// The same for the random sweeps, every trial holding: per-slice
+    /// angle noise (rad; the rates' is `rate-noise-per-angle` times it)
+    /// and per-slice responsiveness error.
+    sense_noise: f64,
+    sense_noise_estimated: f64,
+    random_velocity: f64,
+    /// Executions held under `held-noise-rad` (of `hold-repetitions`),
+    /// raw and estimated.
+    noisy_held: [u64; 2],
 }
 
 /// Every gait's faults under gaitfarm's controller (the last of the `per`
@@ -297,8 +587,16 @@ fn gait_faults<'a>(c: &'a HoldContext, per: usize, outputs: &[HoldOutcome]) -> V
         faults.push(GaitFaults {
             gait: &g.name,
             repeats: o.repeats,
+            clamped_slices: o.fault_clamped_slices,
             velocity: tv,
             perception: tp,
+            sense_noise: crate::faults::tolerance(&o.sense_noise, c.repetitions),
+            noisy_held: o.noisy_held,
+            sense_noise_estimated: crate::faults::tolerance(
+                &o.sense_noise_estimated,
+                c.repetitions,
+            ),
+            random_velocity: crate::faults::tolerance(&o.random_responsiveness, c.repetitions),
         });
     }
     faults

@@ -95,3 +95,76 @@ pub(super) fn faults(faults: &[GaitFaults], repetitions: u64) -> Option<String> 
         coped.join(", ")
     ))
 }
+
+/// gaitfarm's controller under random faults: per-slice responsiveness
+/// error and noisy senses (raw readings and through the estimator), and
+/// the executions held under `held-noise-rad`.
+pub(super) fn random_faults(
+    faults: &[GaitFaults],
+    repetitions: u64,
+    held_noise_rad: f64,
+    rate_noise_per_angle: f64,
+    hold_repetitions: u64,
+) -> Option<String> {
+    if faults.is_empty() {
+        return None;
+    }
+    let each =
+        |f: &dyn Fn(&GaitFaults) -> String| faults.iter().map(f).collect::<Vec<_>>().join(", ");
+    Some(format!(
+        "Faults as they come (`gaitfarm-control-faults.csv`, every trial of each size holding all \
+         {repetitions} executions): the responsiveness error drawn anew at every slice, tolerated \
+         up to {}; independent noise on every perceived angle (± x rad) and rate (± {:.0}x rad/s) \
+         at every slice, tolerated up to x = {} on the raw readings and {} through the Kalman \
+         filter. Under ±{held_noise_rad} rad and ±{:.2} rad/s, the fewest executions of \
+         {hold_repetitions} held over the seeds: {} (raw / estimated).",
+        each(&|f| format!("{} ±{:.0}%", f.gait, 100.0 * f.random_velocity)),
+        rate_noise_per_angle,
+        each(&|f| format!("{} {:.4}", f.gait, f.sense_noise)),
+        each(&|f| format!("{} {:.4}", f.gait, f.sense_noise_estimated)),
+        rate_noise_per_angle * held_noise_rad,
+        each(&|f| format!("{} {} / {}", f.gait, f.noisy_held[0], f.noisy_held[1])),
+    ))
+}
+
+/// Each gait's controller: the step of the fixed point it holds beside the
+/// stored gait's, and which are more than 10% off.
+pub(super) fn steps(gaits: &[Gait], per: usize, outputs: &[HoldOutcome]) -> Option<String> {
+    let mut parts = Vec::new();
+    let mut off = Vec::new();
+    for (u, o) in outputs.iter().enumerate().skip(per - 1).step_by(per) {
+        let (g, Some(Ok(d))) = (&gaits[u / per], &o.design) else {
+            continue;
+        };
+        let (held, stored) = (d.held_step_m, g.step_length_m);
+        parts.push(format!(
+            "{} {:+.1} mm (stored {:+.1} mm)",
+            g.name,
+            1000.0 * held,
+            1000.0 * stored
+        ));
+        if (held - stored).abs() > 0.1 * stored.abs() {
+            off.push(g.name.as_str());
+        }
+    }
+    if parts.is_empty() {
+        return None;
+    }
+    Some(format!(
+        "Each gait has its own controller (`gaitfarm-controller.toml`, by gait; `gaitfarm walk DIR \
+         --gait NAME --controller gaitfarm` walks NAME under its own). Each holds its gait's fixed \
+         point, the start and torques nearest the stored gait that close one execution at the \
+         stored step (`hold-step`) within the motors' range of codes 0-9, which steps {}. {}",
+        parts.join(", "),
+        if off.is_empty() {
+            "Every held step is within 10% of the stored one.".to_owned()
+        } else {
+            format!(
+                "More than 10% from the stored step: {} — no fixed point at the stored step \
+                 closes and executes within the motors' range, so the controller holds the \
+                 nearest fixed point, a different gait.",
+                off.join(", ")
+            )
+        }
+    ))
+}

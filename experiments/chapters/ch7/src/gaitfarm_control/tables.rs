@@ -32,6 +32,7 @@ pub(super) fn hold(
             "capped_at",
             "failure",
             "corrected_slices",
+            "clamped_slices",
         ],
     );
     for (u, o) in outputs.iter().enumerate() {
@@ -47,6 +48,7 @@ pub(super) fn hold(
             hold_repetitions.into(),
             o.failure.clone().unwrap_or("none".into()).into(),
             o.corrected_slices.into(),
+            o.clamped_slices.into(),
         ]);
     }
     t
@@ -65,6 +67,11 @@ pub(super) fn designs(gaits: &[Gait], per: usize, outputs: &[HoldOutcome]) -> Ta
             "open_loop_rho",
             "closed_loop_rho",
             "max_offset_nm",
+            "stored_step_mm",
+            "step_held",
+            "held_step_mm",
+            "walked_mean_step_mm",
+            "walked_executions",
         ],
     );
     for (u, o) in outputs.iter().enumerate() {
@@ -79,6 +86,15 @@ pub(super) fn designs(gaits: &[Gait], per: usize, outputs: &[HoldOutcome]) -> Ta
                 d.open_loop_radius.into(),
                 d.closed_loop_radius.into(),
                 d.feedback.max_offset_nm.into(),
+                (1000.0 * g.step_length_m).into(),
+                i64::from(d.step_held).into(),
+                (1000.0 * d.held_step_m).into(),
+                if o.repeats > 0 {
+                    (1000.0 * o.distance_m / o.repeats as f64).into()
+                } else {
+                    f64::NAN.into()
+                },
+                o.repeats.into(),
             ]);
         }
     }
@@ -94,7 +110,13 @@ pub(super) fn faults(faults: &[GaitFaults], repetitions: u64) -> Table {
             "repeats_undisturbed",
             "tolerated_velocity_error",
             "tolerated_perception_offset_rad",
+            "tolerated_random_velocity_error",
+            "tolerated_sense_noise_rad",
+            "tolerated_sense_noise_rad_estimated",
+            "noisy_executions_held",
+            "noisy_executions_held_estimated",
             "capped_at",
+            "clamped_slices",
         ],
     );
     for f in faults {
@@ -103,7 +125,13 @@ pub(super) fn faults(faults: &[GaitFaults], repetitions: u64) -> Table {
             f.repeats.min(repetitions).into(),
             f.velocity.into(),
             f.perception.into(),
+            f.random_velocity.into(),
+            f.sense_noise.into(),
+            f.sense_noise_estimated.into(),
+            f.noisy_held[0].into(),
+            f.noisy_held[1].into(),
             repetitions.into(),
+            f.clamped_slices.into(),
         ]);
     }
     t

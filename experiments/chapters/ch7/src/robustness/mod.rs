@@ -18,6 +18,7 @@ use model::base::rng::UnitRng;
 use model::{Model, Terrain};
 use skills::control::{Controller, Plant, Track, run_controlled};
 use skills::gaits::Gait;
+use skills::step_feedback::TorqueRange;
 use stage::thesis;
 use stage::{Artifacts, Experiment, Metric, StageKey, StageOutput, TypedStage, erase};
 
@@ -25,6 +26,7 @@ use stage::{Artifacts, Experiment, Metric, StageKey, StageOutput, TypedStage, er
 #[derive(Debug, Clone, PartialEq)]
 pub struct Inputs {
     pub model: model::ModelParams,
+    pub searches: std::collections::BTreeMap<String, skills::search::SearchParams>,
     pub control: super::study::ControlParams,
     pub robustness: RobustnessParams,
     pub inertial_control: super::inertial_control::InertialControlParams,
@@ -41,16 +43,21 @@ pub enum Change {
 }
 
 impl Change {
-    fn plant(self) -> Plant {
+    /// The robot: this change, its motors limited to `range`.
+    fn plant(self, range: TorqueRange) -> Plant {
+        let limited = Plant {
+            torque_range_nm: Some(range),
+            ..Plant::default()
+        };
         match self {
-            Change::None => Plant::default(),
+            Change::None => limited,
             Change::Responsiveness(x) => Plant {
                 responsiveness: x,
-                ..Plant::default()
+                ..limited
             },
             Change::Perception(o) => Plant {
                 perception_offset_rad: o,
-                ..Plant::default()
+                ..limited
             },
         }
     }
@@ -73,8 +80,9 @@ impl Change {
 pub struct Context {
     repetitions: u64,
     model: model::ModelParams,
-    /// The gait, or why there is none.
+    /// The gait, or why there is none, and its motors' range.
     gait: Result<Gait, String>,
+    range: TorqueRange,
     /// `None` (open loop) first, then the controllers the run has.
     controllers: Vec<Option<Controller>>,
     changes: Vec<Change>,
@@ -85,6 +93,8 @@ pub struct Outcome {
     pub repeats: u64,
     pub failure: Option<String>,
     pub corrected_slices: u64,
+    /// Slices the motors' range clamped.
+    pub clamped_slices: u64,
 }
 
 #[derive(Debug)]
@@ -129,15 +139,26 @@ impl TypedStage for Sweeps {
                 .map(Some),
         );
         // gaitfarm's (a departure), beside the thesis's.
+        let study = super::study::StudyInputs {
+            model: m.model,
+            searches: m.searches.clone(),
+            control: m.control.clone(),
+        };
         controllers.extend(
-            super::gaitfarm_control::controller(&m.model, &m.control, &m.gaitfarm_control, a)
+            super::gaitfarm_control::controller(&study, &m.gaitfarm_control, a)
                 .ok()
                 .map(Some),
         );
+        let gait = choose_gait(&m.control, a);
         Context {
             repetitions: m.control.repetitions,
             model: m.model,
-            gait: choose_gait(&m.control, a),
+            range: gait
+                .as_ref()
+                .map_or([[f64::NEG_INFINITY, f64::INFINITY]; 3], |g| {
+                    super::study::torque_range(&m.model, &m.searches, g)
+                }),
+            gait,
             controllers,
             changes,
         }
@@ -162,7 +183,7 @@ impl TypedStage for Sweeps {
             &Terrain::flat(),
             &track,
             controller,
-            &change.plant(),
+            &change.plant(c.range),
             gait.walker(),
             c.repetitions,
             false,
@@ -171,6 +192,7 @@ impl TypedStage for Sweeps {
             repeats: r.repeats,
             failure: r.failure.map(|f| f.name()),
             corrected_slices: r.corrected_slices,
+            clamped_slices: r.clamped_slices,
         }
     }
     fn gather(c: &Context, outputs: Vec<Outcome>, _: &mut Artifacts, out: &mut StageOutput) {

@@ -16,6 +16,7 @@ pub(super) fn runs(labels: &[&str], changes: &[Change], outputs: &[Outcome]) -> 
             "value",
             "repeats",
             "corrected_slices",
+            "clamped_slices",
             "failure",
         ],
     );
@@ -27,6 +28,7 @@ pub(super) fn runs(labels: &[&str], changes: &[Change], outputs: &[Outcome]) -> 
             change.value().into(),
             o.repeats.into(),
             o.corrected_slices.into(),
+            o.clamped_slices.into(),
             o.failure.clone().unwrap_or("none".into()).into(),
         ]);
     }

@@ -83,6 +83,17 @@ pub fn pick<'a>(name: &str, lib: &'a GaitLibrary) -> Option<&'a Gait> {
 
 /// The gait to control: `[control] gait`, else the first present of
 /// [`GAIT_PREFERENCE`].
+/// The motors' range for `gait` (the hard limit of every controller):
+/// the torques of codes 0 and 9 (8.1.2) of its search's code table.
+pub fn torque_range(
+    model: &ModelParams,
+    searches: &std::collections::BTreeMap<String, SearchParams>,
+    gait: &Gait,
+) -> skills::step_feedback::TorqueRange {
+    skills::codes::CodeTable::new(model, searches.get(&gait.search).and_then(|s| s.neutral_nm))
+        .range()
+}
+
 pub fn choose_gait(p: &ControlParams, a: &Artifacts) -> Result<Gait, String> {
     let lib = a
         .gaits
@@ -114,6 +125,8 @@ pub struct Setup {
     /// Every feasible start cell, and those that lean the gait's way.
     pub feasible: Vec<(u64, [f64; 5])>,
     pub candidates: Vec<(u64, [f64; 5])>,
+    /// The motors' range for the gait ([`torque_range`]).
+    pub torque_range_nm: skills::step_feedback::TorqueRange,
     /// The candidate nearest the gait's start in the inner state space:
     /// the "different start" of figures 7.2-7.4.
     pub example: Option<u64>,
@@ -203,6 +216,7 @@ fn prepare<K: Kind>(inputs: &K::Inputs, a: &Artifacts) -> StudyContext {
         let survival = a.weights.as_ref().map_or([1.0; 7], |w| w.inner7());
         let (toward, direction) = (&m.searches[&p.search], &m.searches[&direction_name]);
         Ok(Setup {
+            torque_range_nm: torque_range(&m.model, &m.searches, &gait),
             controller,
             toward_weights: weights_for(&toward.weights, survival),
             toward: toward.clone(),
@@ -222,6 +236,16 @@ fn prepare<K: Kind>(inputs: &K::Inputs, a: &Artifacts) -> StudyContext {
     }
 }
 
+impl Setup {
+    /// The robot: the model, its motors limited to the gait's range.
+    pub fn plant(&self) -> Plant {
+        Plant {
+            torque_range_nm: Some(self.torque_range_nm),
+            ..Plant::default()
+        }
+    }
+}
+
 /// The start walker of a cell.
 fn start_of(q: [f64; 5]) -> Walker {
     Walker::at_origin(BipedState::at_rest(q))
@@ -236,7 +260,7 @@ fn control(c: &StudyContext, s: &Setup, start: Walker, record: bool) -> Controll
         &Terrain::flat(),
         &track,
         Some(&s.controller),
-        &Plant::default(),
+        &s.plant(),
         start,
         c.control.repetitions,
         record,

@@ -100,6 +100,17 @@ impl<K: Kind> TypedStage for Starts<K> {
         let steps = SearchSteps::of::<K>(c, &outputs, &first);
         out.tables.push(steps.table);
         out.metrics.extend(steps.metric);
+        // gaitfarm's controller (a departure) has no thesis metric: the
+        // leaning cells it controls within the search steps.
+        if s.controller.step.is_some() && candidates > 0 {
+            let controlled = first.iter().filter(|f| f.is_some()).count();
+            out.departures.push(stage::Departure::rate(
+                e,
+                format!("{}.leaning_cells_controlled", s.gait.name),
+                format!("gaitfarm's step-to-step controller of `{}`", s.gait.name),
+                stage::Count::new(controlled, candidates),
+            ));
+        }
         out.figures.push(steps_figure::<K>(
             candidates,
             &s.controller.name,

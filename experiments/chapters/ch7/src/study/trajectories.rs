@@ -76,7 +76,7 @@ impl<K: Kind> TypedStage for Trajectories<K> {
             &terrain,
             &track,
             None,
-            &Plant::default(),
+            &s.plant(),
             from,
             c.control.repetitions,
             false,
@@ -88,7 +88,7 @@ impl<K: Kind> TypedStage for Trajectories<K> {
             Some(&s.controller),
             &Plant {
                 reset_falls: true,
-                ..Plant::default()
+                ..s.plant()
             },
             from,
             c.control.repetitions,
@@ -111,7 +111,13 @@ impl<K: Kind> TypedStage for Trajectories<K> {
         _: &mut Artifacts,
         out: &mut StageOutput,
     ) {
-        if let Ok(s) = &c.setup {
+        // gaitfarm's controllers, one per gait, are written by its `hold`.
+        if let Some(s) = c
+            .setup
+            .as_ref()
+            .ok()
+            .filter(|s| s.controller.step.is_none())
+        {
             out.documents.push(stage::Document {
                 name: skills::control::controller_file(&s.controller.name),
                 text: s.controller.to_toml(),

@@ -59,7 +59,7 @@ pub fn approach(
     let mut stop = None;
     if how == TransferWalk::Controller {
         let gait = pair.first_gait();
-        match skills::control::gaitfarm(model, &gait, control) {
+        match skills::control::gaitfarm(model, &gait, control, Some(pair.table.range())) {
             Ok((ctl, _)) => {
                 let track = Track::of(model, &gait);
                 // One run per length, so that each step end is the end of a
