@@ -120,6 +120,17 @@ impl Terrain {
         s
     }
 
+    /// The gradient of the ground at `x` (m/m): the slopes' gradients that
+    /// hold there (steps, fences and trenches have none; their faces are
+    /// vertical).
+    pub fn gradient(&self, x: f64) -> f64 {
+        self.obstacles
+            .iter()
+            .filter(|o| o.kind == ObstacleKind::Slope && x > o.x)
+            .map(|o| o.height)
+            .sum()
+    }
+
     /// The first vertical face a point moving from `(x0, z0)` to `(x1, z1)`
     /// runs into: a face blocks motion from its low side to its high side
     /// below the high side's top (a ditch's far wall reaches down forever).

@@ -184,6 +184,7 @@ pub(crate) fn context(
     };
     let ahead_search = SearchParams {
         profile_lead_m: Some(t.profile_lead_m),
+        profile_over_slope: t.profile_over_slope,
         ..searches[&t.search].clone()
     };
     let ahead = WalkSetup {

@@ -154,6 +154,7 @@ pub(crate) fn ahead_setup(m: &Inputs, a: &Artifacts, walk: &WalkSetup) -> WalkSe
     let t = &m.terrain_walker;
     let search = SearchParams {
         profile_lead_m: Some(t.profile_lead_m),
+        profile_over_slope: t.profile_over_slope,
         ..m.searches[&t.search].clone()
     };
     WalkSetup {

@@ -63,6 +63,13 @@ model::params! {
         /// under it to this far ahead of it, m (the search's
         /// `profile-lead-m`).
         profile_lead_m: f64 = 0.02, real(0.0, 1.0);
+        /// The ground ahead is read over the plane of the slope under the
+        /// free foot (the search's `profile-over-slope`): on an even slope
+        /// the foot's goal is the ground under it, where it lands, not the
+        /// slope's rise `profile-lead-m` ahead, which no step end within
+        /// the exchange window can meet. `false`: the highest ground ahead
+        /// as it stands.
+        profile_over_slope: bool = true;
         /// The ground is visible this far ahead of the front foot, m; beyond
         /// it the walker assumes the ground goes on as the last obstacle in
         /// view leaves it.

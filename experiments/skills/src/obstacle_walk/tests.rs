@@ -225,6 +225,7 @@ fn on_flat_ground_the_controller_walks_every_step_and_search_mode_none() {
 fn ahead_walk(model: &Model, terrain: &Terrain, a: &AheadParams, goal: f64) -> CourseWalk {
     let search = SearchParams {
         profile_lead_m: Some(a.profile_lead_m),
+        profile_over_slope: a.profile_over_slope,
         ..SearchParams::gaitfarm_capture()
     };
     let p = WalkParams {
@@ -308,4 +309,43 @@ fn the_terrain_walkers_plan_ignores_the_ground_beyond_its_sensing_range() {
     let close = fence_at(front + 0.015);
     assert_eq!(step(0.01, &close), step(0.01, &Terrain::flat()));
     assert_ne!(step(0.03, &close), step(0.03, &Terrain::flat()));
+}
+
+/// A slope rising `gradient` from `x` on, never ending (9.4.3).
+fn slope_at(x: f64, gradient: f64) -> Terrain {
+    Terrain {
+        obstacles: vec![Obstacle {
+            kind: ObstacleKind::Slope,
+            x,
+            height: gradient,
+            width: 0.0,
+        }],
+    }
+}
+
+/// 9.4.3's slope trial at 50%: the slope starts 20 mm ahead of the front
+/// foot and is crossed with both feet 30 mm up it. Read as it stands, the
+/// profile puts the foot's goal on the slope's rise `profile-lead-m` ahead
+/// (10 mm above the ground under it, beyond the 5 mm exchange window), so
+/// every step end falls short of it, the walker shuffles and its support
+/// leg falls forward; read over the plane of the slope under the foot, the
+/// goal is the ground the foot lands on, and the walker climbs.
+#[test]
+fn the_terrain_walker_climbs_a_50_percent_slope_reading_the_profile_over_the_slope() {
+    let model = model();
+    let start = gait_from_walk(189, 3).walker();
+    let front = start.foot[0].max(start.free_foot(&model)[0]);
+    let x = front + 0.02;
+    let terrain = slope_at(x, 0.5);
+    let goal = x + 0.03;
+    let a = AheadParams::default();
+    assert!(a.profile_over_slope);
+    let over = ahead_walk(&model, &terrain, &a, goal);
+    assert!(over.crossed(), "{:?} {:?}", over.end, over.cause);
+    let standing = AheadParams {
+        profile_over_slope: false,
+        ..a
+    };
+    let r = ahead_walk(&model, &terrain, &standing, goal);
+    assert!(!r.crossed(), "the profile as it stands crossed too");
 }

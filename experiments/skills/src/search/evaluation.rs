@@ -42,6 +42,8 @@ pub struct Evaluation {
     pub height_unit_m: Option<f64>,
     /// See [`SearchParams::profile_lead_m`].
     pub profile_lead_m: Option<f64>,
+    /// See [`SearchParams::profile_over_slope`].
+    pub profile_over_slope: bool,
 }
 
 const OMEGA_ROLL: f64 = 5.830_951_894_845_301; // √34
@@ -72,7 +74,11 @@ impl Evaluation {
         let ground = match self.profile_lead_m {
             None => terrain.surface(foot[0]).height,
             Some(lead) => {
-                let ground = profile_height(terrain, foot[0], lead);
+                let ground = if self.profile_over_slope {
+                    profile_over_slope(terrain, foot[0], lead)
+                } else {
+                    profile_height(terrain, foot[0], lead)
+                };
                 // The hip roll lifts the free foot by 2r sin ψ
                 // (`Kinematics::foot_z`): its goal is the roll that lifts
                 // the foot to the ground ahead.
@@ -104,6 +110,23 @@ pub fn profile_height(terrain: &Terrain, x: f64, lead: f64) -> f64 {
     let mm = (lead / 0.001).round() as u64;
     (0..=mm)
         .map(|k| terrain.surface(x + k as f64 * 0.001).height)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// [`profile_height`] over the plane of the slope under `x`: the highest
+/// ground from `x` to `lead` ahead of it less the rise of the gradient at
+/// `x` continued, plus nothing (the ground under `x` where that is the
+/// highest). On level ground it is [`profile_height`]; on an even slope the
+/// ground under `x`; where the gradient grows ahead (a slope's foot, a step,
+/// a fence) the ground that stands above the slope continued.
+pub fn profile_over_slope(terrain: &Terrain, x: f64, lead: f64) -> f64 {
+    let mm = (lead / 0.001).round() as u64;
+    let g = terrain.gradient(x);
+    (0..=mm)
+        .map(|k| {
+            let d = k as f64 * 0.001;
+            terrain.surface(x + d).height - g * d
+        })
         .fold(f64::NEG_INFINITY, f64::max)
 }
 

@@ -27,7 +27,7 @@ mod params;
 mod tests;
 mod walking;
 
-pub use evaluation::{Evaluation, Goal, goal, profile_height};
+pub use evaluation::{Evaluation, Goal, goal, profile_height, profile_over_slope};
 pub use named::default_searches;
 pub use params::{Algorithm, FirstSupport, GoalKind, SearchParams, WeightSource, weights_for};
 pub use walking::{Walk, replay, walk};
@@ -153,6 +153,7 @@ impl<'a> Searcher<'a> {
                 foot_placement: params.foot_placement,
                 height_unit_m: params.height_unit_m,
                 profile_lead_m: params.profile_lead_m,
+                profile_over_slope: params.profile_over_slope,
             },
         }
     }

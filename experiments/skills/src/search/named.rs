@@ -23,6 +23,7 @@ impl SearchParams {
             max_slices: 12,
             height_unit_m: None,
             profile_lead_m: None,
+            profile_over_slope: false,
             step_backtracks: 0,
             first_support: FirstSupport::Exchange,
         }
@@ -63,6 +64,7 @@ impl SearchParams {
             max_slices: 12,
             height_unit_m: None,
             profile_lead_m: None,
+            profile_over_slope: false,
             step_backtracks: 0,
             first_support: FirstSupport::Exchange,
         }

@@ -103,6 +103,14 @@ pub struct SearchParams {
     /// `None`: the ground under the foot and the goal's own roll.
     #[serde(default)]
     pub profile_lead_m: Option<f64>,
+    /// With `profile-lead-m` (gaitfarm's terrain walker): the ground ahead
+    /// is read over the plane of the slope under the free foot, so that
+    /// sloped ground rises ahead only where its gradient grows (a slope's
+    /// foot, a step, a fence); on an even slope the foot's goal is the
+    /// ground under it, where it lands. `false`: the highest ground ahead
+    /// as it stands (the teacher's reading).
+    #[serde(default)]
+    pub profile_over_slope: bool,
     /// Beam: when no end of a step survives, the walk takes back the step
     /// before and takes its next surviving end instead, at most this many
     /// times per walk from each first foot (gaitfarm's; 0: a walk ends at

@@ -154,6 +154,58 @@ fn the_profile_is_the_highest_ground_within_the_lead() {
     assert_eq!(profile_height(&fence, 0.111, 0.02), 0.0);
 }
 
+/// Over the plane of the slope under the foot, the profile of level
+/// ground is the ground as it stands; on an even slope it is the ground
+/// under the foot; before a slope's foot and a fence on a slope it is the
+/// ground that stands above the slope continued.
+#[test]
+fn the_profile_over_the_slope_reads_only_what_rises_above_the_slope() {
+    use model::{Obstacle, ObstacleKind};
+    let slope = Obstacle {
+        kind: ObstacleKind::Slope,
+        x: 0.1,
+        height: 1.2,
+        width: 0.0,
+    };
+    let fence = Obstacle {
+        kind: ObstacleKind::Wall,
+        x: 0.15,
+        height: 0.01,
+        width: 0.0,
+    };
+    let up = Terrain {
+        obstacles: vec![slope],
+    };
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+    // On the slope: the ground under the foot, not the rise 20 mm ahead.
+    assert!(close(profile_over_slope(&up, 0.12, 0.02), 1.2 * 0.02));
+    assert!(close(profile_height(&up, 0.12, 0.02), 1.2 * 0.04));
+    // Before its foot: the slope's rise within the lead, as it stands.
+    assert!(close(profile_over_slope(&up, 0.09, 0.02), 1.2 * 0.01));
+    assert!(close(
+        profile_over_slope(&up, 0.09, 0.02),
+        profile_height(&up, 0.09, 0.02)
+    ));
+    // A fence on the slope stands its height above the slope continued.
+    let both = Terrain {
+        obstacles: vec![slope, fence],
+    };
+    assert!(close(
+        profile_over_slope(&both, 0.14, 0.02),
+        1.2 * 0.04 + 0.01
+    ));
+    // Level ground with a fence: the ground as it stands.
+    let level = Terrain {
+        obstacles: vec![fence],
+    };
+    for x in [0.12, 0.135, 0.15, 0.161] {
+        assert_eq!(
+            profile_over_slope(&level, x, 0.02),
+            profile_height(&level, x, 0.02)
+        );
+    }
+}
+
 /// The teacher's evaluation equals the normal one on flat ground; in
 /// front of a step up it prefers a free foot (and a hip roll) raised
 /// toward the step's top.
