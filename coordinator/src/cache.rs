@@ -157,18 +157,18 @@ impl Cache {
     /// iceoryx2 state directory is checked.
     pub fn open(dir: &Path) -> Result<Cache, CacheError> {
         let dir = std::path::absolute(dir).map_err(|e| CacheError::NoHome(e.to_string()))?;
-        if let Some(parent) = dir.parent() {
-            if !parent.exists() {
-                fs::DirBuilder::new()
-                    .recursive(true)
-                    .mode(0o700)
-                    .create(parent)
-                    .map_err(|e| CacheError::Io {
-                        path: parent.to_owned(),
-                        error: e.to_string(),
-                        remedy: ELSEWHERE.into(),
-                    })?;
-            }
+        if let Some(parent) = dir.parent()
+            && !parent.exists()
+        {
+            fs::DirBuilder::new()
+                .recursive(true)
+                .mode(0o700)
+                .create(parent)
+                .map_err(|e| CacheError::Io {
+                    path: parent.to_owned(),
+                    error: e.to_string(),
+                    remedy: ELSEWHERE.into(),
+                })?;
         }
         let uid = current_uid();
         StateDir::prepare(&dir, uid).map_err(|e| match e {
@@ -371,11 +371,11 @@ impl Cache {
                 continue;
             };
             for f in files.filter_map(Result::ok) {
-                if let Ok(m) = f.metadata() {
-                    if m.is_file() {
-                        let when = m.modified().unwrap_or(std::time::UNIX_EPOCH);
-                        out.push((f.path(), m.len(), when));
-                    }
+                if let Ok(m) = f.metadata()
+                    && m.is_file()
+                {
+                    let when = m.modified().unwrap_or(std::time::UNIX_EPOCH);
+                    out.push((f.path(), m.len(), when));
                 }
             }
         }

@@ -355,19 +355,19 @@ fn drive(
                 )
             });
             let mut reused = false;
-            if let (Some(cache), Some(key)) = (cache, &cache_key) {
-                if (records.outputs.len() as u64) < prepared.units {
-                    match cache.get(key, &this.label(), prepared.units) {
-                        crate::cache::Lookup::Hit(outputs) => {
-                            reuse(state, &this, &header, outputs, &mut records.outputs)?;
-                            cached.reused.push(this.label());
-                            reused = true;
-                        }
-                        crate::cache::Lookup::Miss => {}
-                        crate::cache::Lookup::Bad(why) => {
-                            eprintln!("{why}; computing stage {} again", this.label());
-                            cached.bad.push(why);
-                        }
+            if let (Some(cache), Some(key)) = (cache, &cache_key)
+                && (records.outputs.len() as u64) < prepared.units
+            {
+                match cache.get(key, &this.label(), prepared.units) {
+                    crate::cache::Lookup::Hit(outputs) => {
+                        reuse(state, &this, &header, outputs, &mut records.outputs)?;
+                        cached.reused.push(this.label());
+                        reused = true;
+                    }
+                    crate::cache::Lookup::Miss => {}
+                    crate::cache::Lookup::Bad(why) => {
+                        eprintln!("{why}; computing stage {} again", this.label());
+                        cached.bad.push(why);
                     }
                 }
             }
@@ -396,17 +396,17 @@ fn drive(
                 }
             }
             let outputs = complete(plan, &this, prepared.units, records)?;
-            if let (Some(cache), Some(key), false) = (cache, &cache_key, reused) {
-                if !cache.contains(key) {
-                    match cache.put(key, &this.label(), outputs.iter()) {
-                        Ok(()) => cached.stored += 1,
-                        // A cache that cannot be written costs only time.
-                        Err(e) => eprintln!(
-                            "cache {}: cannot store stage {}: {e}",
-                            cache.dir().display(),
-                            this.label()
-                        ),
-                    }
+            if let (Some(cache), Some(key), false) = (cache, &cache_key, reused)
+                && !cache.contains(key)
+            {
+                match cache.put(key, &this.label(), outputs.iter()) {
+                    Ok(()) => cached.stored += 1,
+                    // A cache that cannot be written costs only time.
+                    Err(e) => eprintln!(
+                        "cache {}: cannot store stage {}: {e}",
+                        cache.dir().display(),
+                        this.label()
+                    ),
                 }
             }
             stage

@@ -469,6 +469,9 @@ pub fn sweep(args: &SweepArgs) -> Result<(), RunError> {
     Ok(())
 }
 
+/// A figure's (x, y) points.
+type Points = Vec<(f64, f64)>;
+
 /// One point's metrics: (experiment, metric) → (kind, thesis, measured).
 type Metrics = BTreeMap<(String, String), (String, String, f64)>;
 
@@ -653,7 +656,7 @@ pub fn plots(
             }
         };
         // Series by the other keys' values.
-        let mut series: BTreeMap<String, (Vec<(f64, f64)>, Vec<(f64, f64)>)> = BTreeMap::new();
+        let mut series: BTreeMap<String, (Points, Points)> = BTreeMap::new();
         for (values, rows) in &data {
             let label = keys
                 .iter()
