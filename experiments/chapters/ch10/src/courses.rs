@@ -603,7 +603,9 @@ pub const EXPERIMENT: Experiment = Experiment {
              ground only within `sensing-range-m` ahead of its front foot, and where that ground \
              is not level it plans `plan-steps` steps ahead on it with its own search (gaitfarm's \
              capture-point evaluation, either foot first), whose goal holds the free foot's \
-             clearance over the highest ground `profile-lead-m` ahead along its path and lands it \
+             clearance over the highest ground `profile-lead-m` ahead along its path (read over the \
+             plane of the slope under the foot, `profile-over-slope`, so that an even slope is not \
+             an obstacle) and lands it \
              on the ground that is there (the obstacle's profile, which 9.1 gives only the \
              teacher); on level ground in view it walks the gait under gaitfarm's controller like \
              the thesis's walker. The backtracking histogram counts the crossed courses by their \
