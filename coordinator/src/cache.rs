@@ -494,6 +494,12 @@ mod tests {
         let (_t, c) = temp();
         let (k1, k2) = (key("a/b", 1, "c", 1), key("a/b", 1, "c", 2));
         c.put(&k1, "a/b", [b"x".to_vec()].iter()).unwrap();
+        // k2's entry lives under its own two-character directory.
+        fs::DirBuilder::new()
+            .recursive(true)
+            .mode(0o700)
+            .create(c.path(&k2).parent().unwrap())
+            .unwrap();
         fs::copy(c.path(&k1), c.path(&k2)).unwrap();
         fs::set_permissions(c.path(&k2), fs::Permissions::from_mode(0o600)).unwrap();
         match c.get(&k2, "a/b", 1) {

@@ -597,10 +597,10 @@ mod tests {
         let e = override_error("seed=-1");
         assert!(e.starts_with("override `seed=-1`: field `seed`: "), "{e}");
         // Out of range.
-        let e = override_error("random-courses.courses=0");
+        let e = override_error("random-courses.courses=2000000");
         assert!(
             e.starts_with(
-                "override `random-courses.courses=0`: field `random-courses.courses`: must be"
+                "override `random-courses.courses=2000000`: field `random-courses.courses`: must be"
             ),
             "{e}"
         );
@@ -626,10 +626,13 @@ mod tests {
         let e = override_error("=3");
         assert!(e.starts_with("override `=3`: "), "{e}");
         // The first bad override of several is the one named.
-        let e = overridden(&["seed=3", "random-courses.courses=0"])
+        let e = overridden(&["seed=3", "random-courses.courses=2000000"])
             .unwrap_err()
             .to_string();
-        assert!(e.starts_with("override `random-courses.courses=0`"), "{e}");
+        assert!(
+            e.starts_with("override `random-courses.courses=2000000`"),
+            "{e}"
+        );
     }
 
     #[test]
