@@ -332,19 +332,24 @@ pub fn csv(compared: &[Compared]) -> anyhow::Result<Vec<u8>> {
     Ok(w.into_inner().map_err(|e| e.into_error())?)
 }
 
+/// A sweep's listing of its points' run directories: for a directory,
+/// `None` when it is not a sweep's, else its run directories or why they
+/// cannot be read (with the listing's path). The caller gives it, so that
+/// this module does not depend on the sweep's.
+pub type SweepDirs<'a> = &'a dyn Fn(&Path) -> Option<Result<Vec<PathBuf>, (PathBuf, String)>>;
+
 /// `gaitfarm compare`: the readable table (and the CSV with `--out`).
-pub fn run(args: &CompareArgs) -> Result<String, CompareError> {
+pub fn run(args: &CompareArgs, sweep_dirs: SweepDirs) -> Result<String, CompareError> {
     // A sweep's directory stands for its points' run directories.
     let mut dirs = Vec::new();
     for dir in &args.dirs {
-        if dir.join(crate::sweep::SWEEP_TOML).is_file() && !dir.join("summary.csv").is_file() {
-            dirs.extend(crate::sweep::run_dirs(dir).map_err(|e| CompareError::Bad {
-                path: dir.join(crate::sweep::SWEEP_TOML).display().to_string(),
+        match sweep_dirs(dir) {
+            Some(listed) => dirs.extend(listed.map_err(|(path, message)| CompareError::Bad {
+                path: path.display().to_string(),
                 line: 1,
-                message: e.to_string(),
-            })?);
-        } else {
-            dirs.push(dir.clone());
+                message,
+            })?),
+            None => dirs.push(dir.clone()),
         }
     }
     let compared = gather(&dirs)?;

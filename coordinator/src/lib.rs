@@ -19,4 +19,5 @@ pub mod shell;
 pub mod slurm;
 pub mod state;
 pub mod sweep;
+pub mod sweep_error;
 pub mod walk;

@@ -497,9 +497,11 @@ fn main() -> ExitCode {
         Command::Walk(args) => coordinator::walk::run(&args)
             .map(|report| print!("{report}"))
             .map_err(|e| RunError::Bad(e.into())),
-        Command::Compare(args) => coordinator::compare::run(&args)
-            .map(|table| print!("{table}"))
-            .map_err(|e| RunError::Bad(e.into())),
+        Command::Compare(args) => {
+            coordinator::compare::run(&args, &coordinator::sweep::compare_dirs)
+                .map(|table| print!("{table}"))
+                .map_err(|e| RunError::Bad(e.into()))
+        }
         Command::Stages {
             manifest,
             only,

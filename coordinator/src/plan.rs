@@ -42,7 +42,7 @@ pub enum BadInput {
     #[error(transparent)]
     Cache(#[from] crate::cache::CacheError),
     #[error(transparent)]
-    Sweep(#[from] crate::sweep::SweepError),
+    Sweep(#[from] crate::sweep_error::SweepError),
     #[error("{origin}: unknown experiment `{name}` (known: {known})")]
     UnknownExperiment {
         origin: String,

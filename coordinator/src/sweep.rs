@@ -28,13 +28,10 @@ use crate::manifest_file::{self, LoadedManifest};
 use crate::output::rundir::holds_complete_run;
 use crate::plan::{BadInput, RunPlan};
 use crate::run::{self, RunError};
+pub use crate::sweep_error::{MAX_POINTS, SWEEP_TOML, SweepError};
 
-/// The file that makes a directory a sweep's.
-pub const SWEEP_TOML: &str = "sweep.toml";
 /// The sweep's tidy table.
 pub const SWEEP_CSV: &str = "sweep.csv";
-/// The most points one sweep may have.
-pub const MAX_POINTS: usize = 100_000;
 
 #[derive(Debug, clap::Args)]
 pub struct SweepArgs {
@@ -70,32 +67,6 @@ pub struct SweepArgs {
     /// point's report path and at the end sweep.csv's path).
     #[arg(long, short = 'q')]
     pub quiet: bool,
-}
-
-/// A sweep's arguments that cannot be run (exit code 2).
-#[derive(Debug, thiserror::Error)]
-pub enum SweepError {
-    #[error("`{text}`: {message}")]
-    Axis { text: String, message: String },
-    #[error("--seeds {text}: expected A..B (inclusive) or A,B,C of whole numbers")]
-    Seeds { text: String },
-    #[error("--seeds and the axis `seed=` both sweep the seed; give one")]
-    SeedTwice,
-    #[error("`{key}` is given twice")]
-    KeyTwice { key: String },
-    #[error("{points} points: at most {MAX_POINTS}")]
-    TooMany { points: usize },
-    #[error(
-        "{}: holds another sweep ({}); use another --out, or --force to replace it",
-        dir.display(), file.display()
-    )]
-    OtherSweep { dir: PathBuf, file: PathBuf },
-    #[error("{}: not empty and not a sweep directory (no {SWEEP_TOML}); use another --out", dir.display())]
-    NotASweep { dir: PathBuf },
-    #[error("{}: {message}", path.display())]
-    Read { path: PathBuf, message: String },
-    #[error("--plot {metric}: no metric of that name in the sweep's summaries")]
-    UnknownMetric { metric: String },
 }
 
 /// One swept key and its values, as typed.
@@ -732,6 +703,13 @@ pub fn plots(
 /// `gaitfarm compare`).
 pub fn run_dirs(dir: &Path) -> Result<Vec<PathBuf>, SweepError> {
     Ok(read(dir)?.points.iter().map(|p| dir.join(&p.dir)).collect())
+}
+
+/// For `gaitfarm compare`: `dir`'s points' run directories when it is a
+/// sweep's directory (a `sweep.toml` and no `summary.csv` of its own).
+pub fn compare_dirs(dir: &Path) -> Option<Result<Vec<PathBuf>, (PathBuf, String)>> {
+    (dir.join(SWEEP_TOML).is_file() && !dir.join("summary.csv").is_file())
+        .then(|| run_dirs(dir).map_err(|e| (dir.join(SWEEP_TOML), e.to_string())))
 }
 
 /// A readable summary line of a sweep's shape, e.g. `2 × 2 × 2 seeds`.

@@ -32,37 +32,49 @@ fn run_dir() -> &'static Path {
     .1
 }
 
-/// The transfer walk's rows of a run: (case, walked_with).
+/// The transfer walk's rows of a run: (case and obstacle, walked_with).
+/// Each case walks toward each of its obstacles, standing from the start.
 fn transfer_rows(dir: &Path) -> Vec<(String, String)> {
     let rows = csv_rows(&dir.join("qualitative-transfer.csv"));
     assert_eq!(
         rows[0],
         [
             "case",
+            "obstacle",
             "step",
             "walked_with",
             "support_foot_x_mm",
             "free_foot_x_mm",
-            "free_foot_height_mm"
+            "free_foot_height_mm",
+            "stop"
         ]
     );
     rows[1..]
         .iter()
-        .map(|r| (r[0].clone(), r[2].clone()))
+        .map(|r| (format!("{}/{}", r[0], r[1]), r[3].clone()))
         .collect()
 }
 
 #[test]
 fn transfer_walks_with_the_controller_first_and_says_what_walked_each_step() {
     let rows = transfer_rows(run_dir());
+    let walks: std::collections::BTreeSet<&String> = rows.iter().map(|(c, _)| c).collect();
     for case in ["strong-transfer", "weak-transfer"] {
+        assert!(
+            walks.iter().any(|w| w.starts_with(&format!("{case}/"))),
+            "{case}: no walk"
+        );
+    }
+    for walk in walks {
         let by: Vec<&str> = rows
             .iter()
-            .filter(|(c, _)| c == case)
+            .filter(|(c, _)| c == walk)
             .map(|(_, b)| b.as_str())
             .collect();
-        // The default transfer-steps; the controller's steps come first.
-        assert!(!by.is_empty() && by.len() <= 3, "{case}: {by:?}");
+        // At most the default transfer-max-steps; the controller's steps
+        // come first.
+        let case = walk;
+        assert!(!by.is_empty() && by.len() <= 10, "{case}: {by:?}");
         assert!(
             by.iter().all(|b| *b == "controller" || *b == "search"),
             "{case}: {by:?}"
@@ -79,7 +91,7 @@ fn transfer_walks_with_the_controller_first_and_says_what_walked_each_step() {
         "`crossing.evaluation = \"swing-foot-forward\"`",
         "`crossing.tie-break = \"first-generated\"`",
         "`crossing.crossed = \"both-feet-beyond\"`",
-        "the start was reached by",
+        "after walking toward the fence, standing from the start",
     ] {
         assert!(report.contains(echo), "report.md lacks {echo}");
     }
@@ -120,7 +132,6 @@ fn transfer_walk_search_walks_every_step_with_the_search() {
     );
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("`transfer-walk = \"search\"`"));
-    assert!(!report.contains("the start was reached by the controller"));
 }
 
 /// A library of one two-step exemplar, independent of what a run finds.
