@@ -182,16 +182,7 @@ pub(crate) fn context(
         start: v.map(|v| v.start),
         gait: v.and_then(|v| v.gait.clone()),
     };
-    let ahead_search = SearchParams {
-        profile_lead_m: Some(t.profile_lead_m),
-        profile_over_slope: t.profile_over_slope,
-        ..searches[&t.search].clone()
-    };
-    let ahead = WalkSetup {
-        weights: weights_for(&ahead_search.weights, survival),
-        search: ahead_search,
-        ..walk.clone()
-    };
+    let ahead = walk.ahead(t, searches, survival);
     CoursesContext {
         walk,
         params: p.clone(),

@@ -398,13 +398,7 @@ impl Tally {
     /// both spacings with their counts, the crossed courses by backtracks,
     /// and the share crossed with none.
     fn departures(&self, n: usize, c: &CoursesContext) -> Vec<Departure> {
-        let t = &c.terrain_walker;
-        let by = format!(
-            "gaitfarm's terrain walker (search `{}`, sensing range {} mm, {} steps planned)",
-            t.search,
-            (1000.0 * t.sensing_range_m).round(),
-            t.plan_steps
-        );
+        let by = c.terrain_walker.by();
         let mut d = Vec::new();
         for (s, key) in ["failure_rate_90mm", "failure_rate_120mm"]
             .iter()

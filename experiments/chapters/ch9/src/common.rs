@@ -6,7 +6,7 @@ use model::{Command, Model, Obstacle, ObstacleKind, Terrain, Walker};
 use skills::exemplars::Exemplar;
 use skills::gaits::execute;
 use skills::obstacle_walk::{Course, VirtualEvaluationArtifacts, WalkSetup};
-use skills::search::{SearchParams, weights_for};
+use skills::search::weights_for;
 use skills::step_feedback::StepFeedback;
 use skills::vef::Vef;
 use stage::Artifacts;
@@ -145,23 +145,6 @@ pub(crate) fn walk_setup(
         params: m.virtual_evaluation.walk,
         start: v.map(|v| v.start),
         gait: v.and_then(|v| v.gait.clone()),
-    }
-}
-
-/// gaitfarm's terrain walker on `walk`'s start, gait and limits: its own
-/// search with the obstacle's profile in its goal (what 9.1 gives only the
-/// teacher), as chapter 10 walks it.
-pub(crate) fn ahead_setup(m: &Inputs, a: &Artifacts, walk: &WalkSetup) -> WalkSetup {
-    let t = &m.terrain_walker;
-    let search = SearchParams {
-        profile_lead_m: Some(t.profile_lead_m),
-        profile_over_slope: t.profile_over_slope,
-        ..m.searches[&t.search].clone()
-    };
-    WalkSetup {
-        weights: weights_for(&search.weights, survival(a)),
-        search,
-        ..walk.clone()
     }
 }
 

@@ -16,7 +16,7 @@ use stage::{
     Value,
 };
 
-use crate::common::{ahead_setup, front, legend, obstacle, placed, walk_setup};
+use crate::common::{front, legend, obstacle, placed, survival, walk_setup};
 use crate::params::{EXPERIMENT_NAME, Inputs, VirtualEvaluationParams};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -82,7 +82,7 @@ impl TypedStage for Crossings {
         }
         let walk = walk_setup(m, a, v);
         CrossingsContext {
-            ahead: ahead_setup(m, a, &walk),
+            ahead: walk.ahead(&m.terrain_walker, &m.searches, survival(a)),
             terrain_walker: m.terrain_walker.clone(),
             walk,
             params: p.clone(),
@@ -218,13 +218,7 @@ fn push_metrics(
     crossed: &Crossed,
     out: &mut StageOutput,
 ) {
-    let t = &c.terrain_walker;
-    let by = format!(
-        "gaitfarm's terrain walker (search `{}`, sensing range {} mm, {} steps planned)",
-        t.search,
-        (1000.0 * t.sensing_range_m).round(),
-        t.plan_steps
-    );
+    let by = c.terrain_walker.by();
     for (kind, key) in [
         ("step-up", "steps_up_crossed"),
         ("step-down", "steps_down_crossed"),

@@ -32,6 +32,27 @@ pub struct WalkSetup {
 }
 
 impl WalkSetup {
+    /// gaitfarm's terrain walker on this walk's start, gait and limits: the
+    /// search `t.search` of `searches` with the obstacle's profile in its
+    /// goal (what 9.1 gives only the teacher), weighted by `survival`.
+    pub fn ahead(
+        &self,
+        t: &AheadParams,
+        searches: &std::collections::BTreeMap<String, SearchParams>,
+        survival: [f64; 7],
+    ) -> WalkSetup {
+        let search = SearchParams {
+            profile_lead_m: Some(t.profile_lead_m),
+            profile_over_slope: t.profile_over_slope,
+            ..searches[&t.search].clone()
+        };
+        WalkSetup {
+            weights: crate::search::weights_for(&search.weights, survival),
+            search,
+            ..self.clone()
+        }
+    }
+
     /// Walks `terrain` until both feet stand beyond `goal_x`.
     ///
     /// # Panics

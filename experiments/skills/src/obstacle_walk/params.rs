@@ -91,3 +91,15 @@ model::params! {
         );
     }
 }
+
+impl AheadParams {
+    /// Whose numbers the terrain walker's departure rows are, in words.
+    pub fn by(&self) -> String {
+        format!(
+            "gaitfarm's terrain walker (search `{}`, sensing range {} mm, {} steps planned)",
+            self.search,
+            (1000.0 * self.sensing_range_m).round(),
+            self.plan_steps
+        )
+    }
+}
